@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+# C as well as C++: FindHDF5 and CapnProto's config both need a C compiler enabled.
+project(chute VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Determinism: no fused multiply-add contraction, never -ffast-math. These flags are
+# recorded in the build info and therefore in every run's code version.
+set(CHUTE_FP_FLAGS -ffp-contract=off -fno-fast-math)
+add_compile_options(${CHUTE_FP_FLAGS} -Wall -Wextra)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CapnProto REQUIRED)
+find_package(zstd REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(provenance)
+add_subdirectory(storage)
+add_subdirectory(experiments)
+add_subdirectory(cli)
+
+add_subdirectory(bench)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,14 @@
+// Registration of the chute verbs with CLI11. A verb's callback stores its exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace chute::cli {
+
+void register_verbs(CLI::App& app);
+void set_exit_code(int code);
+int exit_code();
+
+void register_run(CLI::App& app);
+
+}  // namespace chute::cli

@@ -1,0 +1,48 @@
+// Verlet pair list with one cell grid per species.
+//
+// A single grid sized by the coarse diameter would make every fine particle scan ~alpha^3
+// times too many candidates. Instead each species is binned on a grid whose cells match
+// its own largest diameter: like pairs use the 27-cell stencil of their own grid, and
+// coarse-fine pairs are found from the coarse side by scanning the fine grid over the
+// coarse particle's reach. The list holds every pair closer than r_i + r_j + skin, so it
+// stays valid until some particle has moved skin/2.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/state.hpp"
+
+namespace chute::core {
+
+struct CandidatePair {
+  std::uint32_t i;  // memory indices, i != j; each unordered pair appears once
+  std::uint32_t j;
+};
+
+// Minimum-image separation along one periodic axis.
+inline double minimum_image(double dx, double length, double half_length) {
+  if (dx > half_length) return dx - length;
+  if (dx < -half_length) return dx + length;
+  return dx;
+}
+
+class NeighborList {
+ public:
+  // Builds the list for the particles as they are now. Frozen-frozen pairs are skipped:
+  // they never move, so their force is never needed.
+  void build(const Particles& p, const Box& box, double skin);
+
+  const std::vector<CandidatePair>& pairs() const { return pairs_; }
+
+  // A memory order that groups particles by fine-grid cell (z, then y, then x), for
+  // cache locality; computed by the last build.
+  std::vector<std::size_t> spatial_order(const Particles& p, const Box& box) const;
+
+ private:
+  std::vector<CandidatePair> pairs_;
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::uint32_t> cell_items_;
+};
+
+}  // namespace chute::core

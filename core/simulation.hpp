@@ -1,0 +1,80 @@
+// The DEM engine: advances a State by velocity-Verlet steps under the contact law.
+//
+// Determinism contract (see README "Determinism"): the force and torque on a particle are
+// the sum of its contact contributions in increasing partner-id order (the flat wall counts
+// as the last partner), then gravity. Each pair is evaluated once into its own slot; no
+// atomics, no reductions feed the dynamics. Periodic wrapping happens every step, so the
+// neighbor-rebuild schedule and the memory order never change a bit. The result is the
+// same for any thread count and after any checkpoint/restart.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/contact_law.hpp"
+#include "core/state.hpp"
+
+namespace chute::core {
+
+struct SimulationParams {
+  ContactParams contact;
+  Vec3 gravity = Vec3(0.0, 0.0, -1.0);  // acceleration, computed once by the caller
+  double dt = 5.0e-5;
+  // Verlet skin in fine diameters. Affects speed only, never the trajectory.
+  double skin = 0.15;
+  // Optional flat frozen wall z = wall_z with normal +z and the same contact law (m_eff = m).
+  std::optional<double> wall_z;
+};
+
+// Counters for progress displays and benchmarks; not part of the state.
+struct SimulationStats {
+  std::uint64_t neighbor_builds = 0;
+  std::size_t candidate_pairs = 0;  // pairs in the current Verlet list
+  std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
+};
+
+class Simulation {
+ public:
+  // Takes the state as it is, including its last forces and torques: a state restored
+  // from a checkpoint continues exactly. A freshly built state should call
+  // evaluate_forces() once before stepping (as LAMMPS does in its setup).
+  Simulation(const State& initial, const SimulationParams& params);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  // Recomputes forces and torques from the current positions and velocities without
+  // advancing the tangential springs (LAMMPS "setup" semantics).
+  void evaluate_forces();
+
+  void step();
+  void advance(std::uint64_t steps);
+
+  std::uint64_t step_count() const;
+  double time() const;  // step_count() * dt
+  const SimulationParams& params() const;
+
+  // Changes gravity (tilting the chute after settling). Other parameters may change at a
+  // fork through set_params; particle counts and the box never do.
+  void set_params(const SimulationParams& params);
+
+  // Canonical copy of the full state (sorted by id).
+  State state() const;
+  // The particles in the engine's memory order: cheap read access for observables.
+  const Particles& particles() const;
+  const Box& box() const;
+
+  // Translational + rotational kinetic energy of the mobile particles, summed in id order.
+  double kinetic_energy() const;
+
+  const SimulationStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace chute::core

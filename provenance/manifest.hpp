@@ -1,0 +1,104 @@
+// A run's manifest: every parameter and seed that determines its result.
+//
+// Read from TOML (optionally naming a preset whose values it overrides), validated, and
+// completed with defaults, so after parsing every field below holds a meaningful value.
+// The canonical form and the run id are in canonical.hpp.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/contact_law.hpp"
+
+namespace chute::provenance {
+
+struct ParticlesSection {
+  double alpha = 2.0;                 // coarse/fine mean diameter ratio, >= 1
+  double coarse_mass_fraction = 0.5;  // f_c in [0, 1]
+  double size_spread = 0.10;          // +- fraction of each species' mean diameter, [0, 0.5)
+  std::uint64_t seed = 1;
+};
+
+struct GeometrySection {
+  double length = 20.0;                // x (flow), fine diameters
+  double width = 10.0;                 // y (span)
+  double resting_height = 20.0;        // combined thickness of fine + coarse blocks
+  double base_coarse_coverage = 0.28;  // share of base area covered by frozen coarse
+};
+
+struct RunSection {
+  double angle_deg = 22.0;
+  double dt = 5.0e-5;
+  double duration = 10.0;                 // flowing time after settling, sqrt(d/g)
+  double checkpoint_every = 0.0;          // time units; 0: only at the end
+  double settle_max_time = 20.0;          // upper bound on the settling stage
+  double settle_kinetic_energy = 1.0e-4;  // settled when KE per mobile particle < this (m g d)
+};
+
+struct OutputSection {
+  double profile_every = 1.0;            // time between profile samples
+  double bin_width = 0.01;               // z-bin width for phi, phi_c, v_x
+  double variance_bin_width = 0.5;       // coarser bins for velocity variances
+  double average_window = 5.0;           // time-average over the final window
+  double kinetic_energy_every = 0.1;     // time series interval
+  double snapshot_every = 0.0;           // 0: no snapshots
+  std::string snapshot_format = "dump";  // "dump" (LAMMPS dump custom) or "xyz" (extended XYZ)
+  bool snapshot_compress = false;        // zstd
+  double bagnold_phi0 = 0.581;
+  double burst_factor = 3.0;  // KE above this many times the robust baseline
+};
+
+struct Manifest {
+  std::string preset;  // empty: none
+  ParticlesSection particles;
+  GeometrySection geometry;
+  core::ContactParams contact;
+  RunSection run;
+  OutputSection output;
+};
+
+// A manifest problem: names the file, the key and what was expected.
+class ManifestError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses and validates; throws ManifestError. Resolution order: the defaults above, then
+// the named preset's values (experiments/presets.hpp), then the manifest's own keys.
+// Messages start with "file:line:col: key: ..." (or "file: ..." for whole-manifest checks).
+Manifest load_manifest(const std::filesystem::path& file);
+Manifest parse_manifest(const std::string& toml_text, const std::string& source_name);
+
+// Whole-manifest checks, run after every key passed its own range check: the contact law
+// (ContactParams::validate), the box size against the interaction range, and the time
+// step against the collision time. Throws ManifestError whose message starts with
+// `source_name`.
+void validate_manifest(const Manifest& m, const std::string& source_name);
+
+// The time-step bound of validate_manifest: dt_max = t_c / 50 with t_c the duration of
+// the fastest collision, between the two smallest fine particles (radius
+// 0.5 * (1 - size_spread), density 1).
+struct StabilityLimit {
+  double collision_time;
+  double dt_max;
+};
+StabilityLimit stability_limit(const Manifest& m);
+
+// The smallest length and width the box may have: twice the largest interaction range,
+// 2 * (2 r_max + 0.5) with r_max = alpha (1 + size_spread) / 2 the largest coarse radius.
+double minimum_box_side(const Manifest& m);
+
+// `m` with `section.key=value` assignments applied in order (`chute fork --set`), each
+// value read as a TOML value (a bare word is taken as a string), then validated as a
+// manifest. Throws ManifestError naming the assignment and the key; `m` is unchanged.
+Manifest with_overrides(const Manifest& m, const std::vector<std::string>& assignments);
+
+// The fully resolved manifest as TOML, one section per table, floats as the shortest
+// decimal that reads back to the same bits: parse_manifest of this text gives `m` again,
+// preset name included (every key is spelled out, so the preset no longer decides any).
+std::string describe(const Manifest& m);
+
+}  // namespace chute::provenance

@@ -1,0 +1,83 @@
+// The initial pile: composition, no overlaps, base coverage, and a settled packing.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "core/simulation.hpp"
+#include "experiments/chute_pile.hpp"
+#include "experiments/chute_setup.hpp"
+
+using namespace chute;
+
+namespace {
+
+double max_overlap(const core::State& s) {
+  const auto& p = s.particles;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      if (p.frozen[i] && p.frozen[j]) continue;
+      double dx = std::fabs(p.position[i].x() - p.position[j].x());
+      double dy = std::fabs(p.position[i].y() - p.position[j].y());
+      dx = std::min(dx, s.box.lx - dx);
+      dy = std::min(dy, s.box.ly - dy);
+      const double dz = p.position[i].z() - p.position[j].z();
+      worst = std::max(worst, p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("the pile has the requested f_c to within one coarse particle", "[experiments][pile]") {
+  for (double alpha : {2.0, 4.0, 6.0}) {
+    for (double fc : {0.1, 0.5, 0.8}) {
+      experiments::PileSpec spec;
+      spec.alpha = alpha;
+      spec.coarse_mass_fraction = fc;
+      spec.length = 30;
+      spec.width = 30;
+      spec.resting_height = 30;
+      const auto n = experiments::block_counts(spec);
+      REQUIRE(n.coarse > 0);
+      const double a3 = alpha * alpha * alpha;
+      const double one_coarse = a3 / (static_cast<double>(n.fine) + n.coarse * a3);
+      INFO("alpha " << alpha << " f_c " << fc);
+      CHECK(std::fabs(experiments::coarse_mass_fraction(n, alpha) - fc) <= one_coarse);
+    }
+  }
+}
+
+TEST_CASE("the built pile has no overlaps among mobile particles and a covered base",
+          "[experiments][pile]") {
+  experiments::PileSpec spec;
+  spec.alpha = 4.0;
+  spec.length = 20;
+  spec.width = 16;
+  spec.resting_height = 8;
+  const auto pile = experiments::build_pile(spec);
+  CHECK(max_overlap(pile.state) <= 0.0);
+  const auto& p = pile.state.particles;
+  double coarse_area = 0.0, smallest = 1e9, largest = 0.0;
+  std::size_t mobile_fine = 0, mobile_coarse = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.frozen[k] && p.species[k] == core::Species::coarse)
+      coarse_area += std::numbers::pi * p.radius[k] * p.radius[k];
+    if (!p.frozen[k] && p.species[k] == core::Species::fine) {
+      ++mobile_fine;
+      smallest = std::min(smallest, 2 * p.radius[k]);
+      largest = std::max(largest, 2 * p.radius[k]);
+      CHECK(p.position[k].z() - p.radius[k] > pile.base_top);
+    }
+    if (!p.frozen[k] && p.species[k] == core::Species::coarse) ++mobile_coarse;
+  }
+  CHECK(mobile_fine == pile.blocks.fine);
+  CHECK(mobile_coarse == pile.blocks.coarse);
+  // base coverage ~28 % (the last coarse sphere overshoots by at most its own area)
+  CHECK(coarse_area / (spec.length * spec.width) ==
+        Approx(0.28).margin(std::numbers::pi * 2.2 * 2.2 / (spec.length * spec.width)));
+  // diameters within +-10 % of the mean
+  CHECK(smallest >= 0.9);
+  CHECK(largest <= 1.1);
+  CHECK(largest - smallest > 0.15);
+}
