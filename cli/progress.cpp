@@ -30,7 +30,7 @@ void Progress::print(std::uint64_t done, const std::string& extra, bool final_li
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
   const double pct = total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100;
-  std::fprintf(stderr, "%s%s %5.1f%%  step %llu/%llu  %.0f steps/s  %.2f M particle-steps/s  %s %s%s",
+  std::fprintf(stderr, "%s%s %5.1f%%  step %llu/%llu  %.0f steps/s  %.2f M particle-steps/s  %s %s%s%s",
                tty_ ? "\r\033[K" : "", label_.c_str(), pct, static_cast<unsigned long long>(done),
                static_cast<unsigned long long>(total_), rate,
                rate * static_cast<double>(particles_) * 1e-6,

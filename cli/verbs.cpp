@@ -9,6 +9,15 @@ int g_exit_code = 0;
 void set_exit_code(int code) { g_exit_code = code; }
 int exit_code() { return g_exit_code; }
 
-void register_verbs(CLI::App& app) { register_run(app); }
+void register_verbs(CLI::App& app) {
+  register_run(app);
+  register_resume(app);
+  register_digest(app);
+  register_log(app);
+  register_manifest(app);
+  register_ls(app);
+  register_plot(app);
+  register_export_lammps(app);
+}
 
 }  // namespace chute::cli

@@ -10,5 +10,12 @@ void set_exit_code(int code);
 int exit_code();
 
 void register_run(CLI::App& app);
+void register_resume(CLI::App& app);
+void register_digest(CLI::App& app);
+void register_log(CLI::App& app);
+void register_manifest(CLI::App& app);
+void register_ls(CLI::App& app);
+void register_plot(CLI::App& app);
+void register_export_lammps(CLI::App& app);
 
 }  // namespace chute::cli

@@ -1,5 +1,7 @@
 #include "core/neighbor_list.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -94,7 +96,8 @@ void NeighborList::build(const Particles& p, const Box& box, double skin) {
 
   // Scans grid g around particle i for partners within r_i + r_j + skin; `accept` filters
   // which partners this scan is responsible for, so each pair is recorded exactly once.
-  auto scan = [&](std::size_t i, const Grid& g, double reach, auto&& accept) {
+  auto scan = [&](std::size_t i, const Grid& g, double reach, auto&& accept,
+                  std::vector<CandidatePair>& out) {
     if (g.items.empty()) return;
     const Vec3& xi = p.position[i];
     const int rx = static_cast<int>(std::ceil(reach / g.cell_x));
@@ -123,20 +126,35 @@ void NeighborList::build(const Particles& p, const Box& box, double skin) {
             const double dz = xi.z() - xj.z();
             const double cut = p.radius[i] + p.radius[j] + skin;
             if (dx * dx + dy * dy + dz * dz < cut * cut)
-              pairs_.push_back({static_cast<std::uint32_t>(i), j});
+              out.push_back({static_cast<std::uint32_t>(i), j});
           }
         }
       }
   };
 
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const int s = static_cast<int>(p.species[i]);
-    // like pairs: each recorded from its lower memory index
-    scan(i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; });
-    // unlike pairs: recorded from the coarse side, scanning the fine grid
-    if (p.species[i] == Species::coarse)
-      scan(i, grids[0], p.radius[i] + rmax[0] + skin, [](std::uint32_t) { return true; });
+  // Each thread collects the pairs of a contiguous range of particles; concatenating the
+  // ranges in thread order gives the same list as a serial scan.
+  const std::size_t n = p.size();
+  const int threads = n > 4096 ? omp_get_max_threads() : 1;
+  std::vector<std::vector<CandidatePair>> found(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    auto& out = found[omp_get_thread_num()];
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const int s = static_cast<int>(p.species[i]);
+      // like pairs: each recorded from its lower memory index
+      scan(i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; },
+           out);
+      // unlike pairs: recorded from the coarse side, scanning the fine grid
+      if (p.species[i] == Species::coarse)
+        scan(i, grids[0], p.radius[i] + rmax[0] + skin, [](std::uint32_t) { return true; }, out);
+    }
   }
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  pairs_.reserve(total);
+  for (const auto& f : found) pairs_.insert(pairs_.end(), f.begin(), f.end());
 }
 
 std::vector<std::size_t> NeighborList::spatial_order(const Particles& p, const Box& box) const {

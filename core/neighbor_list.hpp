@@ -36,13 +36,11 @@ class NeighborList {
   const std::vector<CandidatePair>& pairs() const { return pairs_; }
 
   // A memory order that groups particles by fine-grid cell (z, then y, then x), for
-  // cache locality; computed by the last build.
+  // cache locality.
   std::vector<std::size_t> spatial_order(const Particles& p, const Box& box) const;
 
  private:
   std::vector<CandidatePair> pairs_;
-  std::vector<std::uint32_t> cell_start_;
-  std::vector<std::uint32_t> cell_items_;
 };
 
 }  // namespace chute::core

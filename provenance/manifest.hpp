@@ -51,6 +51,20 @@ struct OutputSection {
   double burst_factor = 3.0;  // KE above this many times the robust baseline
 };
 
+// The start of the run: the built pile (default) or a LAMMPS data file (atom_style sphere).
+// From a data file the settling stage is skipped: the file is taken as the settled (or
+// flowing) start, and the run tilts and flows from it; particles.* and geometry.* then do
+// not describe the start. Type lists are comma-separated LAMMPS types, e.g. "1,3"; the
+// defaults are the types chute export-lammps writes (1 fine, 2 coarse, 3/4 their frozen
+// base). They and the digest only matter when lammps_data is set.
+struct InitialSection {
+  std::string lammps_data;         // path, relative to the manifest's folder; "": build the pile
+  std::string lammps_data_sha256;  // the file's SHA-256, filled when the file is loaded
+  std::string fine_types = "1,3";
+  std::string coarse_types = "2,4";
+  std::string frozen_types = "3,4";
+};
+
 struct Manifest {
   std::string preset;  // empty: none
   ParticlesSection particles;
@@ -58,6 +72,7 @@ struct Manifest {
   core::ContactParams contact;
   RunSection run;
   OutputSection output;
+  InitialSection initial;
 };
 
 // A manifest problem: names the file, the key and what was expected.
@@ -94,6 +109,8 @@ double minimum_box_side(const Manifest& m);
 // `m` with `section.key=value` assignments applied in order (`chute fork --set`), each
 // value read as a TOML value (a bare word is taken as a string), then validated as a
 // manifest. Throws ManifestError naming the assignment and the key; `m` is unchanged.
+// The preset is not re-resolved: `m` already spells out every value, so setting
+// particles.alpha does not move the paper preset's box length (set geometry.length too).
 Manifest with_overrides(const Manifest& m, const std::vector<std::string>& assignments);
 
 // The fully resolved manifest as TOML, one section per table, floats as the shortest

@@ -89,7 +89,9 @@ class TestRng {
   double uniform(double lo, double hi) {
     return lo + (hi - lo) * static_cast<double>(next() >> 11) * 0x1.0p-53;
   }
-  core::Vec3 vec(double lo, double hi) { return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)}; }
+  core::Vec3 vec(double lo, double hi) {
+    return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)};
+  }
 
  private:
   std::uint64_t state_;
@@ -109,9 +111,10 @@ inline core::State varied_state(std::size_t n, std::uint64_t seed) {
     id += 1 + rng.next() % 3;
     const bool coarse = rng.next() % 2 == 1;
     const double r = (coarse ? 1.0 : 0.5) * rng.uniform(0.9, 1.1);
-    const std::size_t i = p.add(id, coarse ? core::Species::coarse : core::Species::fine,
-                                rng.next() % 10 == 0, r, core::sphere_mass(r),
-                                {rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(0, 30)});
+    const std::size_t i =
+        p.add(id, coarse ? core::Species::coarse : core::Species::fine, rng.next() % 10 == 0, r,
+              core::sphere_mass(r),
+              {rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(0, 30)});
     p.velocity[i] = rng.vec(-2, 2);
     p.angular_velocity[i] = rng.vec(-5, 5);
     p.force[i] = rng.vec(-100, 100);

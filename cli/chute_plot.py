@@ -1,0 +1,321 @@
+#!/usr/bin/python3
+"""Plot a chute run's profiles the way the paper shows them.
+
+Usage: chute_plot.py RUN_DIR_OR_H5 [-o OUTDIR]
+
+Reads the run's HDF5 profile file (layout: storage/profiles_h5.hpp) and writes PNGs:
+  phi_c.png               coarse share phi_c(z) and its rolling mean over 2d(1 + alpha)
+  phi.png                 packing density phi(z), phi0 marked
+  vx.png                  flow speed v_x(z) with the least-squares Bagnold profile
+  shear_rate.png          dv_x/dz over z <= 0.9 H with the Bagnold shear rate
+  velocity_variance.png   fine and coarse <dv^2>(z) over z <= 0.8 H
+  segregation_index.png   2 (COM_c - COM_f) / H vs t, raw and normalized
+  kinetic_energy.png      kinetic energy vs t with the detected bursts, and H(t)
+  rdf.png                 g_cc vs r / ((1 + alpha) d), if the run stored one
+and prints each path. Profiles are the run's time average (/summary); for a run still in
+progress (no summary yet) the average is recomputed here the same way over the final
+window of the samples written so far, and the Bagnold fit with it.
+"""
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+FINE = "tab:red"     # the paper's colours: mobile fines red, coarse blue
+COARSE = "tab:blue"
+
+
+def text(value):
+    return value.decode() if isinstance(value, (bytes, np.bytes_)) else str(value)
+
+
+def find_h5(arg):
+    """The profile file: the argument itself, or profiles.h5 / the only .h5 in a run dir."""
+    if os.path.isfile(arg):
+        return arg
+    if not os.path.isdir(arg):
+        sys.exit(f"chute_plot: {arg}: no such file or directory")
+    preferred = os.path.join(arg, "profiles.h5")
+    if os.path.isfile(preferred):
+        return preferred
+    found = sorted(os.path.join(dp, f) for dp, _, fs in os.walk(arg) for f in fs
+                   if f.endswith(".h5"))
+    if len(found) == 1:
+        return found[0]
+    if not found:
+        sys.exit(f"chute_plot: no .h5 profile file under {arg}")
+    sys.exit(f"chute_plot: several .h5 files under {arg}; name one: " + ", ".join(found))
+
+
+def flow_height(phi, edges, threshold=0.35):
+    """Upper edge of the highest bin with phi >= 0.35 (experiments/observables_segregation)."""
+    dense = np.nonzero(phi >= threshold)[0]
+    return float(edges[dense[-1] + 1]) if len(dense) else float("nan")
+
+
+def bagnold_scale(h, phi0, angle_deg, g=1.0):
+    return 2.0 / 3.0 * math.sqrt(phi0 * g * h ** 3 * math.sin(math.radians(angle_deg)))
+
+
+def bagnold_shape(z, h):
+    depth = np.clip(1.0 - z / h, 0.0, 1.0)
+    return 1.0 - depth ** 1.5
+
+
+class Run:
+    """Everything the figures need, from the summary or recomputed from the samples."""
+
+    def __init__(self, path):
+        self.path = path
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            self.run_id = text(a["run_id"])
+            self.alpha = float(a["alpha"])
+            self.fc = float(a["coarse_mass_fraction"])
+            self.angle = float(a["angle_deg"])
+            self.phi0 = float(a["phi0"])
+            self.window = float(a["average_window"])
+            self.z = f["grid/z"][()]
+            self.edges = f["grid/z_edges"][()]
+            self.zv = f["grid/zv"][()]
+            self.t = f["profiles/time"][()]
+            self.series = {k: f[f"series/{k}"][()] for k in
+                           ["flow_height", "segregation_index", "segregation_index_normalized"]}
+            e = f["kinetic_energy"]
+            self.ke = {k: e[k][()] for k in ["time", "translational", "rotational", "total"]}
+            self.bursts = None
+            self.rdf = None
+            if "summary" in f:
+                self._from_summary(f["summary"])
+            elif len(self.t):
+                self._recompute(f["profiles"])
+            else:
+                sys.exit(f"chute_plot: {path} holds no profile samples yet")
+
+    def _from_summary(self, s):
+        names = ["phi", "phi_c", "phi_c_window", "vx", "shear_rate", "var_fine", "var_coarse"]
+        self.avg = {k: s[k][()] for k in names}
+        self.h = float(s.attrs["flow_height"])
+        self.samples = int(s.attrs["samples"])
+        self.span = (float(s.attrs["window_start_time"]), float(s.attrs["window_end_time"]))
+        self.rolling = float(s.attrs["rolling_width"])
+        b = s["bagnold"]
+        self.amplitude = float(b.attrs["amplitude"])
+        self.r2 = float(b.attrs["r_squared"])
+        self.vx_fit = b["vx_fit"][()]
+        bu = s["bursts"]
+        self.bursts = {k: bu[k][()] for k in ["start_time", "peak_time", "end_time",
+                                               "peak_energy", "delta_flow_height"]}
+        if "rdf" in s:
+            self.rdf = {k: s[f"rdf/{k}"][()] for k in ["r", "r_normalized", "g_cc"]}
+
+    def _recompute(self, p):
+        """Mirror of experiments::ProfileAccumulator and fit_bagnold for a running file."""
+        end = self.t[-1]
+        keep = (self.t > end - self.window) if self.window > 0 else np.ones_like(self.t, bool)
+        phi = p["phi"][keep]
+        sum_phi = phi.sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            phi_c = p["phi_coarse"][keep].sum(axis=0) / sum_phi
+            vx = np.nansum(phi * np.where(phi > 0, p["vx"][keep], 0.0), axis=0) / sum_phi
+            var = {}
+            for s in ["fine", "coarse"]:
+                w = p[f"weight_{s}"][keep]
+                v = np.where(w > 0, p[f"var_{s}"][keep], 0.0)
+                var[s] = (w * v).sum(axis=0) / w.sum(axis=0)
+        vx[sum_phi == 0] = np.nan
+        phi_c[sum_phi == 0] = np.nan
+        self.avg = {"phi": phi.mean(axis=0), "phi_c": phi_c, "vx": vx,
+                    "shear_rate": np.gradient(vx, self.z), "var_fine": var["fine"],
+                    "var_coarse": var["coarse"]}
+        self.rolling = 2.0 * (1.0 + self.alpha)
+        half = int(math.floor(0.5 * self.rolling / (self.z[1] - self.z[0]) + 1e-9))
+        roll = np.full_like(phi_c, np.nan)
+        for k in np.nonzero(np.isfinite(phi_c))[0]:
+            roll[k] = np.nanmean(phi_c[max(0, k - half):k + half + 1])
+        self.avg["phi_c_window"] = roll
+        self.samples = int(keep.sum())
+        limited = 0 < self.window <= end  # as experiments::summarize reports the window
+        self.span = (float(end - self.window) if limited else float(self.t[0]), float(end))
+        self.h = flow_height(self.avg["phi"], self.edges)
+        use = (self.z >= 0) & (self.z <= self.h) & np.isfinite(vx)
+        basis = bagnold_scale(self.h, self.phi0, self.angle) * bagnold_shape(self.z, self.h)
+        self.amplitude = float(np.dot(basis[use], vx[use]) / np.dot(basis[use], basis[use]))
+        resid = vx[use] - self.amplitude * basis[use]
+        self.r2 = 1.0 - float(np.sum(resid ** 2) / np.sum((vx[use] - vx[use].mean()) ** 2))
+        self.vx_fit = np.where((self.z >= 0) & (self.z <= self.h), self.amplitude * basis, np.nan)
+
+    def title(self):
+        rid = self.run_id if len(self.run_id) <= 16 else self.run_id[:12] + "..."
+        return (f"run {rid}: $\\alpha$ = {self.alpha:g}, $f_c$ = {self.fc:g}, "
+                f"$\\theta$ = {self.angle:g}$^\\circ$")
+
+    def average_label(self):
+        return (f"average of {self.samples} samples, "
+                f"{self.span[0]:g} < t $\\leq$ {self.span[1]:g}")
+
+
+def profile_axes(run, xlabel, z_max_fraction=1.05):
+    fig, ax = plt.subplots(figsize=(5.0, 6.0), constrained_layout=True)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("$z / H$")
+    ax.set_ylim(0.0, z_max_fraction)
+    ax.set_title(run.title() + "\n" + run.average_label(), fontsize=9)
+    ax.grid(alpha=0.3)
+    return fig, ax
+
+
+def save(fig, outdir, name, written):
+    path = os.path.join(outdir, name)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    written.append(path)
+
+
+def plot_phi_c(run, outdir, written):
+    fig, ax = profile_axes(run, "$\\phi_c$")
+    zh = run.z / run.h
+    ax.plot(run.avg["phi_c"], zh, color=COARSE, lw=0.8, label="$\\phi_c(z)$")
+    ax.plot(run.avg["phi_c_window"], zh, color="k", lw=1.6,
+            label=f"rolling mean, width $2d(1+\\alpha)$ = {run.rolling:g}$d$")
+    ax.set_xlim(-0.02, 1.02)
+    ax.legend(loc="lower right", fontsize=8)
+    save(fig, outdir, "phi_c.png", written)
+
+
+def plot_phi(run, outdir, written):
+    fig, ax = profile_axes(run, "$\\phi$")
+    ax.plot(run.avg["phi"], run.z / run.h, color="k", lw=0.8, label="$\\phi(z)$")
+    ax.axvline(run.phi0, color="gray", ls=":", lw=1.5, label=f"$\\phi_0$ = {run.phi0:g}")
+    ax.axvline(0.35, color="gray", ls="--", lw=0.8, label="0.35 (defines $H$)")
+    ax.set_xlim(0.0, 1.0)
+    ax.legend(loc="lower left", fontsize=8)
+    save(fig, outdir, "phi.png", written)
+
+
+def plot_vx(run, outdir, written):
+    fig, ax = profile_axes(run, "$v_x$ [$\\sqrt{gd}$]")
+    zh = run.z / run.h
+    ax.plot(run.avg["vx"], zh, color="k", lw=1.0, label="$v_x(z)$")
+    ax.plot(run.vx_fit, zh, color="tab:green", ls="--", lw=1.5,
+            label=f"Bagnold, $A_{{Bag}}$ = {run.amplitude:.4g} $d^{{-1}}$, $R^2$ = {run.r2:.4f}")
+    ax.set_xlim(left=min(0.0, np.nanmin(run.avg["vx"])))
+    ax.legend(loc="upper left", fontsize=8)
+    save(fig, outdir, "vx.png", written)
+
+
+def plot_shear_rate(run, outdir, written):
+    fig, ax = profile_axes(run, "$\\dot\\gamma = dv_x/dz$ [$\\sqrt{g/d}$]", 0.9)
+    zh = run.z / run.h
+    bulk = zh <= 0.9  # the paper omits the top 10 % to show the bulk
+    ax.plot(run.avg["shear_rate"][bulk], zh[bulk], color="k", lw=0.6, label="$dv_x/dz$")
+    scale = run.amplitude * math.sqrt(run.phi0 * run.h * math.sin(math.radians(run.angle)))
+    ax.plot(scale * np.sqrt(np.clip(1.0 - zh[bulk], 0.0, 1.0)), zh[bulk], color="tab:green",
+            ls=":", lw=1.8, label="Bagnold $A\\sqrt{\\phi_0 g H \\sin\\theta}(1-z/H)^{1/2}$")
+    ax.legend(loc="upper right", fontsize=8)
+    save(fig, outdir, "shear_rate.png", written)
+
+
+def plot_variance(run, outdir, written):
+    fig, ax = profile_axes(run, "$\\langle \\delta v^2 \\rangle$ [$gd$], x + y + z", 0.8)
+    zh = run.zv / run.h
+    low = zh <= 0.8  # the paper's Fig. 11 range, away from the surface
+    ax.plot(run.avg["var_fine"][low], zh[low], color=FINE, marker=".", lw=1.0, label="fine")
+    ax.plot(run.avg["var_coarse"][low], zh[low], color=COARSE, marker=".", lw=1.0, label="coarse")
+    ax.set_xscale("log")
+    ax.legend(loc="upper right", fontsize=8)
+    save(fig, outdir, "velocity_variance.png", written)
+
+
+def plot_segregation(run, outdir, written):
+    fig, ax = plt.subplots(figsize=(7.0, 4.0), constrained_layout=True)
+    ax.plot(run.t, run.series["segregation_index_normalized"], color="k", marker="o", ms=3,
+            label="normalized to its $t = 0$ value")
+    ax.plot(run.t, run.series["segregation_index"], color="gray", ls="--", lw=1.0,
+            label="raw $2(COM_c - COM_f)/H$")
+    ax.axhline(0.0, color="gray", lw=0.5)
+    ax.set_xlabel("$t$ [$\\sqrt{d/g}$]")
+    ax.set_ylabel("segregation index")
+    ax.set_ylim(-1.1, 1.1)
+    ax.set_title(run.title(), fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    save(fig, outdir, "segregation_index.png", written)
+
+
+def plot_energy(run, outdir, written):
+    fig, (ax, axh) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True,
+                                  constrained_layout=True, height_ratios=[2, 1])
+    ke = run.ke
+    ax.plot(ke["time"], ke["total"], color="k", lw=0.7, label="total")
+    ax.plot(ke["time"], ke["rotational"], color="tab:purple", lw=0.6, label="rotational")
+    n = 0 if run.bursts is None else len(run.bursts["start_time"])
+    for i in range(n):
+        b = run.bursts
+        for a in (ax, axh):
+            a.axvspan(b["start_time"][i], b["end_time"][i], color="tab:orange", alpha=0.3,
+                      label="burst" if (i == 0 and a is ax) else None)
+        ax.plot(b["peak_time"][i], b["peak_energy"][i], "v", color="tab:orange")
+        ax.annotate(f"$\\Delta H$ = {b['delta_flow_height'][i]:+.2f}",
+                    (b["peak_time"][i], b["peak_energy"][i]), textcoords="offset points",
+                    xytext=(4, 4), fontsize=7)
+    ax.set_ylabel("kinetic energy [$mgd$]")
+    ax.set_yscale("log")
+    ax.set_title(run.title() + (f": {n} bursts" if run.bursts is not None
+                                else ": bursts not yet detected"), fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    axh.plot(run.t, run.series["flow_height"], color="k", marker=".", lw=1.0)
+    axh.set_xlabel("$t$ [$\\sqrt{d/g}$]")
+    axh.set_ylabel("$H$ [$d$]")
+    axh.grid(alpha=0.3)
+    save(fig, outdir, "kinetic_energy.png", written)
+
+
+def plot_rdf(run, outdir, written):
+    if run.rdf is None:
+        return
+    fig, ax = plt.subplots(figsize=(6.0, 4.0), constrained_layout=True)
+    ax.plot(run.rdf["r_normalized"], run.rdf["g_cc"], color=COARSE, lw=1.0)
+    for k in (1.0, (2.0 + run.alpha) / (1.0 + run.alpha)):
+        ax.axvline(k, color="gray", ls=":", lw=0.8)
+    ax.axhline(1.0, color="gray", lw=0.5)
+    ax.set_xlabel("$r / ((1 + \\alpha) d)$")
+    ax.set_ylabel("$g_{cc}(r)$")
+    ax.set_title(run.title() + "\ncoarse-coarse RDF (dotted: $(1+\\alpha)d$, $(2+\\alpha)d$)",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    save(fig, outdir, "rdf.png", written)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", help="run directory or its HDF5 profile file")
+    parser.add_argument("-o", "--outdir", help="where to write the PNGs "
+                        "(default: plots/ next to the profile file)")
+    args = parser.parse_args()
+    path = find_h5(args.run)
+    outdir = args.outdir or os.path.join(os.path.dirname(os.path.abspath(path)), "plots")
+    os.makedirs(outdir, exist_ok=True)
+    run = Run(path)
+    if not (run.h > 0):
+        sys.exit(f"chute_plot: {path}: no bin reaches phi >= 0.35, no flow height")
+    written = []
+    for plot in (plot_phi_c, plot_phi, plot_vx, plot_shear_rate, plot_variance,
+                 plot_segregation, plot_energy, plot_rdf):
+        plot(run, outdir, written)
+    for p in written:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

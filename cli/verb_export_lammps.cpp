@@ -1,0 +1,137 @@
+// chute export-lammps MANIFEST.toml [--steps N] -o DIR: the manifest's chute as LAMMPS
+// files. Builds the pile, settles and tilts it as `chute run` does (or starts from the
+// manifest's [initial] lammps_data), runs N flowing steps, then writes DIR/state.data
+// (positions, image flags, velocities, spins at %.17g; types 1 fine, 2 coarse, 3 fine base,
+// 4 coarse base) and DIR/in.chute, an input for Debian's LAMMPS with the same model.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "cli/progress.hpp"
+#include "cli/verbs.hpp"
+#include "core/simulation.hpp"
+#include "experiments/chute_pile.hpp"
+#include "experiments/chute_setup.hpp"
+#include "provenance/manifest.hpp"
+#include "storage/lammps_data.hpp"
+#include "storage/lammps_input.hpp"
+
+namespace chute::cli {
+
+namespace {
+
+struct ExportOptions {
+  std::string manifest;
+  std::string out_dir;
+  long long steps = 0;
+  int threads = 0;
+  long long lammps_steps = 1000;
+  long long dump_every = 0;
+};
+
+// The manifest's starting state, settled: the built pile after the settling stage, or the
+// data file of [initial] as it is (a data file is taken as an already settled start).
+core::Simulation settled_start(const provenance::Manifest& m, const std::string& manifest_path) {
+  if (!m.initial.lammps_data.empty()) {
+    const auto path = storage::resolve_lammps_data_path(manifest_path, m.initial.lammps_data);
+    const storage::TypeMap types =
+        storage::type_map(m.initial.fine_types, m.initial.coarse_types, m.initial.frozen_types);
+    storage::LammpsStart start =
+        storage::load_lammps_start(path, types, m.initial.lammps_data_sha256);
+    std::fprintf(stderr, "start: %zu particles from %s (sha256 %s), settling skipped\n",
+                 start.state.particles.size(), path.string().c_str(), start.sha256.c_str());
+    core::Simulation sim(start.state, experiments::simulation_params(m, /*tilted=*/true));
+    sim.evaluate_forces();
+    return sim;
+  }
+  experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m));
+  const std::size_t n = pile.state.particles.size();
+  const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
+  std::fprintf(stderr, "pile: %zu particles (%llu base, %llu fine, %llu coarse)\n", n,
+               static_cast<unsigned long long>(pile.base_count),
+               static_cast<unsigned long long>(pile.blocks.fine),
+               static_cast<unsigned long long>(pile.blocks.coarse));
+  core::Simulation sim(pile.state, experiments::simulation_params(m, /*tilted=*/false));
+  sim.evaluate_forces();
+  const auto settle_max = static_cast<std::uint64_t>(std::llround(m.run.settle_max_time / m.run.dt));
+  Progress bar("settling", settle_max, n);
+  const auto report = experiments::settle(sim, m, mobile, [&](std::uint64_t s, double ke) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "KE/particle %.3g", ke);
+    bar.update(s, buf);
+  });
+  std::fprintf(stderr, "\nsettled after %llu steps (KE/particle %.3g%s)\n",
+               static_cast<unsigned long long>(report.steps), report.kinetic_energy_per_particle,
+               report.converged ? "" : ", stopped at settle_max_time");
+  sim.set_params(experiments::simulation_params(m, /*tilted=*/true));
+  return sim;
+}
+
+int export_lammps(const ExportOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  if (o.steps < 0 || o.lammps_steps < 0 || o.dump_every < 0)
+    throw std::invalid_argument("export-lammps: step counts must be >= 0");
+  const provenance::Manifest m = provenance::load_manifest(o.manifest);
+  core::Simulation sim = settled_start(m, o.manifest);
+
+  const auto flow = static_cast<std::uint64_t>(o.steps);
+  Progress bar("flowing", flow, sim.particles().size());
+  for (std::uint64_t done = 0; done < flow;) {
+    const std::uint64_t k = std::min<std::uint64_t>(200, flow - done);
+    sim.advance(k);
+    done += k;
+    bar.update(done, "");
+  }
+  if (flow > 0) bar.finish("");
+
+  const std::filesystem::path dir(o.out_dir);
+  std::filesystem::create_directories(dir);
+  const core::State state = sim.state();
+  char title[256];
+  std::snprintf(title, sizeof title,
+                "Chute state from %s at step %llu (export-lammps); ids = Chute id + 1",
+                std::filesystem::path(o.manifest).filename().string().c_str(),
+                static_cast<unsigned long long>(state.step));
+  storage::write_lammps_data(dir / "state.data", state, title);
+
+  const core::SimulationParams sp = experiments::simulation_params(m, /*tilted=*/true);
+  storage::LammpsModel model;
+  model.contact = sp.contact;
+  model.dt = sp.dt;
+  model.angle_deg = m.run.angle_deg;
+  model.wall_z = sp.wall_z;
+  storage::LammpsInputOptions lo;
+  lo.steps = static_cast<std::uint64_t>(o.lammps_steps);
+  lo.skin = sp.skin;
+  lo.dump_every = static_cast<std::uint64_t>(o.dump_every);
+  storage::write_lammps_input(dir / "in.chute", model, lo);
+  std::printf("wrote %s and %s (%zu particles, step %llu)\n", (dir / "state.data").c_str(),
+              (dir / "in.chute").c_str(), state.particles.size(),
+              static_cast<unsigned long long>(state.step));
+  return 0;
+}
+
+}  // namespace
+
+void register_export_lammps(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "export-lammps",
+      "Build, settle and tilt a manifest's chute, flow N steps, write state.data + in.chute");
+  auto o = std::make_shared<ExportOptions>();
+  cmd->add_option("manifest", o->manifest, "Manifest (TOML)")->required();
+  cmd->add_option("-o,--output", o->out_dir, "Folder for state.data and in.chute")->required();
+  cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--lammps-steps", o->lammps_steps,
+                  "`run` length written into in.chute (default 1000; lmp -var steps N overrides)");
+  cmd->add_option("--dump-every", o->dump_every,
+                  "in.chute dumps x, v, omega, f, torque every N steps (default 0: no dump)");
+  cmd->callback([o] { set_exit_code(export_lammps(*o)); });
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,47 @@
+// chute resume RUN [--until T]: continue a run from its latest checkpoint.
+#include <omp.h>
+
+#include <cstdio>
+
+#include "cli/driver_progress.hpp"
+#include "cli/store_option.hpp"
+#include "cli/verbs.hpp"
+#include "provenance/run_driver.hpp"
+
+namespace chute::cli {
+
+namespace {
+
+struct ResumeOptions {
+  std::string run;
+  std::optional<std::string> store;
+  std::optional<double> until;
+  int threads = 0;
+};
+
+int resume(const ResumeOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  storage::RunStore store = open_store(o.store);
+  const std::string id = store.resolve_run(o.run);
+  provenance::DriverOptions d = terminal_driver_options();
+  d.until_flow_time = o.until;
+  const auto r = provenance::resume_run(store, id, d);
+  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
+              static_cast<unsigned long long>(r.step));
+  std::printf("digest %s\n", r.digest.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_resume(CLI::App& app) {
+  auto* cmd = app.add_subcommand("resume", "Continue a run from its latest checkpoint");
+  auto o = std::make_shared<ResumeOptions>();
+  cmd->add_option("run", o->run, "Run id or a unique prefix of at least 6 hex digits")->required();
+  add_store_option(cmd, o->store);
+  cmd->add_option("--until", o->until, "Stop at this flow time (default: the run's duration)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->callback([o] { set_exit_code(resume(*o)); });
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,48 @@
+// Time averages of profiles over a window of samples (the paper: every 200 tau, averaged
+// over the final 2000 tau).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "experiments/observables.hpp"
+
+namespace chute::experiments {
+
+// The samples that belong to "the final `width` of the run ending at end_step": those
+// with end_step - width_steps < step <= end_step. The start is exclusive so a window of
+// 2000 tau sampled every 200 tau holds 10 samples, each standing for its own 200 tau.
+// Kept in steps, not times, so the boundary test is exact. width_steps == 0 means no
+// limit (every sample up to end_step).
+struct AveragingWindow {
+  std::uint64_t end_step = 0;
+  std::uint64_t width_steps = 0;
+
+  static AveragingWindow from_time(std::uint64_t end_step, double width, double dt);
+  bool contains(std::uint64_t step) const;
+};
+
+// Averages profiles as ratios of sums over the samples, i.e. the area-weighted definitions
+// of profiles.hpp extended over time as well as over x and y:
+//   phi, phi_fine, phi_coarse, weights: plain means over samples;
+//   phi_c = sum phi_coarse / sum phi;  v = sum (phi v) / sum phi;
+//   var_s = sum (weight_s var_s) / sum weight_s  (each sample's variance about its own
+//           bin mean, pooled; bin-mean drift between samples is not counted as variance);
+//   shear_rate = central differences of the averaged v_x.
+// A bin that is empty in some samples is averaged over the samples where it is not, with
+// their weights, so nothing is NaN unless the bin was empty throughout.
+class ProfileAccumulator {
+ public:
+  void add(const Profile& p);
+  std::size_t count() const { return count_; }
+  // Throws std::logic_error if no sample was added.
+  Profile mean() const;
+
+ private:
+  std::size_t count_ = 0;
+  Profile sum_;  // sums as described above, on the first sample's grids
+  std::vector<double> sum_phi_v_[3];
+  std::vector<double> var_weight_[2];
+};
+
+}  // namespace chute::experiments

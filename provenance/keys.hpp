@@ -1,0 +1,53 @@
+// The manifest's key registry: every parameter a manifest can set, by full dotted key.
+//
+// One table drives the TOML reader, the `--set` overrides, the canonical form and its
+// parser, so a key added to the Manifest struct and to this table is read, validated,
+// hashed and round-tripped everywhere at once.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "provenance/manifest.hpp"
+
+namespace chute::provenance {
+
+// A parameter value. Floats are doubles; the only integer (the seed) is unsigned.
+using Value = std::variant<double, std::uint64_t, std::string, bool>;
+
+enum class ValueKind { Float, Integer, String, Boolean };
+
+struct KeyInfo {
+  std::string_view key;  // "run.dt"
+  ValueKind kind;
+  std::string_view expected;  // "a float > 0": completes "expected ..." in messages
+};
+
+// Every key, sorted by full dotted key (the canonical order).
+const std::vector<KeyInfo>& manifest_keys();
+
+// Null if `key` is not a manifest key.
+const KeyInfo* find_key(std::string_view key);
+
+// The value of `key` in `m`; `key` must be a manifest key (else std::out_of_range).
+Value get_value(const Manifest& m, std::string_view key);
+
+// Checks kind and range, then stores the value. Returns an empty string on success, else
+// the problem as "expected <...>, got <...>" (the caller adds file and key). A -0.0 is
+// stored as +0.0 so the two spellings of zero give one run id.
+std::string set_value(Manifest& m, std::string_view key, const Value& value);
+
+// "float 0.001", "integer 3", "string \"abc\"", "boolean true": the "got" part of messages.
+std::string describe_value(const Value& v);
+
+// A TOML basic string: quotes, with \" \\ and \u00XX for control characters.
+std::string quote(const std::string& s);
+
+// Shortest decimal text that reads back as the same double (std::to_chars).
+std::string format_float(double v);
+
+}  // namespace chute::provenance

@@ -1,0 +1,184 @@
+// Reading a TOML manifest: syntax, known keys, kinds and ranges, preset resolution.
+#include "provenance/manifest.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "experiments/presets.hpp"
+#include "provenance/keys.hpp"
+#include "provenance/toml_value.hpp"
+
+namespace chute::provenance {
+namespace {
+
+// Collects every key-level problem so one run of the reader reports all of them, in file
+// order (toml++ hands tables over sorted by key, not as written).
+class Problems {
+ public:
+  void add(const toml::source_region& where, std::string text) {
+    lines_.push_back({where.begin.line, where.begin.column, std::move(text)});
+  }
+  void throw_if_any() {
+    if (lines_.empty()) return;
+    std::stable_sort(lines_.begin(), lines_.end(), [](const Line& a, const Line& b) {
+      return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+    });
+    std::string msg;
+    for (const auto& l : lines_) msg += (msg.empty() ? "" : "\n") + l.text;
+    throw ManifestError(msg);
+  }
+
+ private:
+  struct Line {
+    toml::source_index line, column;
+    std::string text;
+  };
+  std::vector<Line> lines_;
+};
+
+struct UserValue {
+  std::string key;
+  Value value;
+  toml::source_region region;
+  std::string where;  // "file:line:col"
+};
+
+std::set<std::string> section_names() {
+  std::set<std::string> s;
+  for (const auto& k : manifest_keys()) s.emplace(k.key.substr(0, k.key.find('.')));
+  return s;
+}
+
+std::string keys_of_section(const std::string& section) {
+  std::string out;
+  for (const auto& k : manifest_keys())
+    if (k.key.substr(0, k.key.find('.')) == section)
+      out += (out.empty() ? "" : ", ") + std::string(k.key.substr(section.size() + 1));
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// The paper preset's box depends on alpha, which the manifest itself may set.
+double alpha_for_preset(const std::string& preset, const std::vector<UserValue>& user) {
+  Manifest probe;
+  for (const auto& u : user)
+    if (u.key == "particles.alpha" && set_value(probe, u.key, u.value).empty())
+      return probe.particles.alpha;
+  for (const auto& e : experiments::preset_overrides(preset, probe.particles.alpha))
+    if (e.key == "particles.alpha" && set_value(probe, e.key, e.value).empty())
+      return probe.particles.alpha;
+  return probe.particles.alpha;
+}
+
+}  // namespace
+
+Manifest parse_manifest(const std::string& toml_text, const std::string& source_name) {
+  toml::table doc;
+  try {
+    doc = toml::parse(toml_text, std::string_view(source_name));
+  } catch (const toml::parse_error& e) {
+    throw ManifestError(location(source_name, e.source()) +
+                        ": TOML syntax error: " + std::string(e.description()));
+  }
+
+  Problems problems;
+  std::optional<std::string> preset;  // `preset = ""` is a mistake, not "no preset"
+  std::string preset_where;
+  std::vector<UserValue> user;
+  const std::set<std::string> sections = section_names();
+
+  for (auto&& [name, node] : doc) {
+    const std::string where = location(source_name, name.source());
+    const std::string top = std::string(name.str());
+    if (top == "preset") {
+      if (auto* s = node.as_string()) {
+        preset = s->get();
+        preset_where = where;
+      } else {
+        auto v = value_of(node, ValueKind::String);
+        const std::string got = std::holds_alternative<Value>(v)
+                                    ? describe_value(std::get<Value>(v))
+                                    : std::get<std::string>(v);
+        problems.add(name.source(), where + ": preset: expected a string naming a preset (" +
+                                        join(experiments::preset_names()) + "), got " + got);
+      }
+      continue;
+    }
+    if (!sections.count(top)) {
+      problems.add(name.source(), where + ": unknown key " + top +
+                                      " (known: preset and the sections [" +
+                                      join({sections.begin(), sections.end()}) + "])");
+      continue;
+    }
+    const toml::table* table = node.as_table();
+    if (!table) {
+      problems.add(name.source(), where + ": " + top + ": expected a table [" + top + "]");
+      continue;
+    }
+    for (auto&& [key, value_node] : *table) {
+      const std::string full = top + "." + std::string(key.str());
+      const std::string at = location(source_name, key.source());
+      const KeyInfo* info = find_key(full);
+      if (!info) {
+        problems.add(key.source(), at + ": unknown key " + full + " (known in [" + top +
+                                       "]: " + keys_of_section(top) + ")");
+        continue;
+      }
+      auto v = value_of(value_node, info->kind);
+      if (auto* got = std::get_if<std::string>(&v)) {
+        problems.add(key.source(), at + ": " + full + ": expected " + std::string(info->expected) +
+                                       ", got " + *got);
+        continue;
+      }
+      // Ranges are per key, so check them now and report them with the unknown keys.
+      Manifest scratch;
+      if (std::string p = set_value(scratch, full, std::get<Value>(v)); !p.empty()) {
+        problems.add(key.source(), at + ": " + full + ": " + p);
+        continue;
+      }
+      user.push_back({full, std::get<Value>(std::move(v)), key.source(), at});
+    }
+  }
+  problems.throw_if_any();
+
+  Manifest m;
+  if (preset) {
+    const std::string& name = *preset;
+    if (!experiments::is_preset(name))
+      throw ManifestError(preset_where + ": preset: unknown preset \"" + name +
+                          "\" (known: " + join(experiments::preset_names()) + ")");
+    m.preset = name;
+    for (const auto& e : experiments::preset_overrides(name, alpha_for_preset(name, user))) {
+      // A preset is code, so a bad value is a bug here; still say exactly where.
+      if (std::string p = set_value(m, e.key, e.value); !p.empty())
+        throw ManifestError(preset_where + ": preset \"" + name + "\" sets " + e.key + ": " + p);
+    }
+  }
+  for (const auto& u : user)
+    if (std::string p = set_value(m, u.key, u.value); !p.empty())
+      problems.add(u.region, u.where + ": " + u.key + ": " + p);
+  problems.throw_if_any();
+
+  validate_manifest(m, source_name);
+  return m;
+}
+
+Manifest load_manifest(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ManifestError(file.string() + ": cannot open the manifest");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ManifestError(file.string() + ": cannot read the manifest");
+  return parse_manifest(text.str(), file.string());
+}
+
+}  // namespace chute::provenance

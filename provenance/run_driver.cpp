@@ -1,0 +1,296 @@
+#include "provenance/run_driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "core/digest.hpp"
+#include "core/simulation.hpp"
+#include "experiments/chute_pile.hpp"
+#include "experiments/chute_setup.hpp"
+#include "experiments/observables_energy.hpp"
+#include "experiments/observables_segregation.hpp"
+#include "experiments/observables_summary.hpp"
+#include "experiments/profiles.hpp"
+#include "experiments/rdf.hpp"
+#include "provenance/build_info.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/run_schedule.hpp"
+#include "storage/checkpoint.hpp"
+#include "storage/profiles_h5.hpp"
+#include "storage/snapshot_writer.hpp"
+
+namespace chute::provenance {
+
+namespace {
+
+constexpr const char* kFlowStartCounter = "flow_start_step";
+
+// The z range of every profile of a run: fixed from the manifest so all samples share one
+// grid. Flowing piles dilate by 10-20 %; 1.8x the resting height leaves room to spare.
+experiments::ProfileGrid profile_grid(const Manifest& m) {
+  experiments::ProfileGrid g;
+  g.z_min = 0.0;
+  g.z_max = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
+  g.bin_width = m.output.bin_width;
+  g.variance_bin_width = m.output.variance_bin_width;
+  return g;
+}
+
+storage::ProfilesMeta profiles_meta(const Manifest& m, const std::string& run_id,
+                                    const core::Box& box) {
+  storage::ProfilesMeta meta;
+  meta.run_id = run_id;
+  meta.alpha = m.particles.alpha;
+  meta.coarse_mass_fraction = m.particles.coarse_mass_fraction;
+  meta.angle_deg = m.run.angle_deg;
+  meta.phi0 = m.output.bagnold_phi0;
+  meta.box_lx = box.lx;
+  meta.box_ly = box.ly;
+  meta.dt = m.run.dt;
+  meta.profile_every = m.output.profile_every;
+  meta.kinetic_energy_every = m.output.kinetic_energy_every;
+  meta.average_window = m.output.average_window;
+  meta.grid = profile_grid(m);
+  return meta;
+}
+
+storage::SnapshotOptions snapshot_options(const Manifest& m) {
+  storage::SnapshotOptions o;
+  o.format = storage::parse_snapshot_format(m.output.snapshot_format);
+  o.compress = m.output.snapshot_compress;
+  return o;
+}
+
+class Execution {
+ public:
+  Execution(storage::RunStore& store, storage::ActiveRun run, Manifest manifest,
+            const DriverOptions& options)
+      : store_(store), run_(std::move(run)), m_(std::move(manifest)), options_(options) {}
+
+  RunResult execute() {
+    const storage::RunStatus status = run_.status();
+    if (status.finished) {
+      notice("run " + run_.id() + " is already finished at step " +
+             std::to_string(status.finished_at->step));
+      return {run_.id(), status.finished_at->step, status.finished_at->digest, true};
+    }
+    if (status.latest_checkpoint) {
+      restore(*status.latest_checkpoint);
+    } else {
+      build_and_settle();
+    }
+    flow();
+    return result_;
+  }
+
+ private:
+  void notice(const std::string& text) {
+    if (options_.notice) options_.notice(text);
+  }
+
+  void build_and_settle() {
+    experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m_));
+    const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
+    notice("pile: " + std::to_string(pile.state.particles.size()) + " particles (" +
+           std::to_string(pile.base_count) + " base, " + std::to_string(pile.blocks.fine) +
+           " fine, " + std::to_string(pile.blocks.coarse) + " coarse), f_c = " +
+           std::to_string(experiments::coarse_mass_fraction(pile.blocks, m_.particles.alpha)));
+    sim_.emplace(pile.state, experiments::simulation_params(m_, /*tilted=*/false));
+    sim_->evaluate_forces();
+    const auto settle_end = static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
+    const auto report = experiments::settle(*sim_, m_, mobile, [&](std::uint64_t s, double ke) {
+      progress("settling", s, 0, settle_end, ke);
+    });
+    notice("settled after " + std::to_string(report.steps) + " steps" +
+           (report.converged ? "" : " (kinetic energy still above threshold at settle_max_time)"));
+    // Tilting is a change of gravity only; the forces of the last settling step stay the
+    // state's forces, exactly as in a checkpoint taken here.
+    sim_->set_params(experiments::simulation_params(m_, /*tilted=*/true));
+    schedule_.emplace(m_, sim_->step_count());
+    const auto path = run_.profiles_path();
+    writer_.emplace(storage::ProfilesWriter::create(path, profiles_meta(m_, run_.id(), sim_->box())));
+    record(sim_->step_count());
+    last_checkpoint_step_ = sim_->step_count();
+    checkpoint(sim_->step_count());
+  }
+
+  void restore(const storage::CheckpointRef& ref) {
+    storage::Counters counters;
+    core::State state = storage::read_checkpoint(store_.objects(), ref.address, &counters);
+    const auto it = counters.find(kFlowStartCounter);
+    if (it == counters.end())
+      throw std::runtime_error("checkpoint " + ref.address + " lacks the " + kFlowStartCounter +
+                               " counter");
+    const std::string digest = core::to_hex(core::state_digest(state));
+    if (digest != ref.digest)
+      throw std::runtime_error("checkpoint " + ref.address + " has digest " + digest +
+                               " but the event log recorded " + ref.digest);
+    sim_.emplace(state, experiments::simulation_params(m_, /*tilted=*/true));
+    schedule_.emplace(m_, it->second);
+    writer_.emplace(storage::ProfilesWriter::resume(run_.profiles_path(), ref.step));
+    normalizer_.reference = writer_->segregation_reference();
+    last_checkpoint_step_ = ref.step;
+    notice("resuming run " + run_.id() + " from its checkpoint at step " + std::to_string(ref.step) +
+           " (flow time " + std::to_string(schedule_->flow_time(ref.step, m_.run.dt)) + ")");
+  }
+
+  void flow() {
+    const RunSchedule& sch = *schedule_;
+    std::uint64_t stop = sch.end_step;
+    if (options_.until_flow_time)
+      stop = std::min(stop, sch.flow_start_step + static_cast<std::uint64_t>(std::llround(
+                                                      *options_.until_flow_time / m_.run.dt)));
+    if (options_.max_flow_steps) stop = std::min(stop, sim_->step_count() + *options_.max_flow_steps);
+    const std::uint64_t begin = sim_->step_count();
+    constexpr std::uint64_t kProgressChunk = 500;
+    while (sim_->step_count() < stop) {
+      const std::uint64_t now = sim_->step_count();
+      const std::uint64_t target =
+          std::min({sch.next_event(now, stop), stop, now + kProgressChunk});
+      sim_->advance(target - now);
+      progress("flowing", target, begin, stop, -1.0);
+      if (target == sch.end_step || target == stop || sch.next_event(now, stop) == target) {
+        record(target);
+        if (sch.is_checkpoint_step(target)) checkpoint(target);
+      }
+    }
+    const std::uint64_t step = sim_->step_count();
+    if (step == sch.end_step) {
+      finish();
+    } else {
+      // An early stop leaves a resumable run: make sure its end is a checkpoint.
+      if (last_checkpoint_step_ != step) checkpoint(step);
+      writer_->close();
+      result_ = {run_.id(), step, last_digest_, false};
+    }
+  }
+
+  // Profile, kinetic energy and snapshot samples due at `step`, from the canonical state
+  // (id order), so their bits do not depend on the engine's memory order.
+  void record(std::uint64_t step) {
+    const RunSchedule& sch = *schedule_;
+    const bool profile = sch.is_profile_step(step), energy = sch.is_kinetic_energy_step(step),
+               snapshot = sch.is_snapshot_step(step);
+    if (!profile && !energy && !snapshot) return;
+    const core::State st = sim_->state();
+    const double t = sch.flow_time(step, m_.run.dt);
+    if (profile) {
+      experiments::TimedProfile sample;
+      sample.step = step;
+      sample.time = t;
+      sample.profile = experiments::compute_profile(st.particles, st.box, writer_->meta().grid);
+      const double h = experiments::flow_height(sample.profile);
+      sample.segregation = normalizer_.apply(experiments::segregation(st.particles, h));
+      writer_->append_profile(sample);
+    }
+    if (energy) writer_->append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
+    if (snapshot) {
+      const auto opts = snapshot_options(m_);
+      const auto dir = run_.directory() / "snapshots";
+      std::filesystem::create_directories(dir);
+      storage::write_snapshot(dir / storage::snapshot_file_name(step, opts), st.particles, st.box,
+                              step, t, opts);
+    }
+  }
+
+  void checkpoint(std::uint64_t step) {
+    const core::State st = sim_->state();
+    const std::string digest = core::to_hex(core::state_digest(st));
+    const storage::Counters counters{{kFlowStartCounter, schedule_->flow_start_step}};
+    const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
+    run_.append(storage::Advanced{last_checkpoint_step_, step, digest});
+    run_.append(storage::Checkpointed{step, digest, address});
+    last_checkpoint_step_ = step;
+    last_digest_ = digest;
+  }
+
+  void finish() {
+    const std::uint64_t step = sim_->step_count();
+    const auto path = run_.profiles_path();
+    writer_->close();
+    // The summary averages the final window of profiles; read only those arrays back.
+    storage::ReadOptions ro;
+    experiments::SummaryOptions so;
+    so.average_window = m_.output.average_window;
+    so.dt = m_.run.dt;
+    so.alpha = m_.particles.alpha;
+    so.bagnold.phi0 = m_.output.bagnold_phi0;
+    so.bagnold.angle_deg = m_.run.angle_deg;
+    so.bursts.factor = m_.output.burst_factor;
+    ro.profiles_from_step = experiments::summary_first_step(schedule_->last_profile_step(), so);
+    storage::ProfilesData data = storage::read_profiles(path, ro);
+    experiments::RdfOptions rdf_options;
+    rdf_options.alpha = m_.particles.alpha;
+    const core::State st = sim_->state();
+    std::optional<experiments::Rdf> rdf;
+    if (m_.particles.coarse_mass_fraction > 0.0)
+      rdf = experiments::radial_distribution(st.particles, st.box, rdf_options);
+    const auto summary = experiments::summarize(data.profiles, data.kinetic_energy, so, rdf);
+    auto writer = storage::ProfilesWriter::open(path);
+    writer.write_summary(summary);
+    writer.finalize();
+    run_.append(storage::ProfilesWritten{schedule_->flow_start_step, step, 0.0,
+                                         schedule_->flow_time(step, m_.run.dt), "profiles.h5"});
+    run_.append(storage::Finished{step, last_digest_});
+    result_ = {run_.id(), step, last_digest_, true};
+  }
+
+  void progress(const char* phase, std::uint64_t step, std::uint64_t from, std::uint64_t to,
+                double ke) {
+    if (!options_.progress) return;
+    options_.progress({phase, step, from, to, sim_->particles().size(),
+                       ke >= 0 ? ke : sim_->kinetic_energy()});
+  }
+
+  storage::RunStore& store_;
+  storage::ActiveRun run_;
+  Manifest m_;
+  DriverOptions options_;
+  std::optional<core::Simulation> sim_;
+  std::optional<RunSchedule> schedule_;
+  std::optional<storage::ProfilesWriter> writer_;
+  experiments::SegregationNormalizer normalizer_;
+  std::uint64_t last_checkpoint_step_ = 0;
+  std::string last_digest_;
+  RunResult result_;
+};
+
+}  // namespace
+
+Manifest recorded_manifest(const storage::RunStatus& status) {
+  return parse_canonical(status.manifest, "run " + status.run_id + " (RunCreated)").manifest;
+}
+
+RunResult start_run(storage::RunStore& store, const Manifest& manifest,
+                    const DriverOptions& options) {
+  const std::string canonical = canonical_text(manifest, build_info());
+  const std::string id = run_id(canonical);
+  if (store.has_run(id))
+    throw std::runtime_error("run " + id + " already exists in " + store.root().string() +
+                             "; continue it with `chute resume " + id.substr(0, 12) + "`");
+  storage::ActiveRun run = store.create_run(id, canonical);
+  Execution exec(store, std::move(run), manifest, options);
+  return exec.execute();
+}
+
+RunResult resume_run(storage::RunStore& store, const std::string& run_id,
+                     const DriverOptions& options) {
+  storage::ActiveRun run = store.open_run(run_id);
+  if (!run.recovery_warning().empty() && options.notice) options.notice(run.recovery_warning());
+  const storage::RunStatus status = run.status();
+  const CanonicalRecord record = parse_canonical(status.manifest, "run " + run_id);
+  if (record.code.commit != build_info().commit || record.code.dirty != build_info().dirty ||
+      record.code.flags != build_info().flags || record.code.compiler != build_info().compiler) {
+    if (options.notice)
+      options.notice("note: this binary's code version differs from the run's (recorded commit " +
+                     record.code.commit + (record.code.dirty ? "-dirty" : "") + ", this build " +
+                     build_info().commit + (build_info().dirty ? "-dirty" : "") +
+                     "); continuing");
+  }
+  Execution exec(store, std::move(run), record.manifest, options);
+  return exec.execute();
+}
+
+}  // namespace chute::provenance

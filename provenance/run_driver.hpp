@@ -1,0 +1,56 @@
+// Executes a run recorded in the store: builds or restores the state, steps it, and records
+// what happened (events, checkpoints, profiles). The CLI verbs run/resume are thin wrappers.
+//
+// Crash safety: a checkpoint object is durable before the event that names it is appended;
+// profile samples written after the latest checkpoint are dropped on resume and recomputed,
+// so a run killed at any moment and resumed ends with the same bits and the same files as
+// one that never stopped.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "provenance/manifest.hpp"
+#include "storage/run_store.hpp"
+
+namespace chute::provenance {
+
+struct ProgressInfo {
+  const char* phase;  // "settling" or "flowing"
+  std::uint64_t step;
+  std::uint64_t phase_start;
+  std::uint64_t phase_end;
+  std::size_t particles;
+  double kinetic_energy;
+};
+
+struct DriverOptions {
+  // Stop (unfinished, resumable) once the flow time reaches this; default: the duration.
+  std::optional<double> until_flow_time;
+  // Stop after this many flowing steps from the start of this invocation.
+  std::optional<std::uint64_t> max_flow_steps;
+  std::function<void(const ProgressInfo&)> progress;
+  std::function<void(const std::string&)> notice;  // one-line messages for the user
+};
+
+struct RunResult {
+  std::string run_id;
+  std::uint64_t step = 0;
+  std::string digest;
+  bool finished = false;
+};
+
+// Creates the run of `manifest` (refusing if its id already exists) and runs it.
+RunResult start_run(storage::RunStore& store, const Manifest& manifest,
+                    const DriverOptions& options = {});
+
+// Continues a run from its latest checkpoint (or from the start if it has none).
+RunResult resume_run(storage::RunStore& store, const std::string& run_id,
+                     const DriverOptions& options = {});
+
+// The manifest a run was created with, read back from its RunCreated event.
+Manifest recorded_manifest(const storage::RunStatus& status);
+
+}  // namespace chute::provenance

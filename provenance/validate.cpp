@@ -1,0 +1,97 @@
+// Whole-manifest checks: the rules that involve more than one key.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "provenance/keys.hpp"
+#include "provenance/manifest.hpp"
+
+namespace chute::provenance {
+namespace {
+
+// Limits in messages: three significant digits, exponent form ("6.14e-05").
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v);
+  return buf;
+}
+
+// The integers of a type list that already passed its key's syntax check ("1, 3").
+std::vector<long> types_in(const std::string& list) {
+  std::vector<long> out;
+  for (std::size_t i = 0; i < list.size();) {
+    const std::size_t comma = std::min(list.find(',', i), list.size());
+    out.push_back(std::stol(list.substr(i, comma - i)));
+    i = comma + 1;
+  }
+  return out;
+}
+
+// The [initial] type map: every type is fine or coarse, never both; frozen ones are one of
+// the two (a frozen type with no species would leave its particles undefined).
+void validate_type_map(const Manifest& m, const std::string& source_name) {
+  const auto fine = types_in(m.initial.fine_types), coarse = types_in(m.initial.coarse_types);
+  auto has = [](const std::vector<long>& v, long t) {
+    return std::find(v.begin(), v.end(), t) != v.end();
+  };
+  for (long t : fine)
+    if (has(coarse, t))
+      throw ManifestError(source_name + ": initial.fine_types and initial.coarse_types both list type " +
+                          std::to_string(t));
+  for (long t : types_in(m.initial.frozen_types))
+    if (!has(fine, t) && !has(coarse, t))
+      throw ManifestError(source_name + ": initial.frozen_types lists type " + std::to_string(t) +
+                          ", which is in neither initial.fine_types nor initial.coarse_types");
+}
+
+}  // namespace
+
+StabilityLimit stability_limit(const Manifest& m) {
+  const double r_min = 0.5 * (1.0 - m.particles.size_spread);
+  const double mass = 4.0 / 3.0 * std::numbers::pi * r_min * r_min * r_min;
+  // Two equal smallest fines: reduced mass m/2, the shortest collision in the system.
+  const double t_c = core::collision_time(m.contact, 0.5 * mass);
+  return {t_c, t_c / 50.0};
+}
+
+double minimum_box_side(const Manifest& m) {
+  const double r_max = m.particles.alpha * (1.0 + m.particles.size_spread) / 2.0;
+  // A periodic image must never be a neighbour candidate twice: the box spans at least two
+  // interaction ranges (largest contact distance plus the neighbour-list margin).
+  return 2.0 * (2.0 * r_max + 0.5);
+}
+
+void validate_manifest(const Manifest& m, const std::string& source_name) {
+  // Every key's own range first, so a Manifest built in code gets the same guarantees as
+  // one read from a file.
+  for (const auto& k : manifest_keys()) {
+    Manifest scratch = m;
+    std::string problem = set_value(scratch, k.key, get_value(m, k.key));
+    if (!problem.empty())
+      throw ManifestError(source_name + ": " + std::string(k.key) + ": " + problem);
+  }
+  if (std::string c = m.contact.validate(); !c.empty()) throw ManifestError(source_name + ": " + c);
+  validate_type_map(m, source_name);
+
+  const double side = minimum_box_side(m);
+  for (auto [key, value] : {std::pair{"geometry.length", m.geometry.length},
+                            std::pair{"geometry.width", m.geometry.width}}) {
+    if (value < side)
+      throw ManifestError(source_name + ": " + key + " = " + format_float(value) +
+                          " is smaller than twice the largest interaction range, " +
+                          format_float(side) + " = 2 * (2 r_max + 0.5) for particles.alpha " +
+                          format_float(m.particles.alpha) + " and particles.size_spread " +
+                          format_float(m.particles.size_spread));
+  }
+
+  const StabilityLimit limit = stability_limit(m);
+  if (!(m.run.dt <= limit.dt_max))
+    throw ManifestError(source_name + ": run.dt = " + format_float(m.run.dt) +
+                        " exceeds the stability limit t_c/50 = " + sci(limit.dt_max) +
+                        " (t_c = " + sci(limit.collision_time) + ", smallest fine-fine collision)");
+}
+
+}  // namespace chute::provenance

@@ -1,0 +1,423 @@
+#include "storage/checkpoint.hpp"
+
+#include <capnp/message.h>
+#include <capnp/serialize.h>
+#include <kj/exception.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "storage/checkpoint.capnp.h"
+#include "storage/errors.hpp"
+
+namespace chute::storage {
+namespace {
+
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::size_t kWordBytes = sizeof(capnp::word);
+// A list pointer holds a 29-bit element count.
+constexpr std::size_t kMaxListElements = (std::size_t{1} << 29) - 1;
+
+template <class T>
+constexpr std::size_t struct_words() {
+  return T::_capnpPrivate::dataWordSize + T::_capnpPrivate::pointerCount;
+}
+
+std::size_t list_words(std::size_t elements, std::size_t element_bytes) {
+  return (elements * element_bytes + kWordBytes - 1) / kWordBytes;
+}
+
+// Exact size of the single segment the encoder builds, so the builder can write straight
+// into the output buffer (no second segment, no copy). If this ever disagrees with what
+// capnp allocates, encode_checkpoint notices and takes the slower copying path.
+std::size_t message_words(const core::State& s, const Counters& counters) {
+  const std::size_t n = s.particles.size();
+  const std::size_t p = s.pair_history.size();
+  const std::size_t w = s.wall_history.size();
+  std::size_t words = 1 + struct_words<schema::Checkpoint>();
+  words += struct_words<schema::Particles>();
+  words += 3 * list_words(n, 8) + 2 * list_words(n, 1);  // id, radius, mass; species, frozen
+  words += list_words(3 * n, 8) * 5 + 2 * list_words(n, 4);
+  words += struct_words<schema::PairHistory>() + 2 * list_words(p, 8) + list_words(3 * p, 8);
+  words += struct_words<schema::WallHistory>() + list_words(w, 8) + list_words(3 * w, 8);
+  words += 1 + counters.size() * struct_words<schema::Counter>();
+  for (const auto& [name, value] : counters) words += list_words(name.size() + 1, 1);
+  return words;
+}
+
+void require_consistent(const core::State& s) {
+  const auto& p = s.particles;
+  const std::size_t n = p.size();
+  const std::size_t sizes[] = {
+      p.species.size(),  p.frozen.size(),   p.radius.size(),           p.mass.size(),
+      p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(),
+      p.torque.size(),   p.image_x.size(),  p.image_y.size()};
+  for (std::size_t size : sizes) {
+    if (size != n) {
+      throw std::invalid_argument("encode_checkpoint: particle arrays differ in length (" +
+                                  std::to_string(size) + " vs " + std::to_string(n) + " ids)");
+    }
+  }
+}
+
+void require_canonical(const core::State& s) {
+  const auto& ids = s.particles.id;
+  for (std::size_t k = 1; k < ids.size(); ++k) {
+    if (ids[k] <= ids[k - 1]) {
+      throw std::invalid_argument(
+          "encode_checkpoint: particle ids not strictly increasing at index " + std::to_string(k) +
+          " (call State::canonicalize)");
+    }
+  }
+  for (std::size_t k = 0; k < s.pair_history.size(); ++k) {
+    const auto& h = s.pair_history[k];
+    if (h.id_a >= h.id_b) {
+      throw std::invalid_argument("encode_checkpoint: pair history " + std::to_string(k) +
+                                  " has id_a >= id_b");
+    }
+    if (k > 0) {
+      const auto& g = s.pair_history[k - 1];
+      if (!(g.id_a < h.id_a || (g.id_a == h.id_a && g.id_b < h.id_b))) {
+        throw std::invalid_argument(
+            "encode_checkpoint: pair histories not strictly increasing at " + std::to_string(k) +
+            " (call State::canonicalize)");
+      }
+    }
+  }
+  for (std::size_t k = 1; k < s.wall_history.size(); ++k) {
+    if (s.wall_history[k].id <= s.wall_history[k - 1].id) {
+      throw std::invalid_argument("encode_checkpoint: wall histories not strictly increasing at " +
+                                  std::to_string(k) + " (call State::canonicalize)");
+    }
+  }
+}
+
+void require_list_size(std::size_t n, const char* what) {
+  if (n > kMaxListElements) {
+    throw std::invalid_argument(std::string("encode_checkpoint: too many entries in ") + what +
+                                " for one Cap'n Proto list: " + std::to_string(n));
+  }
+}
+
+template <class List, class T>
+void fill(List list, const std::vector<T>& values) {
+  for (std::size_t k = 0; k < values.size(); ++k) list.set(k, values[k]);
+}
+
+template <class List>
+void fill_vec3(List list, const std::vector<core::Vec3>& values) {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    list.set(3 * k, values[k].x());
+    list.set(3 * k + 1, values[k].y());
+    list.set(3 * k + 2, values[k].z());
+  }
+}
+
+void build(schema::Checkpoint::Builder root, const core::State& s, const Counters& counters) {
+  const auto& pa = s.particles;
+  const std::size_t n = pa.size();
+  root.setFormatVersion(kFormatVersion);
+  root.setStep(s.step);
+  root.setBoxLx(s.box.lx);
+  root.setBoxLy(s.box.ly);
+
+  // Lists are initialised in schema order, depth first, so the layout is a pure function
+  // of the state.
+  auto p = root.initParticles();
+  fill(p.initId(n), pa.id);
+  auto species = p.initSpecies(n);
+  for (std::size_t k = 0; k < n; ++k) species.set(k, static_cast<std::uint8_t>(pa.species[k]));
+  fill(p.initFrozen(n), pa.frozen);
+  fill(p.initRadius(n), pa.radius);
+  fill(p.initMass(n), pa.mass);
+  fill_vec3(p.initPosition(3 * n), pa.position);
+  fill_vec3(p.initVelocity(3 * n), pa.velocity);
+  fill_vec3(p.initAngularVelocity(3 * n), pa.angular_velocity);
+  fill_vec3(p.initForce(3 * n), pa.force);
+  fill_vec3(p.initTorque(3 * n), pa.torque);
+  fill(p.initImageX(n), pa.image_x);
+  fill(p.initImageY(n), pa.image_y);
+
+  const std::size_t np = s.pair_history.size();
+  auto pairs = root.initPairHistory();
+  auto id_a = pairs.initIdA(np);
+  auto id_b = pairs.initIdB(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    id_a.set(k, s.pair_history[k].id_a);
+    id_b.set(k, s.pair_history[k].id_b);
+  }
+  auto pair_disp = pairs.initDisplacement(3 * np);
+  for (std::size_t k = 0; k < np; ++k) {
+    const core::Vec3& d = s.pair_history[k].displacement;
+    pair_disp.set(3 * k, d.x());
+    pair_disp.set(3 * k + 1, d.y());
+    pair_disp.set(3 * k + 2, d.z());
+  }
+
+  const std::size_t nw = s.wall_history.size();
+  auto walls = root.initWallHistory();
+  auto wall_id = walls.initId(nw);
+  for (std::size_t k = 0; k < nw; ++k) wall_id.set(k, s.wall_history[k].id);
+  auto wall_disp = walls.initDisplacement(3 * nw);
+  for (std::size_t k = 0; k < nw; ++k) {
+    const core::Vec3& d = s.wall_history[k].displacement;
+    wall_disp.set(3 * k, d.x());
+    wall_disp.set(3 * k + 1, d.y());
+    wall_disp.set(3 * k + 2, d.z());
+  }
+
+  auto list = root.initCounters(static_cast<unsigned>(counters.size()));
+  unsigned i = 0;
+  for (const auto& [name, value] : counters) {
+    list[i].setName(kj::StringPtr(name.c_str(), name.size()));
+    list[i].setValue(value);
+    ++i;
+  }
+}
+
+// Builds the message directly in caller-owned, zeroed memory. (capnp's MallocMessageBuilder
+// can also take a first segment, but zeroes it again on destruction for reuse, which would
+// wipe the finished message.) Should the size estimate be short, further segments come
+// from the heap and the caller flattens.
+class InPlaceBuilder final : public capnp::MessageBuilder {
+ public:
+  explicit InPlaceBuilder(kj::ArrayPtr<capnp::word> first) : first_(first) {}
+
+  kj::ArrayPtr<capnp::word> allocateSegment(unsigned minimum_words) override {
+    if (!first_used_ && minimum_words <= first_.size()) {
+      first_used_ = true;
+      return first_;
+    }
+    const std::size_t words = std::max<std::size_t>(minimum_words, std::size_t{1} << 16);
+    extra_.emplace_back(new capnp::word[words]());  // value-initialised: zeroed
+    return kj::arrayPtr(extra_.back().get(), words);
+  }
+
+ private:
+  kj::ArrayPtr<capnp::word> first_;
+  bool first_used_ = false;
+  std::vector<std::unique_ptr<capnp::word[]>> extra_;
+};
+
+void put_le32(char* out, std::uint32_t v) {
+  for (int b = 0; b < 4; ++b) out[b] = static_cast<char>((v >> (8 * b)) & 0xFFu);
+}
+
+// ---- decoding ----
+
+class Decoder {
+ public:
+  explicit Decoder(std::string_view source) : source_(source) {}
+
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw CorruptDataError(std::string(source_) + ": " + problem);
+  }
+
+  void expect_size(std::size_t actual, std::size_t expected, const char* what) const {
+    if (actual != expected) {
+      fail(std::string(what) + " has " + std::to_string(actual) + " entries, expected " +
+           std::to_string(expected));
+    }
+  }
+
+  template <class List, class T>
+  void copy(List list, std::vector<T>& out, std::size_t n, const char* what) const {
+    expect_size(list.size(), n, what);
+    out.resize(n);
+    for (std::size_t k = 0; k < n; ++k) out[k] = static_cast<T>(list[k]);
+  }
+
+  template <class List>
+  void copy_vec3(List list, std::vector<core::Vec3>& out, std::size_t n, const char* what) const {
+    expect_size(list.size(), 3 * n, what);
+    out.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+      out[k] = core::Vec3(list[3 * k], list[3 * k + 1], list[3 * k + 2]);
+  }
+
+  core::State decode(schema::Checkpoint::Reader root, Counters* counters) const {
+    if (root.getFormatVersion() != kFormatVersion) {
+      fail("unsupported checkpoint format version " + std::to_string(root.getFormatVersion()) +
+           " (this build reads version " + std::to_string(kFormatVersion) + ")");
+    }
+    core::State s;
+    s.step = root.getStep();
+    s.box.lx = root.getBoxLx();
+    s.box.ly = root.getBoxLy();
+
+    auto p = root.getParticles();
+    auto& pa = s.particles;
+    // Each getter is called once: the traversal limit counts every visit.
+    auto ids = p.getId();
+    const std::size_t n = ids.size();
+    copy(ids, pa.id, n, "particle id list");
+    auto species = p.getSpecies();
+    expect_size(species.size(), n, "species list");
+    pa.species.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint8_t v = species[k];
+      if (v > static_cast<std::uint8_t>(core::Species::coarse)) {
+        fail("particle " + std::to_string(pa.id[k]) + " has unknown species " + std::to_string(v));
+      }
+      pa.species[k] = static_cast<core::Species>(v);
+    }
+    copy(p.getFrozen(), pa.frozen, n, "frozen list");
+    for (std::size_t k = 0; k < n; ++k) {
+      if (pa.frozen[k] > 1)
+        fail("particle " + std::to_string(pa.id[k]) + " has frozen flag " +
+             std::to_string(pa.frozen[k]) + ", expected 0 or 1");
+    }
+    copy(p.getRadius(), pa.radius, n, "radius list");
+    copy(p.getMass(), pa.mass, n, "mass list");
+    copy_vec3(p.getPosition(), pa.position, n, "position list");
+    copy_vec3(p.getVelocity(), pa.velocity, n, "velocity list");
+    copy_vec3(p.getAngularVelocity(), pa.angular_velocity, n, "angular velocity list");
+    copy_vec3(p.getForce(), pa.force, n, "force list");
+    copy_vec3(p.getTorque(), pa.torque, n, "torque list");
+    copy(p.getImageX(), pa.image_x, n, "image x list");
+    copy(p.getImageY(), pa.image_y, n, "image y list");
+    for (std::size_t k = 1; k < n; ++k) {
+      if (pa.id[k] <= pa.id[k - 1])
+        fail("particle ids not strictly increasing at index " + std::to_string(k));
+    }
+
+    auto pairs = root.getPairHistory();
+    auto id_a = pairs.getIdA();
+    auto id_b = pairs.getIdB();
+    auto pair_disp = pairs.getDisplacement();
+    const std::size_t np = id_a.size();
+    expect_size(id_b.size(), np, "pair history idB list");
+    expect_size(pair_disp.size(), 3 * np, "pair history displacement list");
+    s.pair_history.resize(np);
+    for (std::size_t k = 0; k < np; ++k) {
+      auto& h = s.pair_history[k];
+      h.id_a = id_a[k];
+      h.id_b = id_b[k];
+      h.displacement = core::Vec3(pair_disp[3 * k], pair_disp[3 * k + 1], pair_disp[3 * k + 2]);
+      if (h.id_a >= h.id_b) fail("pair history " + std::to_string(k) + " has idA >= idB");
+      if (k > 0) {
+        const auto& g = s.pair_history[k - 1];
+        if (!(g.id_a < h.id_a || (g.id_a == h.id_a && g.id_b < h.id_b))) {
+          fail("pair histories not strictly increasing at index " + std::to_string(k));
+        }
+      }
+    }
+
+    auto walls = root.getWallHistory();
+    auto wall_id = walls.getId();
+    auto wall_disp = walls.getDisplacement();
+    const std::size_t nw = wall_id.size();
+    expect_size(wall_disp.size(), 3 * nw, "wall history displacement list");
+    s.wall_history.resize(nw);
+    for (std::size_t k = 0; k < nw; ++k) {
+      auto& h = s.wall_history[k];
+      h.id = wall_id[k];
+      h.displacement = core::Vec3(wall_disp[3 * k], wall_disp[3 * k + 1], wall_disp[3 * k + 2]);
+      if (k > 0 && h.id <= s.wall_history[k - 1].id) {
+        fail("wall histories not strictly increasing at index " + std::to_string(k));
+      }
+    }
+
+    Counters decoded;
+    std::string previous;
+    bool first = true;
+    for (auto c : root.getCounters()) {
+      auto stored_name = c.getName();
+      std::string name(stored_name.begin(), stored_name.size());
+      if (!first && name <= previous)
+        fail("counter names not strictly increasing at '" + name + "'");
+      decoded.emplace(name, c.getValue());
+      previous = std::move(name);
+      first = false;
+    }
+    if (counters != nullptr) *counters = std::move(decoded);
+    return s;
+  }
+
+ private:
+  std::string_view source_;
+};
+
+}  // namespace
+
+ByteBuffer encode_checkpoint(const core::State& state, const Counters& counters) {
+  require_consistent(state);
+  require_canonical(state);
+  require_list_size(3 * state.particles.size(), "particle vectors");
+  require_list_size(3 * state.pair_history.size(), "pair histories");
+  require_list_size(3 * state.wall_history.size(), "wall histories");
+
+  const std::size_t words = message_words(state, counters);
+  if (words > std::numeric_limits<std::uint32_t>::max()) {
+    throw std::invalid_argument("encode_checkpoint: state too large for one message segment");
+  }
+  // Stream framing for a one-segment message: (segment count - 1) = 0, then the segment's
+  // size in words, both little-endian uint32. The segment itself follows, built in place;
+  // capnp requires the space to start zeroed, which a fresh ByteBuffer is.
+  ByteBuffer bytes(kWordBytes * (1 + words));
+  auto* segment = reinterpret_cast<capnp::word*>(bytes.data() + kWordBytes);
+  if (reinterpret_cast<std::uintptr_t>(segment) % alignof(capnp::word) != 0) {
+    throw std::logic_error("encode_checkpoint: buffer not word-aligned");
+  }
+  InPlaceBuilder message(kj::arrayPtr(segment, words));
+  build(message.initRoot<schema::Checkpoint>(), state, counters);
+
+  auto segments = message.getSegmentsForOutput();
+  if (segments.size() == 1 && segments[0].begin() == segment && segments[0].size() == words) {
+    put_le32(bytes.data(), 0);
+    put_le32(bytes.data() + 4, static_cast<std::uint32_t>(words));
+    return bytes;
+  }
+  // Size estimate was off: fall back to capnp's own flattening (same message content).
+  kj::Array<capnp::word> flat = capnp::messageToFlatArray(segments);
+  ByteBuffer copy(flat.asChars().size());
+  std::memcpy(copy.data(), flat.asChars().begin(), copy.size());
+  return copy;
+}
+
+core::State decode_checkpoint(std::string_view bytes, Counters* counters, std::string_view source) {
+  Decoder decoder(source);
+  if (bytes.size() < kWordBytes || bytes.size() % kWordBytes != 0) {
+    decoder.fail("message of " + std::to_string(bytes.size()) +
+                 " bytes is not a whole number of 8-byte words");
+  }
+  // Cap'n Proto reads words in place and needs them aligned; copy only if they are not.
+  std::vector<capnp::word> aligned_copy;
+  const capnp::word* words = reinterpret_cast<const capnp::word*>(bytes.data());
+  if (reinterpret_cast<std::uintptr_t>(bytes.data()) % alignof(capnp::word) != 0) {
+    aligned_copy.resize(bytes.size() / kWordBytes);
+    std::memcpy(aligned_copy.data(), bytes.data(), bytes.size());
+    words = aligned_copy.data();
+  }
+  const std::size_t word_count = bytes.size() / kWordBytes;
+  capnp::ReaderOptions options;
+  // Sized to this message (each word is visited once; slack for small structs), rather than
+  // capnp's 64 MiB default that a 10^6-particle checkpoint exceeds.
+  options.traversalLimitInWords = 2 * word_count + 1024;
+  try {
+    capnp::FlatArrayMessageReader reader(kj::arrayPtr(words, word_count), options);
+    if (reader.getEnd() != words + word_count) {
+      decoder.fail("unexpected bytes after the end of the message");
+    }
+    return decoder.decode(reader.getRoot<schema::Checkpoint>(), counters);
+  } catch (const kj::Exception& e) {
+    decoder.fail("malformed Cap'n Proto message: " + std::string(e.getDescription().cStr()));
+  }
+}
+
+std::string write_checkpoint(ObjectStore& store, const core::State& state,
+                             const Counters& counters) {
+  return store.put(encode_checkpoint(state, counters));
+}
+
+core::State read_checkpoint(const ObjectStore& store, std::string_view address,
+                            Counters* counters) {
+  const ByteBuffer bytes = store.get(address, "checkpoint");
+  return decode_checkpoint(bytes, counters, "checkpoint " + store.path_of(address).string());
+}
+
+}  // namespace chute::storage

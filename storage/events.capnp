@@ -1,0 +1,89 @@
+# Event log records: one Event per frame of runs/<id>/events.log.
+#
+# Compatibility rules (read before editing):
+#   * Field ordinals (@N) and union member ordinals are never reused or renumbered, and a
+#     field's type never changes. Retired fields stay, marked "retired".
+#   * New record kinds are new union members with the next free ordinal; an old reader
+#     sees them as an unknown kind and reports that instead of guessing.
+#   * Digests and object addresses are lowercase SHA-256 hex (64 characters).
+#
+# The wall-clock time is informational only and never part of any hash.
+
+@0x94e5acc3b051e3af;
+
+using Cxx = import "/capnp/c++.capnp";
+$Cxx.namespace("chute::storage::schema");
+
+struct Event {
+  sequence @0 :UInt64;        # 0 for the first record of a log, then +1 per record
+  wallTimeNs @1 :Int64;       # nanoseconds since the Unix epoch, UTC, when appended
+  union {
+    runCreated @2 :RunCreated;
+    advanced @3 :Advanced;
+    checkpointed @4 :Checkpointed;
+    profilesWritten @5 :ProfilesWritten;
+    finished @6 :Finished;
+    failed @7 :Failed;
+    forked @8 :Forked;
+    sliced @9 :Sliced;
+  }
+}
+
+# The first record of every run.
+struct RunCreated {
+  runId @0 :Text;             # hash of the canonical manifest
+  manifest @1 :Text;          # canonical manifest text
+}
+
+# The run was simulated from one step to another; digest is the state at toStep.
+struct Advanced {
+  fromStep @0 :UInt64;
+  toStep @1 :UInt64;
+  digest @2 :Text;
+}
+
+# The state at step (with that digest) was stored as the object at address.
+struct Checkpointed {
+  step @0 :UInt64;
+  digest @1 :Text;
+  address @2 :Text;
+}
+
+# Profile samples covering [fromStep, toStep] (times fromTime..toTime) were appended to
+# file (relative to the run directory).
+struct ProfilesWritten {
+  fromStep @0 :UInt64;
+  toStep @1 :UInt64;
+  fromTime @2 :Float64;
+  toTime @3 :Float64;
+  file @4 :Text;
+}
+
+# The run reached its planned end.
+struct Finished {
+  step @0 :UInt64;
+  digest @1 :Text;
+}
+
+# The run stopped with an error at step.
+struct Failed {
+  reason @0 :Text;
+  step @1 :UInt64;
+}
+
+# This run starts from another run's checkpoint with changed parameters.
+struct Forked {
+  parentRunId @0 :Text;
+  parentStep @1 :UInt64;
+  parentCheckpoint @2 :Text;  # object address of the parent's checkpoint
+  overrides @3 :Text;         # the changed manifest keys, as TOML
+  note @4 :Text;              # free text from the user
+}
+
+# Steps fromStep..toStep were replayed and written to outputFile (relative to the run
+# directory).
+struct Sliced {
+  fromStep @0 :UInt64;
+  toStep @1 :UInt64;
+  outputFile @2 :Text;
+}
