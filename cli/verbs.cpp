@@ -18,6 +18,7 @@ void register_verbs(CLI::App& app) {
   register_ls(app);
   register_plot(app);
   register_export_lammps(app);
+  register_fork(app);
 }
 
 }  // namespace chute::cli

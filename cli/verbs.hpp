@@ -17,5 +17,6 @@ void register_manifest(CLI::App& app);
 void register_ls(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_export_lammps(CLI::App& app);
+void register_fork(CLI::App& app);
 
 }  // namespace chute::cli

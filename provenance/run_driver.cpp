@@ -16,6 +16,7 @@
 #include "experiments/rdf.hpp"
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/fork.hpp"
 #include "provenance/run_schedule.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
@@ -66,8 +67,14 @@ storage::SnapshotOptions snapshot_options(const Manifest& m) {
 class Execution {
  public:
   Execution(storage::RunStore& store, storage::ActiveRun run, Manifest manifest,
-            const DriverOptions& options)
-      : store_(store), run_(std::move(run)), m_(std::move(manifest)), options_(options) {}
+            const DriverOptions& options, std::optional<ForkOrigin> fork = std::nullopt,
+            std::string fork_note = {})
+      : store_(store),
+        run_(std::move(run)),
+        m_(std::move(manifest)),
+        options_(options),
+        fork_(std::move(fork)),
+        fork_note_(std::move(fork_note)) {}
 
   RunResult execute() {
     const storage::RunStatus status = run_.status();
@@ -78,6 +85,8 @@ class Execution {
     }
     if (status.latest_checkpoint) {
       restore(*status.latest_checkpoint);
+    } else if (fork_) {
+      start_from_fork();
     } else {
       build_and_settle();
     }
@@ -88,6 +97,42 @@ class Execution {
  private:
   void notice(const std::string& text) {
     if (options_.notice) options_.notice(text);
+  }
+
+  // Reports a digest to options_.on_digest; remembers a request to stop.
+  void report_digest(std::uint64_t step, const std::string& digest) {
+    if (options_.on_digest && !options_.on_digest(step, digest)) stop_requested_ = true;
+  }
+
+  // The first of options_.digest_steps after `step`, or `limit`.
+  std::uint64_t next_digest_step(std::uint64_t step, std::uint64_t limit) const {
+    std::uint64_t next = limit;
+    for (std::uint64_t s : options_.digest_steps)
+      if (s > step && s < next) next = s;
+    return next;
+  }
+
+  // A fork's first checkpoint is its parent's checkpoint: the same object (equal state and
+  // counters encode to equal bytes), so from here on a fork restores like any run. Every
+  // step is idempotent, so a fork killed half-way is completed by `chute resume`.
+  void start_from_fork() {
+    const ForkOrigin& f = *fork_;
+    if (!run_.status().fork) run_.append(forked_event(f, fork_note_));
+    storage::Counters counters;
+    const core::State state = storage::read_checkpoint(store_.objects(), f.parent_checkpoint, &counters);
+    if (state.step != f.parent_step || counters.find(kFlowStartCounter) == counters.end())
+      throw std::runtime_error("fork start " + f.parent_checkpoint + " is not a flowing checkpoint at step " +
+                               std::to_string(f.parent_step));
+    const std::string digest = core::to_hex(core::state_digest(state));
+    verify_fork_start(store_, f, digest);
+    const storage::ProfilesMeta meta = profiles_meta(m_, run_.id(), state.box);
+    seed_fork_profiles(store_, f, run_.profiles_path(), meta);
+    run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint});
+    notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
+           std::to_string(f.parent_step));
+    restore(*run_.status().latest_checkpoint);
+    last_digest_ = digest;
+    report_digest(f.parent_step, digest);
   }
 
   void build_and_settle() {
@@ -145,16 +190,23 @@ class Execution {
     if (options_.max_flow_steps) stop = std::min(stop, sim_->step_count() + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
     constexpr std::uint64_t kProgressChunk = 500;
-    while (sim_->step_count() < stop) {
+    while (sim_->step_count() < stop && !stop_requested_) {
       const std::uint64_t now = sim_->step_count();
+      const std::uint64_t digest_step = next_digest_step(now, stop);
       const std::uint64_t target =
-          std::min({sch.next_event(now, stop), stop, now + kProgressChunk});
+          std::min({sch.next_event(now, stop), stop, now + kProgressChunk, digest_step});
       sim_->advance(target - now);
       progress("flowing", target, begin, stop, -1.0);
+      bool digested = false;
       if (target == sch.end_step || target == stop || sch.next_event(now, stop) == target) {
         record(target);
-        if (sch.is_checkpoint_step(target)) checkpoint(target);
+        if (sch.is_checkpoint_step(target)) {
+          checkpoint(target);
+          digested = true;
+        }
       }
+      if (target == digest_step && !digested)
+        report_digest(target, core::to_hex(core::state_digest(sim_->state())));
     }
     const std::uint64_t step = sim_->step_count();
     if (step == sch.end_step) {
@@ -204,6 +256,7 @@ class Execution {
     run_.append(storage::Checkpointed{step, digest, address});
     last_checkpoint_step_ = step;
     last_digest_ = digest;
+    report_digest(step, digest);
   }
 
   void finish() {
@@ -248,6 +301,9 @@ class Execution {
   storage::ActiveRun run_;
   Manifest m_;
   DriverOptions options_;
+  std::optional<ForkOrigin> fork_;
+  std::string fork_note_;
+  bool stop_requested_ = false;
   std::optional<core::Simulation> sim_;
   std::optional<RunSchedule> schedule_;
   std::optional<storage::ProfilesWriter> writer_;
@@ -289,7 +345,19 @@ RunResult resume_run(storage::RunStore& store, const std::string& run_id,
                      build_info().commit + (build_info().dirty ? "-dirty" : "") +
                      "); continuing");
   }
-  Execution exec(store, std::move(run), record.manifest, options);
+  Execution exec(store, std::move(run), record.manifest, options, record.fork);
+  return exec.execute();
+}
+
+RunResult start_recorded_run(storage::RunStore& store, const std::string& canonical,
+                             const DriverOptions& options, const std::string& fork_note) {
+  CanonicalRecord record = parse_canonical(canonical, "recorded manifest");
+  const std::string id = run_id(canonical);
+  if (store.has_run(id))
+    throw std::runtime_error("run " + id + " already exists in " + store.root().string());
+  storage::ActiveRun run = store.create_run(id, canonical);
+  Execution exec(store, std::move(run), std::move(record.manifest), options, std::move(record.fork),
+                 fork_note);
   return exec.execute();
 }
 

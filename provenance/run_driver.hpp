@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "provenance/manifest.hpp"
 #include "storage/run_store.hpp"
@@ -33,6 +34,15 @@ struct DriverOptions {
   std::optional<std::uint64_t> max_flow_steps;
   std::function<void(const ProgressInfo&)> progress;
   std::function<void(const std::string&)> notice;  // one-line messages for the user
+  // Called with the state digest at every checkpoint the run records (including the
+  // settled start and a fork's start) and at every step of `digest_steps` it passes;
+  // returning false stops the run there, unfinished and resumable. `chute reproduce`
+  // compares each digest with the original's as the run goes.
+  std::function<bool(std::uint64_t step, const std::string& digest)> on_digest;
+  // Extra flowing steps at which to stop and digest the state without storing it (the
+  // steps where an interrupted original recorded a checkpoint off the schedule). Splitting
+  // an advance never changes the trajectory.
+  std::vector<std::uint64_t> digest_steps;
 };
 
 struct RunResult {
@@ -46,7 +56,16 @@ struct RunResult {
 RunResult start_run(storage::RunStore& store, const Manifest& manifest,
                     const DriverOptions& options = {});
 
-// Continues a run from its latest checkpoint (or from the start if it has none).
+// Creates a run from a recorded canonical manifest, kept byte for byte (its [code] part
+// names the build that made the original, not this binary), and runs it: the scratch run
+// of `chute reproduce`. A forked record starts from its parent checkpoint, which must be
+// in `store`'s objects.
+// `fork_note` goes into the Forked record of a fork (free text, not part of the id).
+RunResult start_recorded_run(storage::RunStore& store, const std::string& canonical,
+                             const DriverOptions& options = {}, const std::string& fork_note = {});
+
+// Continues a run from its latest checkpoint (or from the start if it has none; a fork
+// from its parent checkpoint).
 RunResult resume_run(storage::RunStore& store, const std::string& run_id,
                      const DriverOptions& options = {});
 

@@ -1,0 +1,67 @@
+// chute fork RUN@STEP --set key=value ... [--note TEXT]: a new run continuing the parent's
+// checkpoint at STEP with changed parameters (provenance/fork.hpp), executed like `chute
+// run`. Repeating the command continues an interrupted fork.
+#include <omp.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli/driver_progress.hpp"
+#include "cli/store_option.hpp"
+#include "cli/verbs.hpp"
+#include "provenance/fork.hpp"
+
+namespace chute::cli {
+
+namespace {
+
+struct ForkOptions {
+  std::string point;
+  std::vector<std::string> set;
+  std::string note;
+  std::optional<std::string> store;
+  int threads = 0;
+  long long steps = -1;
+};
+
+int fork_verb(const ForkOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  storage::RunStore store = open_store(o.store);
+  const auto [run_arg, step] = provenance::parse_fork_point(o.point);
+  provenance::ForkRequest request;
+  request.parent_run = store.resolve_run(run_arg);
+  request.parent_step = step;
+  request.assignments = o.set;
+  request.note = o.note;
+  provenance::DriverOptions d = terminal_driver_options();
+  if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
+  const auto r = provenance::fork_run(store, request, d);
+  std::printf("fork %s of %s@%llu\n", r.run_id.c_str(), request.parent_run.c_str(),
+              static_cast<unsigned long long>(step));
+  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
+              static_cast<unsigned long long>(r.step));
+  std::printf("digest %s\n", r.digest.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_fork(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "fork", "Continue a run's checkpoint as a new run with changed parameters");
+  auto o = std::make_shared<ForkOptions>();
+  cmd->add_option("point", o->point, "RUN@STEP: the parent run and one of its checkpoint steps")
+      ->required();
+  cmd->add_option("--set", o->set,
+                  "section.key=value to change (contact.*, output.*, run.angle_deg, "
+                  "run.duration, run.checkpoint_every); repeatable");
+  cmd->add_option("--note", o->note, "Free text recorded in the Forked event (not hashed)");
+  add_store_option(cmd, o->store);
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--steps", o->steps,
+                  "Stop after this many flowing steps (resumable; default: the whole duration)");
+  cmd->callback([o] { set_exit_code(fork_verb(*o)); });
+}
+
+}  // namespace chute::cli
