@@ -5,4 +5,6 @@ target_link_libraries(chute PRIVATE chute_provenance chute_experiments chute_sto
 # `chute plot` runs the plotting script found next to the binary.
 add_custom_command(TARGET chute POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chute_plot.py
-          $<TARGET_FILE_DIR:chute>/chute_plot.py)
+          $<TARGET_FILE_DIR:chute>/chute_plot.py
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chute_diff_plot.py
+          $<TARGET_FILE_DIR:chute>/chute_diff_plot.py)

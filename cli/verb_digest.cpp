@@ -1,5 +1,6 @@
 // chute digest RUN[@STEP]: the state digest at a checkpointed step (default: the latest),
 // recomputed from the checkpoint object and checked against the event log.
+#include <charconv>
 #include <cstdio>
 #include <stdexcept>
 
@@ -24,7 +25,14 @@ int digest(const DigestOptions& o) {
   const storage::RunStatus status = store.status(id);
   std::optional<storage::CheckpointRef> ref = status.latest_checkpoint;
   if (at != std::string::npos) {
-    const std::uint64_t step = std::stoull(o.target.substr(at + 1));
+    // Whole digits only: std::stoull would say just "stoull" for "@abc", and read "@12x"
+    // as 12 and "@-1" as 2^64 - 1.
+    const std::string text = o.target.substr(at + 1);
+    std::uint64_t step = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), step);
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+      throw std::runtime_error("'" + text + "' after '@' in '" + o.target +
+                               "' is not a step number (RUN@STEP, STEP in whole steps)");
     ref.reset();
     for (const auto& c : status.checkpoints)
       if (c.step == step) ref = c;

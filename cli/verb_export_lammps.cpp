@@ -58,7 +58,8 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
                static_cast<unsigned long long>(pile.blocks.coarse));
   core::Simulation sim(pile.state, experiments::simulation_params(m, /*tilted=*/false));
   sim.evaluate_forces();
-  const auto settle_max = static_cast<std::uint64_t>(std::llround(m.run.settle_max_time / m.run.dt));
+  const auto settle_max =
+      static_cast<std::uint64_t>(std::llround(m.run.settle_max_time / m.run.dt));
   Progress bar("settling", settle_max, n);
   const auto report = experiments::settle(sim, m, mobile, [&](std::uint64_t s, double ke) {
     char buf[64];

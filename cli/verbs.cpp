@@ -19,6 +19,13 @@ void register_verbs(CLI::App& app) {
   register_plot(app);
   register_export_lammps(app);
   register_fork(app);
+  register_export(app);
+  register_import(app);
+  register_reproduce(app);
+  register_diff(app);
+  register_sweep(app);
+  register_replay(app);
+  register_bursts(app);
 }
 
 }  // namespace chute::cli

@@ -18,5 +18,12 @@ void register_ls(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_export_lammps(CLI::App& app);
 void register_fork(CLI::App& app);
+void register_export(CLI::App& app);
+void register_import(CLI::App& app);
+void register_reproduce(CLI::App& app);
+void register_diff(CLI::App& app);
+void register_sweep(CLI::App& app);
+void register_replay(CLI::App& app);
+void register_bursts(CLI::App& app);
 
 }  // namespace chute::cli

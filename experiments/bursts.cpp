@@ -107,6 +107,14 @@ std::vector<Burst> detect_bursts(const std::vector<KineticEnergySample>& energy,
     std::size_t lo = i, hi = end;
     while (lo > 0 && above(lo - 1, o.release_factor)) --lo;
     while (hi + 1 < n && above(hi + 1, o.release_factor)) ++hi;
+    // An excursion must rise from and return to the baseline inside the series: one that
+    // runs off either end (a flow still accelerating when the run stops, a pile not yet
+    // settled at the start) cannot be told apart from a change of the baseline itself.
+    const bool bracketed = lo > 0 && hi + 1 < n && eligible(lo - 1);
+    if (!bracketed) {
+      i = std::max(end, hi) + 1;
+      continue;
+    }
     if (!runs.empty() && lo <= runs.back().second + 1) {
       runs.back().second = std::max(runs.back().second, hi);
     } else {

@@ -7,6 +7,9 @@
 // A burst is a maximal run of samples with E > factor * baseline, widened on both sides
 // while E > release_factor * baseline (so start and end are where the excursion really
 // begins and ends, not where it crosses the high threshold), with overlapping runs merged.
+// It must be bracketed by samples at or below the release level on both sides: an
+// excursion still open at the end of the series (or already open at its start, or at
+// skip_until) is not reported, since a flow that is still accelerating looks the same.
 #pragma once
 
 #include <cstddef>

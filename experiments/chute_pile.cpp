@@ -30,8 +30,8 @@ double xy_distance(const Vec3& a, const Vec3& b, double lx, double ly) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-// The base: fines on a jittered hexagonal monolayer (gaps far smaller than a fine, so
-// nothing falls through), plus frozen coarse spheres centred at z = 0, placed at random
+// The base: fines on a strongly jittered hexagonal monolayer (gaps smaller than a fine,
+// so nothing falls through), plus frozen coarse spheres centred at z = 0, placed at random
 // without overlapping each other until they cover the requested share of the area.
 void add_base(const PileSpec& s, core::State& st, std::uint64_t& next_id, double& base_top) {
   const double lx = s.length, ly = s.width;
@@ -65,10 +65,13 @@ void add_base(const PileSpec& s, core::State& st, std::uint64_t& next_id, double
     for (int ix = 0; ix < nx; ++ix) {
       const std::uint64_t id = next_id;
       const double r = 0.5 * draw_diameter(s, 1.0, id);
-      double x = (ix + 0.5 * (iy % 2)) * ax + core::uniform(-0.08, 0.08, s.seed, id,
+      // Jitter of a good fraction of d in every direction: a flow over a regular monolayer
+      // slips along it; heights varying by +-0.35 d make the base rough on the scale of a
+      // fine particle, so the flowing layer sticks to it (no-slip, as on a jammed packing).
+      double x = (ix + 0.5 * (iy % 2)) * ax + core::uniform(-0.15, 0.15, s.seed, id,
                                                             Purpose::base_position, 0);
-      double y = iy * ay + core::uniform(-0.08, 0.08, s.seed, id, Purpose::base_position, 1);
-      const double z = r + core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 2);
+      double y = iy * ay + core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 1);
+      const double z = r + core::uniform(-0.35, 0.35, s.seed, id, Purpose::base_position, 2);
       x = std::fmod(x + lx, lx);
       y = std::fmod(y + ly, ly);
       const Vec3 pos(x, y, z);

@@ -42,7 +42,6 @@ class ProfileAccumulator {
   std::size_t count_ = 0;
   Profile sum_;  // sums as described above, on the first sample's grids
   std::vector<double> sum_phi_v_[3];
-  std::vector<double> var_weight_[2];
 };
 
 }  // namespace chute::experiments

@@ -65,7 +65,7 @@ std::vector<PresetEntry> demo() {
   e.push_back({"run.dt", 1.5e-4});
   e.push_back({"run.duration", 40.0});
   e.push_back({"run.checkpoint_every", 10.0});
-  e.push_back({"run.settle_max_time", 20.0});
+  e.push_back({"run.settle_max_time", 40.0});
   e.push_back({"output.profile_every", 2.0});
   e.push_back({"output.average_window", 20.0});
   e.push_back({"output.bin_width", 0.01});

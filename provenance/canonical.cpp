@@ -16,6 +16,8 @@ namespace {
 
 constexpr std::string_view kHeader = "chute canonical manifest v1";
 constexpr std::string_view kCodeHeader = "[code]";
+constexpr std::string_view kForkHeader = "[fork]";
+constexpr std::string_view kForkSetHeader = "[fork.set]";
 
 using CodeMember = std::variant<std::string BuildInfo::*, bool BuildInfo::*>;
 struct CodeField {
@@ -172,6 +174,45 @@ std::string_view read_entry(LineReader& in, std::string_view expected_name) {
   return kv->second;
 }
 
+std::string read_string_entry(LineReader& in, std::string_view name) {
+  const std::string_view raw = read_entry(in, name);
+  auto v = unquote(raw);
+  if (!v) in.fail(std::string(name) + ": \"" + std::string(raw) + "\" is not a canonical string");
+  return *v;
+}
+
+// The [fork] part, after [code]. Each [fork.set] value must be the manifest's own value
+// of that key: the part records which keys changed, never a second opinion on them.
+void read_fork_part(LineReader& in, CanonicalRecord& rec) {
+  if (in.next(kForkHeader) != kForkHeader)
+    in.fail("unexpected text after the [code] part (expected \"[fork]\" or the end)");
+  ForkOrigin fork;
+  fork.parent_checkpoint = read_string_entry(in, "parent_checkpoint");
+  fork.parent_run = read_string_entry(in, "parent_run");
+  const std::string_view step = read_entry(in, "parent_step");
+  auto parsed = parse_unsigned(step, 10);
+  if (!parsed) in.fail("parent_step: \"" + std::string(step) + "\" is not a canonical integer");
+  fork.parent_step = *parsed;
+  if (in.next(kForkSetHeader) != kForkSetHeader) in.fail("expected \"[fork.set]\"");
+  while (!in.at_end()) {
+    const std::string_view line = in.next("a changed key");
+    auto kv = split_line(line);
+    if (!kv) in.fail("expected \"key = value\", got \"" + std::string(line) + "\"");
+    const std::string key(kv->first);
+    const KeyInfo* info = find_key(key);
+    if (!info) in.fail("[fork.set]: unknown key " + key);
+    if (!fork.changes.empty() && fork.changes.back().first >= key)
+      in.fail("[fork.set]: keys not strictly sorted at " + key);
+    auto v = parse_canonical_value(kv->second, info->kind);
+    if (!v) in.fail(key + ": \"" + std::string(kv->second) + "\" is not a canonical " +
+                    kind_name(info->kind));
+    if (canonical_value(*v) != canonical_value(get_value(rec.manifest, key)))
+      in.fail("[fork.set]: " + key + " differs from the manifest's value of that key");
+    fork.changes.emplace_back(key, *v);
+  }
+  rec.fork = std::move(fork);
+}
+
 }  // namespace
 
 std::string parameters_text(const Manifest& m) {
@@ -192,6 +233,17 @@ std::string code_text(const BuildInfo& code) {
 
 std::string canonical_text(const Manifest& m, const BuildInfo& code) {
   return std::string(kHeader) + "\n" + parameters_text(m) + code_text(code);
+}
+
+std::string canonical_text(const Manifest& m, const BuildInfo& code, const ForkOrigin& fork) {
+  std::string out = canonical_text(m, code);
+  out += std::string(kForkHeader) + "\n";
+  out += "parent_checkpoint = " + quote(fork.parent_checkpoint) + "\n";
+  out += "parent_run = " + quote(fork.parent_run) + "\n";
+  out += "parent_step = " + std::to_string(fork.parent_step) + "\n";
+  out += std::string(kForkSetHeader) + "\n";
+  for (const auto& [key, value] : fork.changes) out += key + " = " + canonical_value(value) + "\n";
+  return out;
 }
 
 std::string run_id(const std::string& canonical) {
@@ -229,12 +281,14 @@ CanonicalRecord parse_canonical(const std::string& text, const std::string& sour
     else
       rec.code.*std::get<std::string BuildInfo::*>(f.member) = std::get<std::string>(*v);
   }
-  if (!in.at_end()) in.fail("unexpected text after the [code] part");
+  if (!in.at_end()) read_fork_part(in, rec);
 
   validate_manifest(rec.manifest, source_name);
   // Anything the line checks let through that is not byte-identical (a -0.0, a leading
   // zero) would give another run id: refuse it rather than silently re-hash.
-  if (canonical_text(rec.manifest, rec.code) != text)
+  const std::string again = rec.fork ? canonical_text(rec.manifest, rec.code, *rec.fork)
+                                     : canonical_text(rec.manifest, rec.code);
+  if (again != text)
     throw ManifestError(source_name +
                         ": not a canonical manifest: it does not re-encode to "
                         "the same bytes");

@@ -10,16 +10,41 @@
 // TOML basic strings, booleans true/false. The text holds no preset name and no comments:
 // two manifests that resolve to the same values are the same run.
 //
+// A forked run (provenance/fork.hpp) appends a [fork] part after [code]:
+//   [fork]
+//   parent_checkpoint = "<object address>"
+//   parent_run = "<run id>"
+//   parent_step = <step>
+//   [fork.set]
+//   <key> = <value>        each key whose value differs from the parent's, sorted by key
+// The parameter lines still spell out the child's whole manifest; [fork.set] only records
+// which of them the fork changed. Runs that are not forks have no [fork] part, so their
+// text and id are those of format v1 before forks existed.
+//
 // The run id is the SHA-256 of these bytes, so `sha256sum` of a stored canonical file
 // reproduces it.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "provenance/build_info.hpp"
+#include "provenance/keys.hpp"
 #include "provenance/manifest.hpp"
 
 namespace chute::provenance {
+
+// Where a forked run starts: a checkpoint of its parent, and the keys it changed.
+struct ForkOrigin {
+  std::string parent_run;         // full run id
+  std::uint64_t parent_step = 0;  // step of the parent checkpoint
+  std::string parent_checkpoint;  // its object address
+  std::vector<std::pair<std::string, Value>> changes;  // sorted by key, values of the child
+  bool operator==(const ForkOrigin&) const = default;
+};
 
 // The parameter lines alone (what a run computes, whatever built it).
 std::string parameters_text(const Manifest& m);
@@ -27,6 +52,8 @@ std::string parameters_text(const Manifest& m);
 std::string code_text(const BuildInfo& code);
 // The full canonical text.
 std::string canonical_text(const Manifest& m, const BuildInfo& code);
+// The full canonical text of a forked run (with its [fork] part).
+std::string canonical_text(const Manifest& m, const BuildInfo& code, const ForkOrigin& fork);
 
 // Lower-case hex SHA-256 of `canonical`.
 std::string run_id(const std::string& canonical);
@@ -36,6 +63,7 @@ std::string manifest_run_id(const Manifest& m, const BuildInfo& code = build_inf
 struct CanonicalRecord {
   Manifest manifest;  // preset empty: the canonical form does not record it
   BuildInfo code;
+  std::optional<ForkOrigin> fork;  // set for a forked run
 };
 
 // Reads a canonical text back, e.g. to reproduce a run from its record. Accepts only the

@@ -177,6 +177,10 @@ class Execution {
     writer_.emplace(storage::ProfilesWriter::resume(run_.profiles_path(), ref.step));
     normalizer_.reference = writer_->segregation_reference();
     last_checkpoint_step_ = ref.step;
+    // The state's digest until the next checkpoint: what an invocation reports (and what
+    // Finished records) if it stops or finishes without advancing, e.g. resumed at the
+    // end step after a kill during finish(), or `resume --until` a time already reached.
+    last_digest_ = ref.digest;
     notice("resuming run " + run_.id() + " from its checkpoint at step " + std::to_string(ref.step) +
            " (flow time " + std::to_string(schedule_->flow_time(ref.step, m_.run.dt)) + ")");
   }
@@ -323,7 +327,9 @@ RunResult start_run(storage::RunStore& store, const Manifest& manifest,
                     const DriverOptions& options) {
   const std::string canonical = canonical_text(manifest, build_info());
   const std::string id = run_id(canonical);
-  if (store.has_run(id))
+  // A log without a single event is a creation killed before its RunCreated record: not a
+  // run to resume (resume would refuse it), so create_run reuses it.
+  if (store.has_run(id) && !store.read_events(id).events.empty())
     throw std::runtime_error("run " + id + " already exists in " + store.root().string() +
                              "; continue it with `chute resume " + id.substr(0, 12) + "`");
   storage::ActiveRun run = store.create_run(id, canonical);

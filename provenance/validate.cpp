@@ -39,7 +39,8 @@ void validate_type_map(const Manifest& m, const std::string& source_name) {
   };
   for (long t : fine)
     if (has(coarse, t))
-      throw ManifestError(source_name + ": initial.fine_types and initial.coarse_types both list type " +
+      throw ManifestError(source_name +
+                          ": initial.fine_types and initial.coarse_types both list type " +
                           std::to_string(t));
   for (long t : types_in(m.initial.frozen_types))
     if (!has(fine, t) && !has(coarse, t))

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -143,7 +142,10 @@ class Reader {
 
   static std::string keyword_of(const Line& l, std::size_t from) {
     std::string out;
-    for (std::size_t i = from; i < l.words.size(); ++i) out += (out.empty() ? "" : " ") + l.words[i];
+    for (std::size_t i = from; i < l.words.size(); ++i) {
+      if (!out.empty()) out += ' ';
+      out += l.words[i];
+    }
     return out;
   }
 
@@ -168,7 +170,8 @@ class Reader {
       }
     } else if (keyword_of(l, 3) == "xy xz yz") {
       for (std::size_t i = 0; i < 3; ++i)
-        if (real(l, i, "tilt") != 0.0) fail(l, "a triclinic box is not supported (Chute's box is orthogonal)");
+        if (real(l, i, "tilt") != 0.0)
+          fail(l, "a triclinic box is not supported (Chute's box is orthogonal)");
     }
   }
 
@@ -196,14 +199,16 @@ class Reader {
   void atom_line(const Line& l) {
     const std::size_t n = l.words.size();
     if (n != 7 && n != 10)
-      fail(l, "an atom_style sphere line has 7 or 10 columns (id type diameter density x y z "
-              "[ix iy iz]), this one has " + std::to_string(n));
+      fail(l,
+           "an atom_style sphere line has 7 or 10 columns (id type diameter density x y z "
+           "[ix iy iz]), this one has " +
+               std::to_string(n));
     const auto id = integer<std::uint64_t>(l, 0, "atom id");
     if (id == 0) fail(l, "atom id 0: LAMMPS ids start at 1");
     const int type = integer<int>(l, 1, "atom type");
     if (type < 1 || (atom_types_ && type > *atom_types_))
-      fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) +
-                  ", outside 1.." + std::to_string(atom_types_.value_or(0)));
+      fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) + ", outside 1.." +
+                  std::to_string(atom_types_.value_or(0)));
     const double d = real(l, 2, "diameter");
     const double rho = real(l, 3, "density");
     if (!(d > 0.0)) fail(l, "diameter must be > 0");
@@ -240,11 +245,14 @@ class Reader {
     for (const Line* lp : velocity_lines_) {
       const Line& l = *lp;
       if (l.words.size() != 7)
-        fail(l, "a Velocities line for atom_style sphere has 7 columns (id vx vy vz wx wy wz), "
-                "this one has " + std::to_string(l.words.size()));
+        fail(l,
+             "a Velocities line for atom_style sphere has 7 columns (id vx vy vz wx wy wz), "
+             "this one has " +
+                 std::to_string(l.words.size()));
       const auto id = integer<std::uint64_t>(l, 0, "atom id");
       auto it = index.find(id);
-      if (it == index.end()) fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
+      if (it == index.end())
+        fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
       if (auto [s, fresh] = seen.emplace(id, l.number); !fresh)
         fail(l, "duplicate velocity for atom " + std::to_string(id) + " (first on line " +
                     std::to_string(s->second) + ")");
@@ -269,7 +277,8 @@ class Reader {
       // a file Chute wrote comes back bit for bit.
       double px = x.x() - xlo_, py = x.y() - ylo_;
       if (!wrap(px, lx, p_.image_x[k]) || !wrap(py, ly, p_.image_y[k]))
-        fail_file("atom " + std::to_string(p_.id[k] + 1) + " lies more than a box length "
+        fail_file("atom " + std::to_string(p_.id[k] + 1) +
+                  " lies more than a box length "
                   "outside the periodic box");
       x = core::Vec3(px, py, x.z());
       r_max = std::max(r_max, p_.radius[k]);
@@ -277,8 +286,10 @@ class Reader {
     // Chute's neighbor search needs each periodic side to span two interaction ranges.
     const double side = 2.0 * (2.0 * r_max + 0.5);
     if (lx < side || ly < side)
-      fail_file("the box (" + fmt(lx) + " x " + fmt(ly) + ") is smaller than twice the "
-                "largest interaction range, " + fmt(side) + " = 2 * (2 r_max + 0.5)");
+      fail_file("the box (" + fmt(lx) + " x " + fmt(ly) +
+                ") is smaller than twice the "
+                "largest interaction range, " +
+                fmt(side) + " = 2 * (2 r_max + 0.5)");
     s.particles = std::move(p_);
     s.canonicalize();
     return s;
@@ -302,7 +313,10 @@ class Reader {
   }
   static std::string list(const std::vector<int>& v) {
     std::string out;
-    for (int t : v) out += (out.empty() ? "" : ",") + std::to_string(t);
+    for (int t : v) {
+      if (!out.empty()) out += ',';
+      out += std::to_string(t);
+    }
     return out.empty() ? "(none)" : out;
   }
   static std::string fmt(double v) {
@@ -380,8 +394,8 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   std::string t(title);
   std::replace(t.begin(), t.end(), '\n', ' ');
   out += t + "\n\n";
-  out += std::to_string(p.size()) + " atoms\n" + std::to_string(kLammpsTypeCount) +
-         " atom types\n\n";
+  out +=
+      std::to_string(p.size()) + " atoms\n" + std::to_string(kLammpsTypeCount) + " atom types\n\n";
   auto bounds = [&](double lo, double hi, const char* name) {
     append_double(out, lo);
     out += ' ';
@@ -476,8 +490,9 @@ std::vector<int> parse_type_list(std::string_view text) {
     int v = 0;
     auto r = std::from_chars(text.data() + i, text.data() + text.size(), v);
     if (r.ec != std::errc() || r.ptr == text.data() + i || v < 1)
-      throw std::invalid_argument("expected comma-separated LAMMPS types >= 1, e.g. \"1,3\", got \"" +
-                                  std::string(text) + "\"");
+      throw std::invalid_argument(
+          "expected comma-separated LAMMPS types >= 1, e.g. \"1,3\", got \"" + std::string(text) +
+          "\"");
     if (std::find(out.begin(), out.end(), v) != out.end())
       throw std::invalid_argument("type " + std::to_string(v) + " is listed twice in \"" +
                                   std::string(text) + "\"");
@@ -486,8 +501,9 @@ std::vector<int> parse_type_list(std::string_view text) {
     skip_spaces();
     if (i == text.size()) return out;
     if (text[i] != ',')
-      throw std::invalid_argument("expected comma-separated LAMMPS types >= 1, e.g. \"1,3\", got \"" +
-                                  std::string(text) + "\"");
+      throw std::invalid_argument(
+          "expected comma-separated LAMMPS types >= 1, e.g. \"1,3\", got \"" + std::string(text) +
+          "\"");
     ++i;
   }
 }

@@ -31,8 +31,8 @@ double powint(double x, int n) {
 std::string law(const core::ContactParams& c, double tsuji) {
   const double beta = c.damping_factor();
   std::string s = "hooke " + num(c.k_n) + " " + (beta == 0.0 ? "0.0" : num(tsuji)) +
-                  " tangential linear_history " + num(c.k_t()) + " " +
-                  num(c.tangential_damping) + " " + num(c.friction);
+                  " tangential linear_history " + num(c.k_t()) + " " + num(c.tangential_damping) +
+                  " " + num(c.friction);
   // e = 1: no dissipation at all. Tsuji's polynomial has no exact zero, velocity damping
   // with coefficient 0 does.
   s += beta == 0.0 ? " damping velocity" : " damping tsuji";
@@ -104,8 +104,8 @@ std::string lammps_input_text(const LammpsModel& m, const LammpsInputOptions& o)
   s += "# - damping tsuji " + num(tsuji) + " makes LAMMPS's Tsuji polynomial return\n";
   s += "#   " + num(tsuji_alpha_pair(tsuji)) + " (pair) and " + num(tsuji_alpha_wall(tsuji)) +
        " (wall/gran),\n";
-  s += "#   Chute's beta(e) = -2 ln e / sqrt(pi^2 + ln^2 e) = " + num(beta) + " for e = " +
-       num(m.contact.restitution) + ".\n";
+  s += "#   Chute's beta(e) = -2 ln e / sqrt(pi^2 + ln^2 e) = " + num(beta) +
+       " for e = " + num(m.contact.restitution) + ".\n";
   s += "# - Keep ONE run command: this LAMMPS's fix wall/gran re-applies the Tsuji polynomial\n";
   s += "#   to its damping at every run (init), so a second run has the wrong floor damping.\n";
   s += "# - fix wall/gran applies torque with the arm r; Chute uses r - delta/2 as for pairs.\n";
@@ -140,8 +140,7 @@ std::string lammps_input_text(const LammpsModel& m, const LammpsInputOptions& o)
   s += "# Per-step force order as in Chute: contacts, then the floor, then gravity.\n";
   s += "fix integrate mobile nve/sphere\n";
   if (m.wall_z)
-    s += "fix floor mobile wall/gran granular " + contact + " zplane " + num(*m.wall_z) +
-         " NULL\n";
+    s += "fix floor mobile wall/gran granular " + contact + " zplane " + num(*m.wall_z) + " NULL\n";
   // LAMMPS's chute style is g (sin theta, 0, -cos theta), Chute's convention.
   s += "fix gravity mobile gravity 1.0 chute " + num(m.angle_deg) + "\n";
   s += "fix base base freeze\n";
@@ -157,6 +156,7 @@ std::string lammps_input_text(const LammpsModel& m, const LammpsInputOptions& o)
        "omegax omegay omegaz fx fy fz tqx tqy tqz\" &\n";
   s += "  \"dump_modify state format float %.17g sort id\"\n";
   s += "run ${steps}\n";
+  if (!o.final_data.empty()) s += "write_data " + o.final_data + "\n";
   return s;
 }
 

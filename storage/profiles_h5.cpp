@@ -329,6 +329,7 @@ void write_meta(hid_t file, const ProfilesMeta& m) {
   set_attr(file, "profile_every", m.profile_every);
   set_attr(file, "kinetic_energy_every", m.kinetic_energy_every);
   set_attr(file, "average_window", m.average_window);
+  set_attr_u64(file, "flow_start_step", m.flow_start_step);
   set_attr(file, "z_min", m.grid.z_min);
   set_attr(file, "z_max", m.grid.z_max);
   set_attr(file, "bin_width", m.grid.bin_width);
@@ -367,6 +368,10 @@ ProfilesMeta read_meta(hid_t file) {
   m.profile_every = get_attr_double(file, "profile_every");
   m.kinetic_energy_every = get_attr_double(file, "kinetic_energy_every");
   m.average_window = get_attr_double(file, "average_window");
+  // Added after the first files were written; those started their flow at step 0 as far
+  // as anyone recorded.
+  if (H5Aexists(file, "flow_start_step") > 0)
+    m.flow_start_step = get_attr_u64(file, "flow_start_step");
   m.grid.z_min = get_attr_double(file, "z_min");
   m.grid.z_max = get_attr_double(file, "z_max");
   m.grid.bin_width = get_attr_double(file, "bin_width");

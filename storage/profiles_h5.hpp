@@ -3,8 +3,9 @@
 // Layout (every dataset carries "units" and "description" attributes):
 //   /                      attributes: format, format_version, run_id, alpha,
 //                          coarse_mass_fraction, angle_deg, phi0, box_lx, box_ly, dt,
-//                          profile_every, kinetic_energy_every, average_window, z_min,
-//                          z_max, bin_width, variance_bin_width, include_frozen, units
+//                          profile_every, kinetic_energy_every, average_window,
+//                          flow_start_step, z_min, z_max, bin_width, variance_bin_width,
+//                          include_frozen, units
 //   /grid/z, z_edges       bin centres and edges of the profile grid (n, n + 1)
 //   /grid/zv, zv_edges     the same for the coarser velocity-variance grid (nv, nv + 1)
 //   /profiles/step, time   (t)     one entry per profile sample
@@ -61,6 +62,9 @@ struct ProfilesMeta {
   double profile_every = 0.0;
   double kinetic_energy_every = 0.0;
   double average_window = 0.0;
+  // Engine step of the start of flow (the tilt). Sample times are flow times, steps are
+  // the engine's (settling included): time = (step - flow_start_step) * dt.
+  std::uint64_t flow_start_step = 0;
   experiments::ProfileGrid grid;
 };
 

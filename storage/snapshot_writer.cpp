@@ -132,8 +132,10 @@ std::string extended_xyz(const core::Particles& p, const core::Box& box, std::ui
   put(s, time);
   s += " Timestep=";
   put(s, step);
+  // No "type" column: OVITO takes "species" as the particle type, and a second one would
+  // compete with it.
   s += " Properties=id:I:1:species:I:1:radius:R:1:pos:R:3:velo:R:3:omega:R:3:mass:R:1:"
-       "frozen:I:1:type:I:1\n";
+       "frozen:I:1\n";
   for (std::size_t i : o) {
     put(s, p.id[i]);
     s += ' ';
@@ -147,8 +149,6 @@ std::string extended_xyz(const core::Particles& p, const core::Box& box, std::ui
     put(s, p.mass[i]);
     s += ' ';
     put(s, static_cast<std::uint64_t>(p.frozen[i] != 0));
-    s += ' ';
-    put(s, type_of(p, i));
     s += '\n';
   }
   return s;

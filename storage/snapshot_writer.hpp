@@ -8,7 +8,7 @@
 // 3 frozen fine, 4 frozen coarse (the colouring of the paper's Fig. 1).
 // Extended XYZ: Lattice/Origin of the same box, pbc="T T F", Time and Timestep in the
 // comment line and Properties=id:I:1:species:I:1:radius:R:1:pos:R:3:velo:R:3:
-// omega:R:3:mass:R:1:frozen:I:1:type:I:1.
+// omega:R:3:mass:R:1:frozen:I:1 (OVITO reads species as the particle type).
 // Particles are written in id order whatever the engine's memory order.
 #pragma once
 

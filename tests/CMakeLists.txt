@@ -7,6 +7,7 @@ target_link_libraries(chute_tests PRIVATE chute_experiments chute_storage chute_
                       chute_core Catch2::Catch2)
 target_compile_definitions(chute_tests PRIVATE
   CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHUTE_BINARY="$<TARGET_FILE:chute>")
-# (e2e tests need the chute binary; added back when the CLI links)
+# The [e2e] tests run the chute binary: build it whenever the tests are built.
+add_dependencies(chute_tests chute)
 catch_discover_tests(chute_tests TEST_SPEC "~[slow]" TEST_PREFIX "unit: ")
 add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")

@@ -79,7 +79,16 @@ def check(path, require_summary):
         t = len(steps)
         time = c.dataset(f, "profiles/time", (t,))
         c.that(np.all(np.diff(steps.astype(np.int64)) > 0), "profile steps not increasing")
-        c.that(np.allclose(time, steps * float(f.attrs["dt"])), "time != step * dt")
+        # time is flow time (since the tilt), step the engine's (settling included): only
+        # their increments must agree, and the offset where the file records it.
+        dt = float(f.attrs["dt"])
+        c.that(np.allclose(np.diff(time), np.diff(steps.astype(np.int64)) * dt),
+               "time increments != step increments * dt")
+        c.that(t == 0 or time[0] >= -1e-9, "negative sample time")
+        start = int(f.attrs.get("flow_start_step", 0))
+        if start > 0 and t > 0:
+            c.that(np.allclose(time, (steps.astype(np.int64) - start) * dt),
+                   "time != (step - flow_start_step) * dt")
         for name in FINE_GRID:
             c.dataset(f, f"profiles/{name}", (t, n))
         for name in VARIANCE_GRID:

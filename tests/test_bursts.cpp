@@ -79,6 +79,28 @@ TEST_CASE("a stationary kinetic energy has no bursts", "[observables][bursts]") 
   CHECK(detect_bursts(e, {}, {}, o).empty());
 }
 
+TEST_CASE("a flow still accelerating at the end of the run has no bursts",
+          "[observables][bursts]") {
+  // A short run stopped while the pile speeds up: KE ~ t^2 ends far above its median.
+  std::vector<KineticEnergySample> e(400);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    e[i].step = i;
+    e[i].time = 0.025 * static_cast<double>(i);
+    e[i].translational = 50.0 * e[i].time * e[i].time * (1.0 + 0.05 * hash_noise(i));
+  }
+  BurstOptions o;
+  // The window (500) spans the whole series, whose median is KE(t = 5): the end is 4x it.
+  std::vector<double> totals;
+  for (const auto& x : e) totals.push_back(x.total());
+  std::nth_element(totals.begin(), totals.begin() + 200, totals.end());
+  CHECK(e.back().total() > o.factor * totals[200]);
+  CHECK(detect_bursts(e, {}, {}, o).empty());
+  // Decelerating from an unsettled start is no burst either.
+  std::reverse(e.begin(), e.end());
+  for (std::size_t i = 0; i < e.size(); ++i) e[i].time = 0.025 * static_cast<double>(i);
+  CHECK(detect_bursts(e, {}, {}, o).empty());
+}
+
 TEST_CASE("injected bursts are found with start, peak, end and change in H",
           "[observables][bursts]") {
   auto e = stationary(20000);  // t in [0, 10000)
@@ -124,6 +146,12 @@ TEST_CASE("injected bursts are found with start, peak, end and change in H",
     CHECK(x.flow_height_start ==
           Approx(50.0 + b + 5.0 * bump(x.start_time, centres[b], width)).margin(0.1));
   }
+
+  // A burst still going when the series ends is not (yet) a burst.
+  std::vector<KineticEnergySample> cut(e.begin(), e.begin() + 16005);  // t < 8002, mid-burst
+  const auto open = detect_bursts(cut, ht, h, o);
+  CHECK(open.size() == 2);
+  CHECK(open.back().peak_time == Approx(centres[1]).margin(3.0));
 
   // The start-up transient can be ignored.
   o.skip_until = 3000.0;

@@ -142,6 +142,7 @@ storage::ProfilesMeta run_meta() {
   m.profile_every = 50.0;
   m.kinetic_energy_every = 0.5;
   m.average_window = 200.0;
+  m.flow_start_step = 0;  // the synthetic run "tilts" at step 0: time = step * dt
   m.grid = run_grid();
   return m;
 }
@@ -264,6 +265,7 @@ TEST_CASE("profiles round-trip through HDF5", "[observables][profiles_h5]") {
   CHECK(d.meta.run_id == m.run_id);
   CHECK(d.meta.alpha == m.alpha);
   CHECK(d.meta.dt == m.dt);
+  CHECK(d.meta.flow_start_step == m.flow_start_step);
   CHECK(d.meta.grid.bin_width == m.grid.bin_width);
   CHECK(d.meta.grid.z_max == m.grid.z_max);
   REQUIRE(d.profiles.size() == 3);
@@ -357,6 +359,7 @@ TEST_CASE("canonical rewrites stream many samples in blocks", "[observables][pro
   m.grid.z_max = 3.0;
   m.grid.bin_width = 0.1;
   m.grid.variance_bin_width = 1.0;
+  m.flow_start_step = 7;
   auto sample = [&](int i) {
     core::Particles p;
     p.add(1, core::Species::fine, false, 0.5, core::sphere_mass(0.5), {1.0, 1.0, 1.0 + 0.01 * i});
@@ -384,6 +387,7 @@ TEST_CASE("canonical rewrites stream many samples in blocks", "[observables][pro
   write(part, 100);
   const auto d = storage::read_profiles(full);
   REQUIRE(d.profiles.size() == 150);
+  CHECK(d.meta.flow_start_step == 7);
   CHECK(same(d.profiles[149].profile, sample(149).profile));
   CHECK(d.kinetic_energy[149].translational == energy_sample(149).translational);
   // Truncating the long file to the short one's samples gives the short one's bytes.

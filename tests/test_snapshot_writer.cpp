@@ -138,11 +138,12 @@ TEST_CASE("an extended XYZ snapshot parses back to the exact particles",
   CHECK(c.find("Time=0.30000000000000004") != std::string::npos);
   CHECK(c.find("Timestep=99") != std::string::npos);
   CHECK(c.find("Properties=id:I:1:species:I:1:radius:R:1:pos:R:3:velo:R:3:omega:R:3:mass:R:1:"
-               "frozen:I:1:type:I:1") != std::string::npos);
+               "frozen:I:1") != std::string::npos);
+  CHECK(c.ends_with("frozen:I:1"));  // and no competing "type" column after it
   std::uint64_t previous = 0;
   for (int row = 0; row < 3; ++row) {
     const auto w = words(l[2 + row]);
-    REQUIRE(w.size() == 15);
+    REQUIRE(w.size() == 14);
     const std::uint64_t id = std::stoull(w[0]);
     CHECK(id > previous);
     previous = id;

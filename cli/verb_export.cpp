@@ -1,0 +1,46 @@
+// chute export RUN -o FILE [--all]: the run as one self-contained bundle file
+// (provenance/bundle.hpp): manifest, event log, checkpoints (first and last, or all) and
+// profiles.
+#include <cstdio>
+#include <string>
+
+#include "cli/store_option.hpp"
+#include "cli/verbs.hpp"
+#include "provenance/bundle.hpp"
+
+namespace chute::cli {
+
+namespace {
+
+struct ExportOptions {
+  std::string run;
+  std::string output;
+  bool all = false;
+  std::optional<std::string> store;
+};
+
+int export_verb(const ExportOptions& o) {
+  storage::RunStore store = open_store(o.store);
+  const std::string id = store.resolve_run(o.run);
+  provenance::ExportOptions options;
+  options.all_checkpoints = o.all;
+  const auto r = provenance::export_bundle(store, id, o.output, options);
+  std::printf("exported run %s with %zu checkpoint%s to %s (%llu bytes)\n", id.c_str(),
+              r.checkpoints, r.checkpoints == 1 ? "" : "s", o.output.c_str(),
+              static_cast<unsigned long long>(r.bytes));
+  return 0;
+}
+
+}  // namespace
+
+void register_export(CLI::App& app) {
+  auto* cmd = app.add_subcommand("export", "Write a run as a self-contained bundle file");
+  auto o = std::make_shared<ExportOptions>();
+  cmd->add_option("run", o->run, "Run id or a unique prefix of at least 6 hex digits")->required();
+  cmd->add_option("-o,--output", o->output, "Bundle file to write")->required();
+  cmd->add_flag("--all", o->all, "Include every checkpoint (default: the first and the last)");
+  add_store_option(cmd, o->store);
+  cmd->callback([o] { set_exit_code(export_verb(*o)); });
+}
+
+}  // namespace chute::cli

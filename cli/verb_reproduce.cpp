@@ -1,0 +1,73 @@
+// chute reproduce RUN|BUNDLE: re-execute a recorded run in a scratch store and compare
+// every recorded digest as it passes (provenance/reproduce.hpp). Exit 0 when all agree,
+// 1 at the first difference.
+#include <omp.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "cli/driver_progress.hpp"
+#include "cli/store_option.hpp"
+#include "cli/verbs.hpp"
+#include "provenance/reproduce.hpp"
+
+namespace chute::cli {
+
+namespace {
+
+struct ReproduceOptions {
+  std::string source;
+  std::optional<std::string> store;
+  int threads = 0;
+};
+
+int reproduce(const ReproduceOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const provenance::DriverOptions terminal = terminal_driver_options();
+  provenance::ReproduceOptions options;
+  options.progress = terminal.progress;
+  options.notice = terminal.notice;
+  provenance::ReproduceReport r;
+  // An existing file is a bundle; anything else names a run in the store.
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(o.source, ec)) {
+    r = provenance::reproduce_bundle(o.source, options);
+  } else {
+    storage::RunStore store = open_store(o.store);
+    r = provenance::reproduce_run(store, store.resolve_run(o.source), options);
+  }
+  if (r.code_difference) std::printf("note: %s; reproducing anyway\n", r.code_difference->c_str());
+  for (auto step : r.conflicting_steps)
+    std::printf("warning: the original recorded several digests at step %llu\n",
+                static_cast<unsigned long long>(step));
+  if (r.mismatch) {
+    std::printf("run %s differs at step %llu\n  recorded   %s\n  reproduced %s\n", r.run_id.c_str(),
+                static_cast<unsigned long long>(r.mismatch->step), r.mismatch->recorded.c_str(),
+                r.mismatch->reproduced.c_str());
+    std::printf("(identical at the %zu recorded step%s before it)\n", r.compared_steps - 1,
+                r.compared_steps == 2 ? "" : "s");
+    return 1;
+  }
+  if (!r.identical()) {
+    std::printf("run %s: compared %zu of %zu recorded steps; not reproduced\n", r.run_id.c_str(),
+                r.compared_steps, r.recorded_steps);
+    return 1;
+  }
+  std::printf("run %s identical at all %zu recorded steps\n", r.run_id.c_str(), r.recorded_steps);
+  return 0;
+}
+
+}  // namespace
+
+void register_reproduce(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "reproduce", "Re-execute a run (or a bundle) in a scratch store and verify every digest");
+  auto o = std::make_shared<ReproduceOptions>();
+  cmd->add_option("source", o->source, "Run id or unique prefix, or a bundle file")->required();
+  add_store_option(cmd, o->store);
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->callback([o] { set_exit_code(reproduce(*o)); });
+}
+
+}  // namespace chute::cli

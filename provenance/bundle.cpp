@@ -1,0 +1,233 @@
+#include "provenance/bundle.hpp"
+
+#include <algorithm>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "core/digest.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/scratch_dir.hpp"
+#include "storage/bundle_format.hpp"
+#include "storage/checkpoint.hpp"
+#include "storage/errors.hpp"
+#include "storage/event_log.hpp"
+#include "storage/posix_io.hpp"
+#include "storage/profiles_h5.hpp"
+
+namespace chute::provenance {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kManifest = "manifest";
+constexpr std::string_view kEvents = "events.log";
+constexpr std::string_view kProfiles = "profiles.h5";
+constexpr std::string_view kObjects = "objects/";
+constexpr std::string_view kSlices = "slices/";
+
+std::vector<storage::CheckpointRef> chosen_checkpoints(const storage::RunStatus& status, bool all) {
+  std::map<std::string, storage::CheckpointRef> by_address;
+  for (const auto& c : status.checkpoints) by_address.emplace(c.address, c);
+  std::vector<storage::CheckpointRef> refs;
+  for (auto& [address, ref] : by_address) refs.push_back(ref);
+  std::sort(refs.begin(), refs.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
+  if (all || refs.size() <= 2) return refs;
+  return {refs.front(), refs.back()};
+}
+
+// Writes `content` to `path`, creating the parent folders (staging only: the rename that
+// publishes it is where durability matters).
+void write_file(const fs::path& path, std::string_view content) {
+  fs::create_directories(path.parent_path());
+  storage::TempFile temp(path.parent_path());
+  storage::write_all(temp.fd(), content.data(), content.size(), temp.path());
+  temp.commit(path, 0644);
+}
+
+// What a bundle's entries say, once staged.
+struct Staged {
+  std::optional<std::string> manifest;
+  std::optional<std::string> events;
+  std::vector<std::string> objects;    // addresses
+  std::vector<std::string> run_files;  // "profiles.h5", "slices/..."
+};
+
+[[noreturn]] void refuse(const fs::path& bundle, const std::string& why) {
+  throw storage::CorruptDataError("bundle " + bundle.string() + ": " + why +
+                                  "; nothing was imported");
+}
+
+// Every consistency check of the class comment, on the staged copy.
+storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const fs::path& stage) {
+  if (!s.manifest) refuse(bundle, "no manifest entry");
+  if (!s.events) refuse(bundle, "no events.log entry");
+  const std::string id = run_id(*s.manifest);
+  parse_canonical(*s.manifest, "bundle " + bundle.string() + ": manifest");
+
+  const fs::path log_name = bundle / "events.log";
+  storage::LogContents log = storage::parse_event_log(*s.events, log_name);
+  if (!log.warning.empty()) refuse(bundle, "its event log has a torn tail (" + log.warning + ")");
+  storage::RunStatus status;
+  try {
+    status = storage::fold(log.events);
+  } catch (const storage::CorruptDataError& e) {
+    refuse(bundle, std::string("its event log does not describe a run: ") + e.what());
+  }
+  if (status.run_id != id)
+    refuse(bundle, "its log is of run " + status.run_id + " but its manifest hashes to " + id);
+  if (status.manifest != *s.manifest)
+    refuse(bundle, "its log's RunCreated manifest differs from the manifest entry");
+
+  const storage::ObjectStore staged_objects(stage / "objects");
+  std::map<std::string, std::string> digest_of;  // address -> recorded digest
+  for (const auto& c : status.checkpoints) digest_of.emplace(c.address, c.digest);
+  for (const auto& address : s.objects) {
+    const auto it = digest_of.find(address);
+    if (it == digest_of.end())
+      refuse(bundle, "object " + address + " is not a checkpoint of the run");
+    // get() decompresses and re-hashes; decoding checks the message; the digest ties the
+    // state to what the log says was stored.
+    const core::State state = storage::read_checkpoint(staged_objects, address);
+    const std::string digest = core::to_hex(core::state_digest(state));
+    if (digest != it->second)
+      refuse(bundle, "checkpoint " + address + " holds a state with digest " + digest +
+                         " but the log recorded " + it->second);
+  }
+
+  std::set<std::string> slices;
+  for (const auto& sl : status.slices) slices.insert(sl.output_file);
+  for (const auto& f : s.run_files) {
+    if (f == kProfiles) {
+      const auto data = storage::read_profiles(stage / "run" / f, [] {
+        storage::ReadOptions o;
+        o.profiles_from_step = UINT64_MAX;  // the meta and series suffice to identify it
+        return o;
+      }());
+      if (data.meta.run_id != id)
+        refuse(bundle, "profiles.h5 is of run " + data.meta.run_id + ", not " + id);
+    } else if (!slices.count(f)) {
+      refuse(bundle, "entry " + f + " is not a slice the run's log records");
+    }
+  }
+  return status;
+}
+
+// Removes the store root on scope exit if this import created it and did not finish.
+class RootGuard {
+ public:
+  explicit RootGuard(const fs::path& root) : root_(root) {
+    std::error_code ec;
+    created_ = !fs::exists(root_, ec);
+    if (created_) storage::make_directories_durably(root_);
+  }
+  ~RootGuard() {
+    std::error_code ec;
+    if (created_ && !done_) fs::remove_all(root_, ec);
+  }
+  void done() { done_ = true; }
+
+ private:
+  fs::path root_;
+  bool created_ = false;
+  bool done_ = false;
+};
+
+}  // namespace
+
+ExportResult export_bundle(const storage::RunStore& store, const std::string& run_id,
+                           const fs::path& out, const ExportOptions& options) {
+  if (!store.has_run(run_id))
+    throw storage::NotFoundError("no run " + run_id + " in store " + store.root().string());
+  const storage::RunLock lock = store.lock_run(run_id);
+  const fs::path events_path = store.events_path(run_id);
+  std::string log = storage::read_whole_file(events_path);
+  const storage::LogContents contents = storage::parse_event_log(log, events_path);
+  log.resize(contents.valid_bytes);  // a torn tail is not part of the run's history
+  const storage::RunStatus status = storage::fold(contents.events);
+
+  ExportResult result;
+  storage::BundleWriter writer(out);
+  writer.add(kManifest, status.manifest);
+  writer.add(kEvents, log);
+  for (const auto& ref : chosen_checkpoints(status, options.all_checkpoints)) {
+    store.objects().get(ref.address, "checkpoint");  // never export damaged bytes
+    writer.add(std::string(kObjects) + ref.address,
+               storage::read_whole_file(store.objects().path_of(ref.address)));
+    ++result.checkpoints;
+  }
+  std::error_code ec;
+  const fs::path profiles = store.profiles_path(run_id);
+  if (fs::is_regular_file(profiles, ec)) writer.add(kProfiles, storage::read_whole_file(profiles));
+  for (const auto& slice : status.slices) {
+    const fs::path file = store.run_directory(run_id) / slice.output_file;
+    if (fs::is_regular_file(file, ec))
+      writer.add(slice.output_file, storage::read_whole_file(file));
+  }
+  writer.commit();
+  result.bytes = fs::file_size(out);
+  return result;
+}
+
+ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
+  if (!fs::is_regular_file(bundle))
+    throw storage::NotFoundError("bundle " + bundle.string() + ": no such file");
+  RootGuard root_guard(store.root());
+  // Staged inside the root, so publishing is a rename within one filesystem.
+  ScratchDir stage("import", store.root());
+  Staged staged;
+  storage::read_bundle(bundle, [&](const std::string& name, std::string content) {
+    if (name == kManifest) {
+      if (staged.manifest) refuse(bundle, "two manifest entries");
+      staged.manifest = std::move(content);
+    } else if (!staged.manifest) {
+      refuse(bundle, "the manifest is not its first entry");
+    } else if (name == kEvents) {
+      if (staged.events) refuse(bundle, "two events.log entries");
+      staged.events = std::move(content);
+    } else if (name.starts_with(kObjects)) {
+      const std::string address = name.substr(kObjects.size());
+      if (!storage::is_sha256_hex(address))
+        refuse(bundle, "entry " + name + " is not an object address");
+      const storage::ObjectStore objects(stage.path() / "objects");
+      write_file(objects.path_of(address), content);
+      staged.objects.push_back(address);
+    } else if (name == kProfiles || name.starts_with(kSlices)) {
+      write_file(stage.path() / "run" / name, content);
+      staged.run_files.push_back(name);
+    } else {
+      refuse(bundle, "unknown entry " + name);
+    }
+  });
+  const storage::RunStatus status = verify_staged(bundle, staged, stage.path());
+
+  ImportResult result;
+  result.run_id = status.run_id;
+  const storage::ObjectStore staged_objects(stage.path() / "objects");
+  for (const auto& address : staged.objects) {
+    if (store.objects().contains(address)) continue;
+    const fs::path dest = store.objects().path_of(address);
+    storage::make_directories_durably(dest.parent_path());
+    fs::rename(staged_objects.path_of(address), dest);
+    storage::fsync_directory(dest.parent_path());
+    ++result.objects_added;
+  }
+  const fs::path run_dir = store.root() / "runs" / status.run_id;
+  if (store.has_run(status.run_id)) {
+    result.already_present = true;
+  } else {
+    std::error_code ec;
+    if (fs::exists(run_dir, ec))
+      throw storage::StorageError("run directory " + run_dir.string() +
+                                  " exists without an event log (a run being created, or "
+                                  "left by a crash); remove it to import this bundle");
+    write_file(stage.path() / "run" / "events.log", *staged.events);
+    storage::make_directories_durably(run_dir.parent_path());
+    fs::rename(stage.path() / "run", run_dir);
+    storage::fsync_directory(run_dir.parent_path());
+  }
+  root_guard.done();
+  return result;
+}
+
+}  // namespace chute::provenance

@@ -1,0 +1,201 @@
+#include "provenance/fork.hpp"
+
+#include <bit>
+#include <charconv>
+#include <stdexcept>
+
+#include "provenance/keys.hpp"
+#include "provenance/run_schedule.hpp"
+#include "storage/checkpoint.hpp"
+
+namespace chute::provenance {
+namespace {
+
+constexpr const char* kFlowStartCounter = "flow_start_step";
+
+// Why a key may not change at a fork; empty if it may.
+std::string fixed_reason(const std::string& key) {
+  if (key == "run.dt")
+    return "flow time is counted in steps of dt from the flow start, (step - flow_start_step) "
+           "* dt, so a new dt would re-time the parent's whole history; start a new run "
+           "instead";
+  if (key.starts_with("particles.") || key.starts_with("geometry."))
+    return "the parent's checkpoint fixes the particles and the box";
+  if (key.starts_with("initial.") || key.starts_with("run.settle_"))
+    return "it describes how the parent started, which a fork does not repeat";
+  if (key.starts_with("contact.") || key.starts_with("output.") || key == "run.angle_deg" ||
+      key == "run.duration" || key == "run.checkpoint_every")
+    return {};
+  return "only contact.*, output.*, run.angle_deg, run.duration and run.checkpoint_every "
+         "may change at a fork";
+}
+
+std::string toml_literal(const Value& v) {
+  struct Literal {
+    std::string operator()(double d) const {
+      std::string s = format_float(d);
+      if (s.find_first_of(".en") == std::string::npos) s += ".0";  // keep it a float
+      return s;
+    }
+    std::string operator()(std::uint64_t i) const { return std::to_string(i); }
+    std::string operator()(const std::string& s) const { return quote(s); }
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+  };
+  return std::visit(Literal{}, v);
+}
+
+bool same_value(const Value& a, const Value& b) {
+  // Floats compare by bits, as the canonical form (and so the run id) does.
+  if (std::holds_alternative<double>(a) && std::holds_alternative<double>(b))
+    return std::bit_cast<std::uint64_t>(std::get<double>(a)) ==
+           std::bit_cast<std::uint64_t>(std::get<double>(b));
+  return a == b;
+}
+
+bool same_grid(const experiments::ProfileGrid& a, const experiments::ProfileGrid& b) {
+  return a.z_min == b.z_min && a.z_max == b.z_max && a.bin_width == b.bin_width &&
+         a.variance_bin_width == b.variance_bin_width && a.include_frozen == b.include_frozen;
+}
+
+}  // namespace
+
+std::pair<std::string, std::uint64_t> parse_fork_point(const std::string& text) {
+  const auto at = text.rfind('@');
+  const std::string expected = "expected RUN@STEP (a run id or prefix, '@', a checkpoint step)";
+  if (at == std::string::npos || at == 0 || at + 1 == text.size())
+    throw std::invalid_argument("'" + text + "': " + expected);
+  const std::string step_text = text.substr(at + 1);
+  std::uint64_t step = 0;
+  const auto r = std::from_chars(step_text.data(), step_text.data() + step_text.size(), step);
+  if (r.ec != std::errc() || r.ptr != step_text.data() + step_text.size())
+    throw std::invalid_argument("'" + text + "': step '" + step_text + "' is not an integer; " +
+                                expected);
+  return {text.substr(0, at), step};
+}
+
+ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
+                   const BuildInfo& code) {
+  const storage::RunStatus parent = store.status(request.parent_run);
+  const CanonicalRecord parent_record =
+      parse_canonical(parent.manifest, "run " + parent.run_id + " (RunCreated)");
+
+  std::optional<storage::CheckpointRef> start;
+  for (const auto& c : parent.checkpoints)
+    if (c.step == request.parent_step) start = c;
+  if (!start) {
+    std::string steps;
+    for (const auto& c : parent.checkpoints)
+      steps += (steps.empty() ? "" : ", ") + std::to_string(c.step);
+    throw std::runtime_error("run " + parent.run_id + " has no checkpoint at step " +
+                             std::to_string(request.parent_step) +
+                             " (its checkpoints: " + (steps.empty() ? "none" : steps) + ")");
+  }
+  if (!store.objects().contains(start->address))
+    throw std::runtime_error("checkpoint " + start->address + " of run " + parent.run_id +
+                             " at step " + std::to_string(start->step) +
+                             " is not in the store (an imported run carries only the "
+                             "checkpoints it was exported with)");
+
+  // Fixed keys are refused by name before the whole-manifest checks, whose complaint (a box
+  // too small for a new alpha, say) would miss the point.
+  for (const auto& a : request.assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    const auto b = key.find_first_not_of(" \t"), e = key.find_last_not_of(" \t");
+    const std::string trimmed = b == std::string::npos ? "" : key.substr(b, e - b + 1);
+    if (!find_key(trimmed)) continue;  // with_overrides names unknown keys
+    if (const std::string why = fixed_reason(trimmed); !why.empty())
+      throw ManifestError("--set " + a + ": " + trimmed + " cannot change at a fork: " + why);
+  }
+  ForkPlan plan;
+  plan.manifest = with_overrides(parent_record.manifest, request.assignments);
+  plan.origin.parent_run = parent.run_id;
+  plan.origin.parent_step = start->step;
+  plan.origin.parent_checkpoint = start->address;
+  for (const auto& k : manifest_keys()) {
+    const Value before = get_value(parent_record.manifest, k.key);
+    const Value after = get_value(plan.manifest, k.key);
+    if (same_value(before, after)) continue;
+    const std::string key(k.key);
+    if (const std::string why = fixed_reason(key); !why.empty())
+      throw ManifestError("--set " + key + ": " + key + " cannot change at a fork (parent " +
+                          toml_literal(before) + ", requested " + toml_literal(after) +
+                          "): " + why);
+    plan.origin.changes.emplace_back(key, after);
+  }
+
+  // The flow start is a checkpoint counter; the child inherits it, and its schedule with it.
+  storage::Counters counters;
+  storage::read_checkpoint(store.objects(), start->address, &counters);
+  const auto flow_start = counters.find(kFlowStartCounter);
+  if (flow_start == counters.end())
+    throw std::runtime_error("checkpoint " + start->address + " lacks the " + kFlowStartCounter +
+                             " counter");
+  const RunSchedule schedule(plan.manifest, flow_start->second);
+  if (schedule.end_step <= start->step)
+    throw ManifestError(
+        "--set run.duration: the fork would end at flow time " +
+        format_float(schedule.flow_time(schedule.end_step, plan.manifest.run.dt)) +
+        " (run.duration counts from the flow start), not after the fork's flow time " +
+        format_float(schedule.flow_time(start->step, plan.manifest.run.dt)) +
+        "; set a longer run.duration");
+
+  plan.canonical = canonical_text(plan.manifest, code, plan.origin);
+  plan.run_id = run_id(plan.canonical);
+  return plan;
+}
+
+RunResult fork_run(storage::RunStore& store, const ForkRequest& request,
+                   const DriverOptions& options) {
+  const ForkPlan plan = plan_fork(store, request);
+  if (store.has_run(plan.run_id)) {
+    if (options.notice) options.notice("fork " + plan.run_id + " exists already; continuing it");
+    return resume_run(store, plan.run_id, options);
+  }
+  return start_recorded_run(store, plan.canonical, options, request.note);
+}
+
+storage::Forked forked_event(const ForkOrigin& origin, const std::string& note) {
+  storage::Forked e;
+  e.parent_run_id = origin.parent_run;
+  e.parent_step = origin.parent_step;
+  e.parent_checkpoint = origin.parent_checkpoint;
+  for (const auto& [key, value] : origin.changes)
+    e.overrides += key + " = " + toml_literal(value) + "\n";
+  e.note = note;
+  return e;
+}
+
+void verify_fork_start(const storage::RunStore& store, const ForkOrigin& origin,
+                       const std::string& digest) {
+  if (!store.has_run(origin.parent_run)) return;  // e.g. an imported fork: the address vouches
+  const auto recorded = store.status(origin.parent_run).digest_at(origin.parent_step);
+  if (recorded && *recorded != digest)
+    throw std::runtime_error("checkpoint " + origin.parent_checkpoint + " has digest " + digest +
+                             " but run " + origin.parent_run + " recorded " + *recorded +
+                             " at step " + std::to_string(origin.parent_step));
+}
+
+void seed_fork_profiles(const storage::RunStore& store, const ForkOrigin& origin,
+                        const std::filesystem::path& child_profiles,
+                        const storage::ProfilesMeta& child_meta) {
+  storage::ProfilesData data;
+  data.meta = child_meta;
+  if (store.has_run(origin.parent_run)) {
+    const auto parent_path = store.profiles_path(origin.parent_run);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(parent_path, ec)) {
+      storage::ProfilesData parent = storage::read_profiles(parent_path);
+      // Samples on another grid cannot share the child's datasets: the child then starts
+      // its own series at the fork step.
+      if (same_grid(parent.meta.grid, child_meta.grid)) {
+        for (auto& p : parent.profiles)
+          if (p.step <= origin.parent_step) data.profiles.push_back(std::move(p));
+        for (const auto& e : parent.kinetic_energy)
+          if (e.step <= origin.parent_step) data.kinetic_energy.push_back(e);
+      }
+    }
+  }
+  storage::write_profiles(child_profiles, data);
+}
+
+}  // namespace chute::provenance

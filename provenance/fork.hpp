@@ -1,0 +1,79 @@
+// Forking a run: a new run that continues one of its parent's checkpoints with changed
+// parameters (`chute fork RUN@STEP --set key=value`).
+//
+// What may change: contact.*, run.angle_deg, run.duration, run.checkpoint_every and
+// output.*. What may not: particles.* and geometry.* (the parent's state fixes the
+// particles and the box), initial.* and run.settle_* (they describe how the parent began,
+// which a fork does not repeat), and run.dt: the schedule counts steps from the flow start,
+// flow time = (step - flow_start_step) * dt, so a new dt would re-time the whole inherited
+// history. Rather than invent a piecewise clock, a dt change is refused. A --set of any
+// fixed key is refused by name, even to its current value.
+//
+// A fork keeps its parent's flow start: its flow time continues the parent's, and
+// run.duration still counts from the flow start (a fork at flow time 5 of a run with
+// duration 10 flows 5 more unless it sets run.duration). Its profile file starts with the
+// parent's samples up to the fork step when the parent is in the store and the profile
+// grid is unchanged, so time series and the normalized segregation index continue too.
+//
+// The fork's id hashes its canonical text, which records the parent id, step, checkpoint
+// address and the changed keys ([fork] part, canonical.hpp); the note does not enter it.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "provenance/build_info.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/run_driver.hpp"
+#include "storage/events.hpp"
+#include "storage/profiles_h5.hpp"
+#include "storage/run_store.hpp"
+
+namespace chute::provenance {
+
+struct ForkRequest {
+  std::string parent_run;  // full run id
+  std::uint64_t parent_step = 0;
+  std::vector<std::string> assignments;  // "section.key=value", applied in order
+  std::string note;
+};
+
+struct ForkPlan {
+  Manifest manifest;  // the child's
+  ForkOrigin origin;
+  std::string canonical;
+  std::string run_id;
+};
+
+// "RUN@STEP" -> (RUN, STEP); std::invalid_argument naming the text otherwise.
+std::pair<std::string, std::uint64_t> parse_fork_point(const std::string& text);
+
+// Checks the request against the parent and builds the child's record. Throws
+// ManifestError naming the key for a refused or invalid change, std::runtime_error when
+// STEP is not one of the parent's checkpoints (listing them) or the child would end at or
+// before the fork step. Reads the store only.
+ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
+                   const BuildInfo& code = build_info());
+
+// Creates the fork and runs it. If the fork exists already it is continued (or reported
+// finished), so repeating an interrupted `chute fork` completes it.
+RunResult fork_run(storage::RunStore& store, const ForkRequest& request,
+                   const DriverOptions& options = {});
+
+// The Forked record of an origin: the changed keys as TOML lines "key = value".
+storage::Forked forked_event(const ForkOrigin& origin, const std::string& note);
+
+// Throws if the parent is in the store and recorded a different digest at the fork step
+// than `digest`, the digest of the state read from the checkpoint object.
+void verify_fork_start(const storage::RunStore& store, const ForkOrigin& origin,
+                       const std::string& digest);
+
+// Writes the fork's first profile file (see above) at `child_profiles`.
+void seed_fork_profiles(const storage::RunStore& store, const ForkOrigin& origin,
+                        const std::filesystem::path& child_profiles,
+                        const storage::ProfilesMeta& child_meta);
+
+}  // namespace chute::provenance

@@ -1,0 +1,270 @@
+#include "provenance/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "core/digest.hpp"
+#include "core/simulation.hpp"
+#include "experiments/bursts.hpp"
+#include "experiments/chute_setup.hpp"
+#include "experiments/observables_energy.hpp"
+#include "experiments/observables_segregation.hpp"
+#include "experiments/profiles.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/run_schedule.hpp"
+#include "storage/atomic_file.hpp"
+#include "storage/checkpoint.hpp"
+#include "storage/posix_io.hpp"
+#include "storage/profiles_h5.hpp"
+#include "storage/snapshot_writer.hpp"
+
+namespace chute::provenance {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kFlowStartCounter = "flow_start_step";
+constexpr std::uint64_t kProgressChunk = 500;
+
+storage::ReadOptions series_only() {
+  storage::ReadOptions o;
+  o.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
+  return o;
+}
+
+std::string time_text(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", t);
+  return buf;
+}
+
+// The default sampling interval: the largest divisor of the run's kinetic-energy interval
+// not above a tenth of it, so every sample of the run is also a sample of the slice.
+std::uint64_t default_every(std::uint64_t run_every) {
+  for (std::uint64_t d = std::max<std::uint64_t>(1, run_every / 10); d > 1; --d)
+    if (run_every % d == 0) return d;
+  return 1;
+}
+
+// Removes the temporaries of an unfinished replay unless it was published.
+struct TempPaths {
+  std::vector<fs::path> paths;
+  bool published = false;
+  ~TempPaths() {
+    if (published) return;
+    std::error_code ec;
+    for (const auto& p : paths) fs::remove_all(p, ec);
+  }
+};
+
+std::uint64_t flow_start_of(const storage::ObjectStore& objects, const storage::CheckpointRef& c) {
+  storage::Counters counters;
+  storage::read_checkpoint(objects, c.address, &counters);
+  const auto it = counters.find(kFlowStartCounter);
+  if (it == counters.end())
+    throw std::runtime_error("checkpoint " + c.address + " lacks the " + kFlowStartCounter +
+                             " counter");
+  return it->second;
+}
+
+}  // namespace
+
+ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
+                           const ReplayCallbacks& callbacks) {
+  auto notice = [&](const std::string& s) {
+    if (callbacks.notice) callbacks.notice(s);
+  };
+  storage::ActiveRun run = store.open_run(request.run_id);
+  if (!run.recovery_warning().empty()) notice(run.recovery_warning());
+  const storage::RunStatus status = run.status();
+  const Manifest m = parse_canonical(status.manifest, "run " + run.id() + " (RunCreated)").manifest;
+  const double dt = m.run.dt;
+
+  // Only checkpoints whose objects are here can start a replay (an imported run carries
+  // the ones it was exported with).
+  std::vector<storage::CheckpointRef> stored;
+  for (const auto& c : status.checkpoints)
+    if (store.objects().contains(c.address)) stored.push_back(c);
+  if (stored.empty())
+    throw std::runtime_error("run " + run.id() + " has no stored checkpoint to replay from");
+  std::sort(stored.begin(), stored.end(),
+            [](const auto& a, const auto& b) { return a.step < b.step; });
+  const std::uint64_t flow_start = flow_start_of(store.objects(), stored.front());
+
+  if (!(request.from_time >= 0.0) || !(request.to_time > request.from_time))
+    throw std::invalid_argument("replay window " + time_text(request.from_time) + " to " +
+                                time_text(request.to_time) + ": expected 0 <= --from < --to");
+  ReplayResult r;
+  r.from_step = flow_start + static_cast<std::uint64_t>(std::llround(request.from_time / dt));
+  r.to_step = flow_start + static_cast<std::uint64_t>(std::llround(request.to_time / dt));
+  if (r.to_step > status.last_step)
+    throw std::invalid_argument("replay window ends at flow time " + time_text(request.to_time) +
+                                " but run " + run.id() +
+                                " has recorded steps only up to flow time " +
+                                time_text(static_cast<double>(status.last_step - flow_start) * dt));
+  if (r.to_step <= r.from_step)
+    throw std::invalid_argument("replay window " + time_text(request.from_time) + " to " +
+                                time_text(request.to_time) + " is shorter than one step");
+  std::optional<storage::CheckpointRef> start;
+  for (const auto& c : stored)
+    if (c.step <= r.from_step) start = c;
+  if (!start)
+    throw std::invalid_argument(
+        "run " + run.id() + " has no stored checkpoint at or before flow time " +
+        time_text(request.from_time) + " (its first stored one is at flow time " +
+        time_text(static_cast<double>(stored.front().step - flow_start) * dt) +
+        (status.fork ? "; a fork starts at its parent's checkpoint: replay the parent" : "") + ")");
+  r.start_checkpoint_step = start->step;
+  r.every_steps = request.every ? steps_of(*request.every, dt)
+                                : default_every(steps_of(m.output.kinetic_energy_every, dt));
+  if (r.every_steps == 0) throw std::invalid_argument("--every must be > 0");
+  const std::string name = std::to_string(r.from_step) + "-" + std::to_string(r.to_step);
+  r.file = "slices/" + name + ".h5";
+
+  const fs::path slices = run.directory() / "slices";
+  const fs::path final_file = run.directory() / r.file;
+  for (const auto& s : status.slices) {
+    if (s.from_step == r.from_step && s.to_step == r.to_step && fs::is_regular_file(final_file)) {
+      r.already_recorded = true;
+      return r;
+    }
+  }
+
+  // The run's own grid and normalization, so shared samples agree bit for bit.
+  const fs::path run_profiles = run.profiles_path();
+  if (!fs::is_regular_file(run_profiles))
+    throw std::runtime_error("run " + run.id() + " has no profile file " + run_profiles.string());
+  const storage::ProfilesData recorded = storage::read_profiles(run_profiles, series_only());
+  experiments::SegregationNormalizer normalizer;
+  if (!recorded.profiles.empty())
+    normalizer.reference = recorded.profiles.front().segregation.index;
+  storage::ProfilesMeta meta = recorded.meta;
+  meta.profile_every = static_cast<double>(r.every_steps) * dt;
+  meta.kinetic_energy_every = meta.profile_every;
+
+  // We hold the run's lock, so any temporary here is an interrupted replay's.
+  storage::make_directories_durably(slices);
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(slices))
+    if (storage::is_temp_name(e.path().filename().string())) fs::remove_all(e.path(), ec);
+  TempPaths temps;
+  const fs::path temp_file = slices / (std::string(storage::TempFile::kPrefix) + name + ".h5");
+  const fs::path temp_snapshots =
+      slices / (std::string(storage::TempFile::kPrefix) + name + "-snapshots");
+  const fs::path final_snapshots = slices / (name + "-snapshots");
+  temps.paths = {temp_file, temp_snapshots};
+  auto writer = storage::ProfilesWriter::create(temp_file, meta);
+  storage::SnapshotOptions snapshot_options;
+  snapshot_options.format = storage::parse_snapshot_format(m.output.snapshot_format);
+  snapshot_options.compress = m.output.snapshot_compress;
+  if (request.snapshots) fs::create_directories(temp_snapshots);
+
+  storage::Counters counters;
+  const core::State initial = storage::read_checkpoint(store.objects(), start->address, &counters);
+  if (const std::string d = core::to_hex(core::state_digest(initial)); d != start->digest)
+    throw std::runtime_error("checkpoint " + start->address + " has digest " + d +
+                             " but the event log recorded " + start->digest);
+  core::Simulation sim(initial, experiments::simulation_params(m, /*tilted=*/true));
+  notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
+         time_text(static_cast<double>(start->step - flow_start) * dt) + ", sampling every " +
+         std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
+         " to " + time_text(request.to_time));
+
+  auto on_lattice = [&](std::uint64_t s) {
+    return s >= r.from_step && (s - flow_start) % r.every_steps == 0;
+  };
+  auto sample = [&](std::uint64_t step) {
+    const core::State st = sim.state();
+    const double t = static_cast<double>(step - flow_start) * dt;
+    experiments::TimedProfile p;
+    p.step = step;
+    p.time = t;
+    p.profile = experiments::compute_profile(st.particles, st.box, meta.grid);
+    p.segregation = normalizer.apply(
+        experiments::segregation(st.particles, experiments::flow_height(p.profile)));
+    writer.append_profile(p);
+    writer.append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
+    ++r.profile_samples;
+    ++r.energy_samples;
+    if (request.snapshots) {
+      storage::write_snapshot(temp_snapshots / storage::snapshot_file_name(step, snapshot_options),
+                              st.particles, st.box, step, t, snapshot_options);
+      ++r.snapshots;
+    }
+  };
+  auto next_recorded = [&](std::uint64_t now) {
+    std::uint64_t next = r.to_step;
+    for (const auto& d : status.digests)
+      if (d.step > now && d.step < next) next = d.step;
+    return next;
+  };
+
+  // The first sampling step after `now` (checkpoints are flowing states: now >= flow_start).
+  auto next_sample = [&](std::uint64_t now) {
+    const std::uint64_t base = std::max(now + 1, r.from_step) - flow_start;
+    return flow_start + (base + r.every_steps - 1) / r.every_steps * r.every_steps;
+  };
+
+  std::uint64_t now = start->step;
+  if (on_lattice(now)) sample(now);
+  while (now < r.to_step) {
+    const std::uint64_t target =
+        std::min({next_sample(now), next_recorded(now), r.to_step, now + kProgressChunk});
+    sim.advance(target - now);
+    now = target;
+    if (callbacks.progress)
+      callbacks.progress(
+          {"replaying", now, start->step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
+    if (const auto recorded_digest = status.digest_at(now)) {
+      const std::string digest = core::to_hex(core::state_digest(sim.state()));
+      if (digest != *recorded_digest)
+        throw std::runtime_error("replay of run " + run.id() + " diverged at step " +
+                                 std::to_string(now) + ": recorded digest " + *recorded_digest +
+                                 ", replayed " + digest + "; nothing was recorded");
+      ++r.verified_digests;
+    }
+    if (on_lattice(now)) sample(now);
+  }
+
+  writer.finalize();
+  fs::rename(temp_file, final_file);
+  if (request.snapshots) {
+    fs::remove_all(final_snapshots, ec);  // left by a replay killed between its renames
+    fs::rename(temp_snapshots, final_snapshots);
+  }
+  storage::fsync_directory(slices);
+  temps.published = true;
+  run.append(storage::Sliced{r.from_step, r.to_step, r.file});
+  return r;
+}
+
+std::vector<experiments::Burst> run_bursts(const storage::RunStore& store,
+                                           const std::string& run_id) {
+  const storage::RunStatus status = store.status(run_id);
+  const auto path = store.profiles_path(run_id);
+  if (!fs::is_regular_file(path))
+    throw std::runtime_error("run " + run_id + " has no profile file " + path.string());
+  const storage::ProfilesData data = storage::read_profiles(path, series_only());
+  if (data.summary) return data.summary->bursts;
+  const Manifest m = parse_canonical(status.manifest, "run " + run_id + " (RunCreated)").manifest;
+  experiments::BurstOptions options;
+  options.factor = m.output.burst_factor;
+  std::vector<double> ht, h;
+  for (const auto& p : data.profiles) {
+    ht.push_back(p.time);
+    h.push_back(p.segregation.flow_height);
+  }
+  return experiments::detect_bursts(data.kinetic_energy, ht, h, options);
+}
+
+std::pair<double, double> burst_window(const experiments::Burst& burst,
+                                       std::optional<double> margin) {
+  const double m = margin ? *margin : std::max(0.5 * (burst.end_time - burst.start_time), 1.0);
+  return {std::max(0.0, burst.start_time - m), burst.end_time + m};
+}
+
+}  // namespace chute::provenance

@@ -1,0 +1,85 @@
+#include "provenance/reproduce.hpp"
+
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "provenance/bundle.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/scratch_dir.hpp"
+
+namespace chute::provenance {
+
+std::optional<std::string> code_difference(const BuildInfo& recorded, const BuildInfo& current) {
+  std::string fields;
+  auto check = [&](const char* name, const std::string& a, const std::string& b) {
+    if (a != b) fields += std::string(fields.empty() ? "" : "; ") + name + " " + a + " vs " + b;
+  };
+  check("commit", recorded.commit + (recorded.dirty ? "-dirty" : ""),
+        current.commit + (current.dirty ? "-dirty" : ""));
+  check("engine", recorded.engine_version, current.engine_version);
+  check("compiler", recorded.compiler, current.compiler);
+  check("flags", "\"" + recorded.flags + "\"", "\"" + current.flags + "\"");
+  check("capnp", recorded.capnp_version, current.capnp_version);
+  check("hdf5", recorded.hdf5_version, current.hdf5_version);
+  check("zstd", recorded.zstd_version, current.zstd_version);
+  if (fields.empty()) return std::nullopt;
+  return "the run was recorded by another build than this binary (recorded vs this: " + fields +
+         ")";
+}
+
+ReproduceReport reproduce_run(const storage::RunStore& store, const std::string& run_id,
+                              const ReproduceOptions& options) {
+  const storage::RunStatus status = store.status(run_id);
+  const CanonicalRecord record =
+      parse_canonical(status.manifest, "run " + run_id + " (RunCreated)");
+
+  ReproduceReport report;
+  report.run_id = status.run_id;
+  report.conflicting_steps = status.conflicting_steps;
+  report.code_difference = code_difference(record.code, build_info());
+  std::map<std::uint64_t, std::string> recorded;  // the first digest recorded at each step
+  for (const auto& d : status.digests) recorded.emplace(d.step, d.digest);
+  report.recorded_steps = recorded.size();
+  if (recorded.empty())
+    throw std::runtime_error("run " + run_id +
+                             " has no recorded digest yet (no checkpoint): nothing to compare");
+  const std::uint64_t last = recorded.rbegin()->first;
+
+  ScratchDir scratch("reproduce", options.scratch_parent);
+  storage::RunStore scratch_store(scratch.path() / "store");
+  if (record.fork) {
+    // The fork's first state; get() re-hashes it, so a damaged object is reported here.
+    const auto bytes = store.objects().get(record.fork->parent_checkpoint, "fork start checkpoint");
+    scratch_store.objects().put(bytes.view());
+  }
+
+  DriverOptions d;
+  d.progress = options.progress;
+  d.notice = options.notice;
+  for (const auto& [step, digest] : recorded) d.digest_steps.push_back(step);
+  std::set<std::uint64_t> compared;
+  d.on_digest = [&](std::uint64_t step, const std::string& digest) {
+    if (step > last) return false;
+    const auto it = recorded.find(step);
+    if (it == recorded.end() || !compared.insert(step).second) return step < last;
+    if (it->second != digest) {
+      report.mismatch = DigestMismatch{step, it->second, digest};
+      return false;
+    }
+    return step < last;
+  };
+  start_recorded_run(scratch_store, status.manifest, d);
+  report.compared_steps = compared.size();
+  return report;
+}
+
+ReproduceReport reproduce_bundle(const std::filesystem::path& bundle,
+                                 const ReproduceOptions& options) {
+  ScratchDir source("reproduce-source", options.scratch_parent);
+  storage::RunStore source_store(source.path() / "store");
+  const ImportResult imported = import_bundle(source_store, bundle);
+  return reproduce_run(source_store, imported.run_id, options);
+}
+
+}  // namespace chute::provenance

@@ -1,0 +1,216 @@
+#include "provenance/sweep.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+#include "provenance/canonical.hpp"
+#include "provenance/child_processes.hpp"
+#include "provenance/keys.hpp"
+#include "provenance/scratch_dir.hpp"
+#include "storage/profiles_h5.hpp"
+
+namespace chute::provenance {
+namespace {
+
+constexpr std::size_t kMaxValues = 10000;
+
+double round12(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return std::strtod(buf, nullptr);
+}
+
+double number(const std::string& text, const std::string& option, const std::string& whole) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(v))
+    throw std::invalid_argument(option + " \"" + whole + "\": \"" + text +
+                                "\" is not a number; expected values like 2,4 or ranges "
+                                "START:STOP:STEP like 0.1:0.9:0.1");
+  return v;
+}
+
+std::string label(double alpha, double fc) {
+  return "alpha=" + format_float(alpha) + ", f_c=" + format_float(fc);
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ManifestError(file.string() + ": cannot open the manifest");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+const char* outcome_name(PointOutcome o) {
+  switch (o) {
+    case PointOutcome::done_before:
+      return "done before";
+    case PointOutcome::ran:
+      return "ran";
+    case PointOutcome::resumed:
+      return "resumed";
+    case PointOutcome::failed:
+      return "failed";
+  }
+  return "?";
+}
+
+std::vector<double> parse_sweep_values(const std::string& text, const std::string& option) {
+  std::vector<double> values;
+  std::stringstream items(text);
+  for (std::string item; std::getline(items, item, ',');) {
+    if (item.find(':') == std::string::npos) {
+      values.push_back(round12(number(item, option, text)));
+      continue;
+    }
+    std::vector<std::string> parts;
+    std::stringstream p(item);
+    for (std::string part; std::getline(p, part, ':');) parts.push_back(part);
+    if (parts.size() != 3 || item.back() == ':')
+      throw std::invalid_argument(option + " \"" + text + "\": range \"" + item +
+                                  "\" must be START:STOP:STEP");
+    const double start = number(parts[0], option, text), stop = number(parts[1], option, text),
+                 step = number(parts[2], option, text);
+    if (!(step > 0.0) || stop < start)
+      throw std::invalid_argument(option + " \"" + text + "\": range \"" + item +
+                                  "\" needs STEP > 0 and STOP >= START");
+    const double n = std::floor((stop - start) / step + 1e-9);
+    if (n + 1 > static_cast<double>(kMaxValues))
+      throw std::invalid_argument(option + " \"" + text + "\": range \"" + item + "\" has over " +
+                                  std::to_string(kMaxValues) + " values");
+    // start + k * step, never accumulated, so the k-th value does not drift.
+    for (std::size_t k = 0; k <= static_cast<std::size_t>(n); ++k)
+      values.push_back(round12(start + static_cast<double>(k) * step));
+  }
+  if (values.empty()) throw std::invalid_argument(option + " \"" + text + "\": no value given");
+  return values;
+}
+
+std::vector<SweepPoint> plan_sweep(const std::filesystem::path& manifest_file,
+                                   const std::vector<double>& alphas,
+                                   const std::vector<double>& fcs) {
+  const std::string text = read_text(manifest_file);
+  // Syntax and keys of the sweep manifest itself are reported as `chute run` would.
+  parse_manifest(text, manifest_file.string());
+  toml::table doc = toml::parse(text, manifest_file.string());
+  std::vector<SweepPoint> points;
+  // Range errors name the option, not a line of the generated point manifest.
+  Manifest probe;
+  for (double alpha : alphas)
+    if (std::string p = set_value(probe, "particles.alpha", alpha); !p.empty())
+      throw ManifestError("--alpha " + format_float(alpha) + ": particles.alpha: " + p);
+  for (double fc : fcs)
+    if (std::string p = set_value(probe, "particles.coarse_mass_fraction", fc); !p.empty())
+      throw ManifestError("--fc " + format_float(fc) + ": particles.coarse_mass_fraction: " + p);
+  for (double alpha : alphas) {
+    for (double fc : fcs) {
+      toml::table point = doc;
+      if (!point.contains("particles")) point.insert("particles", toml::table{});
+      toml::table& particles = *point["particles"].as_table();
+      particles.insert_or_assign("alpha", alpha);
+      particles.insert_or_assign("coarse_mass_fraction", fc);
+      std::ostringstream toml_text;
+      toml_text << point;
+      SweepPoint sp;
+      sp.alpha = alpha;
+      sp.coarse_mass_fraction = fc;
+      sp.manifest = parse_manifest(
+          toml_text.str(), manifest_file.string() + " (sweep point " + label(alpha, fc) + ")");
+      sp.run_id = manifest_run_id(sp.manifest);
+      points.push_back(std::move(sp));
+    }
+  }
+  return points;
+}
+
+std::vector<SweepRow> run_sweep(const storage::RunStore& store,
+                                const std::vector<SweepPoint>& points,
+                                const SweepOptions& options) {
+  auto notice = [&](const std::string& s) {
+    if (options.notice) options.notice(s);
+  };
+  std::vector<SweepRow> rows(points.size());
+  ScratchDir scratch("sweep");
+  std::vector<ChildCommand> commands;
+  std::vector<std::size_t> command_row;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const SweepPoint& p = points[k];
+    SweepRow& row = rows[k];
+    row.alpha = p.alpha;
+    row.coarse_mass_fraction = p.coarse_mass_fraction;
+    row.run_id = p.run_id;
+    // The same point twice in the grid (e.g. a repeated value) runs once.
+    bool duplicate = false;
+    for (std::size_t j = 0; j < k; ++j) duplicate = duplicate || points[j].run_id == p.run_id;
+    if (store.has_run(p.run_id) && store.status(p.run_id).finished) {
+      row.outcome = PointOutcome::done_before;
+      continue;
+    }
+    if (duplicate) {
+      row.outcome = PointOutcome::ran;
+      continue;
+    }
+    ChildCommand c;
+    c.log = scratch.path() / ("point-" + std::to_string(k) + ".log");
+    if (store.has_run(p.run_id)) {
+      row.outcome = PointOutcome::resumed;
+      c.argv = {"chute", "resume", p.run_id};
+    } else {
+      row.outcome = PointOutcome::ran;
+      const auto file = scratch.path() / ("point-" + std::to_string(k) + ".toml");
+      std::ofstream(file, std::ios::binary) << describe(p.manifest);
+      c.argv = {"chute", "run", file.string()};
+    }
+    c.argv.insert(c.argv.end(), {"--store", store.root().string()});
+    if (options.threads > 0)
+      c.argv.insert(c.argv.end(), {"--threads", std::to_string(options.threads)});
+    commands.push_back(std::move(c));
+    command_row.push_back(k);
+  }
+
+  const auto codes = run_children(
+      options.executable, commands, options.jobs,
+      [&](std::size_t i) {
+        const SweepRow& r = rows[command_row[i]];
+        notice(std::string(r.outcome == PointOutcome::resumed ? "resuming " : "running ") +
+               label(r.alpha, r.coarse_mass_fraction) + " as run " + r.run_id.substr(0, 12));
+      },
+      [&](std::size_t i, int code) {
+        SweepRow& r = rows[command_row[i]];
+        r.exit_code = code;
+        if (code != 0) {
+          r.outcome = PointOutcome::failed;
+          r.log_tail = tail_of_file(commands[i].log, 5);
+        }
+        notice("point " + label(r.alpha, r.coarse_mass_fraction) +
+               (code == 0 ? " done" : " failed with exit status " + std::to_string(code)));
+      });
+
+  for (auto& row : rows) {
+    if (!store.has_run(row.run_id)) continue;
+    row.finished = store.status(row.run_id).finished;
+    if (!row.finished) continue;
+    storage::ReadOptions ro;
+    ro.profiles_from_step = std::numeric_limits<std::uint64_t>::max();  // series and summary
+    const auto data = storage::read_profiles(store.profiles_path(row.run_id), ro);
+    if (!data.profiles.empty()) row.segregation_final = data.profiles.back().segregation.index;
+    if (data.summary) row.flow_height = data.summary->flow_height;
+  }
+  return rows;
+}
+
+}  // namespace chute::provenance
