@@ -40,8 +40,9 @@ experiments::ProfileGrid profile_grid(const Manifest& m) {
 }
 
 storage::ProfilesMeta profiles_meta(const Manifest& m, const std::string& run_id,
-                                    const core::Box& box) {
+                                    const core::Box& box, std::uint64_t flow_start_step) {
   storage::ProfilesMeta meta;
+  meta.flow_start_step = flow_start_step;
   meta.run_id = run_id;
   meta.alpha = m.particles.alpha;
   meta.coarse_mass_fraction = m.particles.coarse_mass_fraction;
@@ -125,7 +126,8 @@ class Execution {
                                std::to_string(f.parent_step));
     const std::string digest = core::to_hex(core::state_digest(state));
     verify_fork_start(store_, f, digest);
-    const storage::ProfilesMeta meta = profiles_meta(m_, run_.id(), state.box);
+    const storage::ProfilesMeta meta =
+        profiles_meta(m_, run_.id(), state.box, counters.at(kFlowStartCounter));
     seed_fork_profiles(store_, f, run_.profiles_path(), meta);
     run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint});
     notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
@@ -155,7 +157,8 @@ class Execution {
     sim_->set_params(experiments::simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, sim_->step_count());
     const auto path = run_.profiles_path();
-    writer_.emplace(storage::ProfilesWriter::create(path, profiles_meta(m_, run_.id(), sim_->box())));
+    writer_.emplace(storage::ProfilesWriter::create(
+        path, profiles_meta(m_, run_.id(), sim_->box(), sim_->step_count())));
     record(sim_->step_count());
     last_checkpoint_step_ = sim_->step_count();
     checkpoint(sim_->step_count());
