@@ -55,6 +55,7 @@ lammps_rate() {
 }
 
 rows=()
+contended=0
 start_load=$(cut -d' ' -f1-3 /proc/loadavg)
 t_start=$(date +%s)
 for a in $alphas; do
@@ -71,26 +72,43 @@ for a in $alphas; do
   fi
   echo "== alpha $a: Chute, 1 and 2 threads" >&2
   "$bench" --data "$dir/state.data" --steps "$steps" --threads 1,2 > "$dir/chute.txt"
+  # Where another process holds a core, a spinning OpenMP barrier waits a whole time slice
+  # for the descheduled thread; passive waiting yields instead.
+  OMP_WAIT_POLICY=PASSIVE "$bench" --data "$dir/state.data" --steps "$steps" --threads 2 \
+    > "$dir/chute_passive.txt"
   c1=$(grep "threads=1 " "$dir/chute.txt")
   c2=$(grep "threads=2 " "$dir/chute.txt")
+  c2p=$(grep "threads=2 " "$dir/chute_passive.txt")
   n=$(echo "$c1" | field particles)
   echo "== alpha $a: LAMMPS, 1 rank" >&2
   (cd "$dir" && lmp -in in.chute -var steps "$steps" -log lammps1.log -screen none)
   read -r l1 l1cpu <<< "$(lammps_rate "$dir/lammps1.log")"
-  l2=nan l2cpu=nan
+  l2=nan l2cpu=nan l2y=nan l2ycpu=nan
   if [ $have_mpi = 1 ]; then
     echo "== alpha $a: LAMMPS, 2 ranks" >&2
     (cd "$dir" && mpirun -np 2 --allow-run-as-root --oversubscribe \
       lmp -in in.chute -var steps "$steps" -log lammps2.log -screen none > /dev/null)
     read -r l2 l2cpu <<< "$(lammps_rate "$dir/lammps2.log")"
+    # the MPI counterpart of passive waiting: ranks yield while they wait for messages
+    (cd "$dir" && mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
+      lmp -in in.chute -var steps "$steps" -log lammps2y.log -screen none > /dev/null)
+    read -r l2y l2ycpu <<< "$(lammps_rate "$dir/lammps2y.log")"
   fi
-  r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate)
+  r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate) r2p=$(echo "$c2p" | field rate)
+  touching=$(echo "$c1" | field touching)
+  for share in "$(echo "$c2" | field cpu)" "$(echo "$c2p" | field cpu)" "$l2cpu"; do
+    if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
+  done
   rows+=("$(awk -v a="$a" -v fc="$fc" -v n="$n" -v r1="$r1" -v r2="$r2" -v l1="$l1" -v l2="$l2" \
+    -v tp="$touching" -v r2p="$r2p" -v c2p="$(echo "$c2p" | field cpu)" -v l2y="$l2y" \
+    -v p2y="$l2ycpu" \
     -v c1="$(echo "$c1" | field cpu)" -v c2="$(echo "$c2" | field cpu)" -v p1="$l1cpu" -v p2="$l2cpu" \
     'function m(x) { return x == "nan" ? "n/a" : sprintf("%.2f M", x / 1e6) }
      function q(x, y) { return (x == "nan" || y == "nan") ? "n/a" : sprintf("%.2f", x / y) }
-     BEGIN { printf "| %s | %s | %s | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s | %s |\n",
-             a, fc, n, m(r1), c1, m(r2), c2, m(l1), p1, m(l2), p2, q(r1, l1), q(r2, l2) }')")
+     function best(x, y) { return (y != "nan" && y + 0 > x + 0) ? y : x }
+     BEGIN { printf "| %s | %s | %s | %s | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s | %s |\n",
+             a, fc, n, tp, m(r1), c1, m(r2), c2, m(r2p), c2p, m(l1), p1, m(l2), p2, m(l2y), p2y,
+             q(r1, l1), q(best(r2, r2p), best(l2, l2y)) }')")
   echo "${rows[-1]}" >&2
 done
 t_end=$(date +%s)
@@ -102,14 +120,23 @@ t_end=$(date +%s)
   echo "from the same data file in both codes (fresh contacts). Model: k_n 2e5, e 0.9, mu 0.5,"
   echo "k_t = 2/7 k_n, dt 5e-5; $length x $width base, resting height $height; LAMMPS \`neighbor 0.15 bin\`."
   echo "In brackets: the CPU share each run got (low values: the cores were shared)."
+  echo "Touching pairs: contacts at the end of Chute's run (the neighbour lists hold ~4 per particle)."
+  echo "\"passive wait\": OMP_WAIT_POLICY=PASSIVE; \"yield\": mpirun --mca mpi_yield_when_idle 1. Both"
+  echo "matter only when another process holds a core: a spinning barrier then waits out a time slice."
   echo
-  echo "| alpha | f_c | particles | Chute 1 thread | Chute 2 threads | LAMMPS 1 rank | LAMMPS 2 ranks | Chute/LAMMPS 1 | Chute/LAMMPS 2 |"
-  echo "|---|---|---|---|---|---|---|---|---|"
+  echo "| alpha | f_c | particles | touching pairs | Chute 1 thread | Chute 2 threads | Chute 2 threads, passive wait | LAMMPS 1 rank | LAMMPS 2 ranks | LAMMPS 2 ranks, yield | Chute/LAMMPS 1 | Chute/LAMMPS 2 (best of each) |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
   echo
   echo "Machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1);"
   echo "load average $start_load at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end;"
   echo "LAMMPS $(lmp -h | sed -n 's/^Large-scale[^-]*- //p' | head -1), $(date -u +%Y-%m-%d);"
-  echo "total $((t_end - t_start)) s. Prepared states: $work."
+  echo "total $((t_end - t_start)) s."
+  if [ "$contended" = 1 ]; then
+    echo
+    echo "Some 2-thread or 2-rank runs got less than 75% of two cores: another process held"
+    echo "a core, so those columns show behaviour under contention, not parallel scaling."
+  fi
 } > "$results"
 cat "$results"
+echo "prepared states kept in $work" >&2

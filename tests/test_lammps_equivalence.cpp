@@ -52,8 +52,7 @@ storage::LammpsModel lammps_model(const core::SimulationParams& p) {
 // whose bottom layer is frozen, under a block of coarse spheres (alpha = 2, spacing 2)
 // resting on it with the same small overlap. Random velocities (up to `speed`) and spins
 // (up to 3 speed) set every contact sliding and rolling, so the springs, their rotation
-// and the Coulomb cap
-// are all exercised.
+// and the Coulomb cap are all exercised.
 core::State dense_pack(double lx, double ly, double speed) {
   // A column of sites 0.01 from the periodic boundary x = 0, so that particles cross it
   // within a few hundred steps.
