@@ -27,6 +27,21 @@ inline double minimum_image(double dx, double length, double half_length) {
   return dx;
 }
 
+// Brings x into [0, length) by at most one period, counting the crossing in `image`;
+// returns false if x was more than one period outside. The engine calls it every step, so
+// positions are always in their canonical image.
+inline bool wrap_once(double& x, double length, std::int32_t& image) {
+  if (x >= length) {
+    x -= length;
+    ++image;
+  } else if (x < 0.0) {
+    x += length;
+    --image;
+    if (x >= length) x = 0.0;  // -tiny + length rounded up to length
+  }
+  return x >= 0.0 && x < length;
+}
+
 class NeighborList {
  public:
   // Builds the list for the particles as they are now. Frozen-frozen pairs are skipped:

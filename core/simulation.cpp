@@ -364,24 +364,13 @@ struct Simulation::Impl {
       Vec3& x = p.position[k];
       double px = x.x() + dt * v.x(), py = x.y() + dt * v.y();
       const double pz = x.z() + dt * v.z();
-      wrap(px, lx, p.image_x[k]);
-      wrap(py, ly, p.image_y[k]);
+      wrap_once(px, lx, p.image_x[k]);
+      wrap_once(py, ly, p.image_y[k]);
       x = Vec3(px, py, pz);
       const double b = dtf_rot_over_i[k];
       Vec3& w = p.angular_velocity[k];
       const Vec3& t = p.torque[k];
       w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
-    }
-  }
-
-  static void wrap(double& x, double length, std::int32_t& image) {
-    if (x >= length) {
-      x -= length;
-      ++image;
-    } else if (x < 0.0) {
-      x += length;
-      --image;
-      if (x >= length) x = 0.0;  // -tiny + length rounded up to length
     }
   }
 };

@@ -1,5 +1,7 @@
 #include "storage/lammps_data.hpp"
 
+#include "core/neighbor_list.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -276,7 +278,7 @@ class Reader {
       // LAMMPS boxes may start anywhere; Chute's starts at 0. Subtracting 0 is exact, so
       // a file Chute wrote comes back bit for bit.
       double px = x.x() - xlo_, py = x.y() - ylo_;
-      if (!wrap(px, lx, p_.image_x[k]) || !wrap(py, ly, p_.image_y[k]))
+      if (!core::wrap_once(px, lx, p_.image_x[k]) || !core::wrap_once(py, ly, p_.image_y[k]))
         fail_file("atom " + std::to_string(p_.id[k] + 1) +
                   " lies more than a box length "
                   "outside the periodic box");
@@ -293,19 +295,6 @@ class Reader {
     s.particles = std::move(p_);
     s.canonicalize();
     return s;
-  }
-
-  // Into [0, length) by at most one period, counting the crossing in the image flag.
-  static bool wrap(double& x, double length, std::int32_t& image) {
-    if (x >= length) {
-      x -= length;
-      ++image;
-    } else if (x < 0.0) {
-      x += length;
-      --image;
-      if (x >= length) x = 0.0;
-    }
-    return x >= 0.0 && x < length;
   }
 
   static bool contains(const std::vector<int>& v, int t) {
