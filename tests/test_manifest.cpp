@@ -218,7 +218,7 @@ TEST_CASE("load_manifest names the file in its messages", "[manifest]") {
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("--set overrides are read and validated like a manifest", "[manifest]") {
+TEST_CASE("overrides given with --set are read and validated like a manifest", "[manifest]") {
   const Manifest base = parse_manifest("preset = \"tiny\"\n", "base.toml");
 
   const Manifest m =
