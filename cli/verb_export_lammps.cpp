@@ -18,6 +18,7 @@
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/manifest.hpp"
+#include "provenance/lammps_start.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 
@@ -37,15 +38,15 @@ struct ExportOptions {
 // The manifest's starting state, settled: the built pile after the settling stage, or the
 // data file of [initial] as it is (a data file is taken as an already settled start).
 core::Simulation settled_start(const provenance::Manifest& m, const std::string& manifest_path) {
-  if (!m.initial.lammps_data.empty()) {
-    const auto path = storage::resolve_lammps_data_path(manifest_path, m.initial.lammps_data);
+  if (provenance::starts_from_lammps_data(m)) {
+    const provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);
     const storage::TypeMap types =
         storage::type_map(m.initial.fine_types, m.initial.coarse_types, m.initial.frozen_types);
-    storage::LammpsStart start =
-        storage::load_lammps_start(path, types, m.initial.lammps_data_sha256);
+    core::State state = storage::parse_lammps_data(pinned.bytes, m.initial.lammps_data, types);
     std::fprintf(stderr, "start: %zu particles from %s (sha256 %s), settling skipped\n",
-                 start.state.particles.size(), path.string().c_str(), start.sha256.c_str());
-    core::Simulation sim(start.state, experiments::simulation_params(m, /*tilted=*/true));
+                 state.particles.size(), m.initial.lammps_data.c_str(),
+                 pinned.manifest.initial.lammps_data_sha256.c_str());
+    core::Simulation sim(std::move(state), experiments::simulation_params(m, /*tilted=*/true));
     sim.evaluate_forces();
     return sim;
   }

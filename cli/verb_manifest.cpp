@@ -4,6 +4,7 @@
 #include "cli/verbs.hpp"
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
 
 namespace chute::cli {
@@ -13,7 +14,9 @@ void register_manifest(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   cmd->add_option("manifest", *path, "Manifest (TOML)")->required();
   cmd->callback([path] {
-    const auto m = provenance::load_manifest(*path);
+    auto m = provenance::load_manifest(*path);
+    // The id of a data-file start includes the file's SHA-256, as `chute run` pins it.
+    if (provenance::starts_from_lammps_data(m)) m = provenance::pin_lammps_start(m, *path).manifest;
     const std::string canonical = provenance::canonical_text(m, provenance::build_info());
     std::fputs(canonical.c_str(), stdout);
     std::printf("id %s\n", provenance::run_id(canonical).c_str());

@@ -1,5 +1,6 @@
-// chute run MANIFEST.toml: create the run in the store, build the pile, settle, tilt, flow,
-// checkpoint and record profiles; the last line printed is the final digest.
+// chute run MANIFEST.toml: create the run in the store, build the pile and settle it (or
+// take the [initial] LAMMPS data file), tilt, flow, checkpoint and record profiles; the
+// last line printed is the final digest.
 #include <omp.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "cli/driver_progress.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
 #include "provenance/run_driver.hpp"
 
@@ -25,10 +27,17 @@ struct RunOptions {
 int run(const RunOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   const provenance::Manifest m = provenance::load_manifest(o.manifest);
+  // A data-file start is read, checked and pinned before the store is opened.
+  std::optional<provenance::PinnedStart> pinned;
+  if (provenance::starts_from_lammps_data(m)) {
+    pinned = provenance::pin_lammps_start(m, o.manifest);
+    provenance::require_profiles_cover(*pinned, o.manifest);
+  }
   storage::RunStore store = open_store(o.store);
   provenance::DriverOptions d = terminal_driver_options();
   if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
-  const auto r = provenance::start_run(store, m, d);
+  const auto r = pinned ? provenance::start_run(store, pinned->manifest, d, &pinned->bytes)
+                        : provenance::start_run(store, m, d);
   std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
               static_cast<unsigned long long>(r.step));
   if (r.finished) std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());

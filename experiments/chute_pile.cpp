@@ -129,7 +129,73 @@ double add_block(const PileSpec& s, core::State& st, std::uint64_t& next_id, std
   return top;
 }
 
+// A homogeneous mixture: one loose simple-cubic lattice whose spacing clears the largest
+// coarse diameter; each site holds one coarse sphere or a k x k x k cube of fines, k as
+// many fine spacings as fit in a site. Which sites are coarse is drawn at random, so the
+// mixture is uniform on the scale of a coarse diameter. Fines get their ids first.
+double add_mixed_block(const PileSpec& s, core::State& st, std::uint64_t& next_id,
+                       const BlockCounts& n, double z_floor) {
+  const double fine_spacing = (1.0 + s.size_spread) * 1.05;
+  const double spacing = std::max(1.0, s.alpha) * fine_spacing;
+  const int k = std::max(1, static_cast<int>(spacing / fine_spacing + 1e-9));
+  const std::uint64_t per_site = static_cast<std::uint64_t>(k) * k * k;
+  const std::uint64_t fine_sites = (n.fine + per_site - 1) / per_site;
+  const std::uint64_t sites = fine_sites + n.coarse;
+  if (sites == 0) return z_floor;
+  const int nx = std::max(1, static_cast<int>(s.length / spacing));
+  const int ny = std::max(1, static_cast<int>(s.width / spacing));
+  const double ax = s.length / nx, ay = s.width / ny;
+  const std::uint64_t per_layer = static_cast<std::uint64_t>(nx) * ny;
+
+  // coarse[q]: site q holds a coarse sphere; the n.coarse sites with the smallest keys do.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> keys;
+  for (std::uint64_t q = 0; q < sites; ++q)
+    keys.push_back({core::random_bits(s.seed, q, Purpose::block_order, 2), q});
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint8_t> coarse(sites, 0);
+  for (std::uint64_t q = 0; q < n.coarse; ++q) coarse[keys[q].second] = 1;
+
+  auto site_corner = [&](std::uint64_t q) {
+    const std::uint64_t layer = q / per_layer, c = q % per_layer;
+    return Vec3((static_cast<double>(c % nx)) * ax, (static_cast<double>(c / nx)) * ay,
+                z_floor + static_cast<double>(layer) * spacing);
+  };
+  double top = z_floor;
+  std::uint64_t fines_left = n.fine;
+  for (std::uint64_t q = 0; q < sites; ++q) {
+    if (coarse[q]) continue;
+    const Vec3 corner = site_corner(q);
+    const double sub_x = ax / k, sub_y = ay / k;
+    for (int c = 0; c < k * k * k && fines_left > 0; ++c, --fines_left) {
+      const std::uint64_t id = next_id++;
+      const double r = 0.5 * draw_diameter(s, 1.0, id);
+      const Vec3 x = corner + Vec3((c % k + 0.5) * sub_x, ((c / k) % k + 0.5) * sub_y,
+                                   (c / (k * k) + 0.5) * fine_spacing);
+      st.particles.add(id, Species::fine, false, r, core::sphere_mass(r), x);
+    }
+    top = std::max(top, corner.z() + spacing);
+  }
+  for (std::uint64_t q = 0; q < sites; ++q) {
+    if (!coarse[q]) continue;
+    const Vec3 corner = site_corner(q);
+    const std::uint64_t id = next_id++;
+    const double r = 0.5 * draw_diameter(s, s.alpha, id);
+    st.particles.add(id, Species::coarse, false, r, core::sphere_mass(r),
+                     corner + Vec3(0.5 * ax, 0.5 * ay, 0.5 * spacing));
+    top = std::max(top, corner.z() + spacing);
+  }
+  return top;
+}
+
 }  // namespace
+
+Layout parse_layout(const std::string& name) {
+  if (name == "stacked") return Layout::stacked;
+  if (name == "inverted") return Layout::inverted;
+  if (name == "mixed") return Layout::mixed;
+  throw std::invalid_argument("unknown pile layout \"" + name +
+                              "\": expected \"stacked\", \"inverted\" or \"mixed\"");
+}
 
 BlockCounts block_counts(const PileSpec& s) {
   const double solid = s.resting_packing * s.length * s.width * s.resting_height;
@@ -164,10 +230,34 @@ Pile build_pile(const PileSpec& s) {
   std::uint64_t next_id = 0;
   add_base(s, pile.state, next_id, pile.base_top);
   pile.base_count = next_id;
-  const double gap = 0.1;
-  const double fine_top = add_block(s, pile.state, next_id, pile.blocks.fine, Species::fine, 1.0,
-                                    pile.base_top + gap);
-  add_block(s, pile.state, next_id, pile.blocks.coarse, Species::coarse, s.alpha, fine_top + gap);
+  const double gap = 0.1, floor = pile.base_top + gap;
+  switch (s.layout) {
+    case Layout::stacked: {
+      const double fine_top =
+          add_block(s, pile.state, next_id, pile.blocks.fine, Species::fine, 1.0, floor);
+      add_block(s, pile.state, next_id, pile.blocks.coarse, Species::coarse, s.alpha,
+                fine_top + gap);
+      break;
+    }
+    case Layout::inverted: {
+      // Ids stay fines-first; only the heights of the blocks swap.
+      const std::uint64_t fine_ids = next_id;
+      std::uint64_t coarse_ids = fine_ids + pile.blocks.fine;
+      core::State coarse_part;
+      const double coarse_top = add_block(s, coarse_part, coarse_ids, pile.blocks.coarse,
+                                          Species::coarse, s.alpha, floor);
+      add_block(s, pile.state, next_id, pile.blocks.fine, Species::fine, 1.0, coarse_top + gap);
+      const core::Particles& c = coarse_part.particles;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        pile.state.particles.add(c.id[i], c.species[i], false, c.radius[i], c.mass[i],
+                                 c.position[i]);
+      next_id = coarse_ids;
+      break;
+    }
+    case Layout::mixed:
+      add_mixed_block(s, pile.state, next_id, pile.blocks, floor);
+      break;
+  }
   return pile;
 }
 

@@ -1,12 +1,22 @@
 // The paper's initial configuration: a frozen rough base, a block of fines, and a block of
-// coarse particles on top (Methods of the paper).
+// coarse particles on top (Methods of the paper). The paper also checked its results from
+// homogeneous mixtures; `mixed` builds one, and `inverted` puts the coarse block underneath.
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "core/state.hpp"
 
 namespace chute::experiments {
+
+enum class Layout {
+  stacked,   // coarse block on the fine block (the paper's start: usual segregation)
+  inverted,  // fine block on the coarse block
+  mixed,     // one block, coarse and fines placed at random on a common lattice
+};
+// "stacked", "inverted", "mixed" (the manifest's initial.layout); throws otherwise.
+Layout parse_layout(const std::string& name);
 
 struct PileSpec {
   double alpha = 2.0;                 // coarse/fine mean diameter ratio
@@ -18,6 +28,7 @@ struct PileSpec {
   double resting_height = 20.0;       // combined settled thickness of both blocks
   double base_coarse_coverage = 0.28; // share of the base area under frozen coarse spheres
   double resting_packing = 0.60;      // packing fraction assumed for the settled blocks
+  Layout layout = Layout::stacked;
 };
 
 // Particle counts of the two mobile blocks, chosen so that f_c (by the count formula) is as

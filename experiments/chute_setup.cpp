@@ -15,7 +15,17 @@ PileSpec pile_spec(const provenance::Manifest& m) {
   s.width = m.geometry.width;
   s.resting_height = m.geometry.resting_height;
   s.base_coarse_coverage = m.geometry.base_coarse_coverage;
+  s.layout = parse_layout(m.initial.layout);
   return s;
+}
+
+ProfileGrid profile_grid(const provenance::Manifest& m) {
+  ProfileGrid g;
+  g.z_min = 0.0;
+  g.z_max = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
+  g.bin_width = m.output.bin_width;
+  g.variance_bin_width = m.output.variance_bin_width;
+  return g;
 }
 
 core::Vec3 chute_gravity(double angle_deg) {

@@ -6,6 +6,7 @@
 
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
+#include "experiments/profiles.hpp"
 #include "provenance/manifest.hpp"
 
 namespace chute::experiments {
@@ -17,6 +18,11 @@ core::Vec3 chute_gravity(double angle_deg);
 
 // Engine parameters of the manifest, with gravity tilted to the chute angle or vertical.
 core::SimulationParams simulation_params(const provenance::Manifest& m, bool tilted);
+
+// The z grid of every profile of a run: fixed from the manifest so all samples share one
+// grid, [0, 1.8 resting_height + 2 alpha + 5). Flowing piles dilate by 10-20 %, which
+// leaves room to spare.
+ProfileGrid profile_grid(const provenance::Manifest& m);
 
 // Settling ends at the first check (every `check_every` steps) where the kinetic energy per
 // mobile particle is below the manifest's threshold, or at settle_max_time. Both depend

@@ -7,6 +7,7 @@
 
 #include "core/digest.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
 #include "storage/bundle_format.hpp"
 #include "storage/checkpoint.hpp"
@@ -63,7 +64,8 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
   if (!s.manifest) refuse(bundle, "no manifest entry");
   if (!s.events) refuse(bundle, "no events.log entry");
   const std::string id = run_id(*s.manifest);
-  parse_canonical(*s.manifest, "bundle " + bundle.string() + ": manifest");
+  const Manifest manifest =
+      parse_canonical(*s.manifest, "bundle " + bundle.string() + ": manifest").manifest;
 
   const fs::path log_name = bundle / "events.log";
   storage::LogContents log = storage::parse_event_log(*s.events, log_name);
@@ -83,6 +85,10 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
   std::map<std::string, std::string> digest_of;  // address -> recorded digest
   for (const auto& c : status.checkpoints) digest_of.emplace(c.address, c.digest);
   for (const auto& address : s.objects) {
+    if (starts_from_lammps_data(manifest) && address == manifest.initial.lammps_data_sha256) {
+      staged_objects.get(address, "LAMMPS data start");  // re-hashed against its address
+      continue;
+    }
     const auto it = digest_of.find(address);
     if (it == digest_of.end())
       refuse(bundle, "object " + address + " is not a checkpoint of the run");
@@ -155,6 +161,14 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
     writer.add(std::string(kObjects) + ref.address,
                storage::read_whole_file(store.objects().path_of(ref.address)));
     ++result.checkpoints;
+  }
+  // A data-file start travels with the run: reproduce needs it.
+  const Manifest manifest = parse_canonical(status.manifest, "run " + run_id).manifest;
+  if (starts_from_lammps_data(manifest)) {
+    const std::string& address = manifest.initial.lammps_data_sha256;
+    store.objects().get(address, "LAMMPS data start");
+    writer.add(std::string(kObjects) + address,
+               storage::read_whole_file(store.objects().path_of(address)));
   }
   std::error_code ec;
   const fs::path profiles = store.profiles_path(run_id);

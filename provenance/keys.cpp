@@ -169,6 +169,10 @@ std::vector<KeySpec> make_table() {
        field_of<O, &OutputSection::burst_factor>,
        [](double v) { return v > 1.0; }},
 
+      {{"initial.layout", ValueKind::String, "one of \"stacked\", \"inverted\", \"mixed\""},
+       field_of<I, &InitialSection::layout>,
+       nullptr,
+       [](const std::string& s) { return s == "stacked" || s == "inverted" || s == "mixed"; }},
       {{"initial.lammps_data", ValueKind::String, "a path to a LAMMPS data file, or \"\""},
        field_of<I, &InitialSection::lammps_data>},
       {{"initial.lammps_data_sha256", ValueKind::String,

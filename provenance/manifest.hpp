@@ -52,12 +52,15 @@ struct OutputSection {
 };
 
 // The start of the run: the built pile (default) or a LAMMPS data file (atom_style sphere).
+// The pile's layout is the paper's coarse-on-fine stack, its inverse, or a homogeneous
+// mixture (the paper checked its results from mixtures too).
 // From a data file the settling stage is skipped: the file is taken as the settled (or
 // flowing) start, and the run tilts and flows from it; particles.* and geometry.* then do
 // not describe the start. Type lists are comma-separated LAMMPS types, e.g. "1,3"; the
 // defaults are the types chute export-lammps writes (1 fine, 2 coarse, 3/4 their frozen
 // base). They and the digest only matter when lammps_data is set.
 struct InitialSection {
+  std::string layout = "stacked";  // the built pile: "stacked", "inverted" or "mixed"
   std::string lammps_data;         // path, relative to the manifest's folder; "": build the pile
   std::string lammps_data_sha256;  // the file's SHA-256, filled when the file is loaded
   std::string fine_types = "1,3";

@@ -6,6 +6,7 @@
 
 #include "provenance/bundle.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
 
 namespace chute::provenance {
@@ -51,6 +52,10 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
   if (record.fork) {
     // The fork's first state; get() re-hashes it, so a damaged object is reported here.
     const auto bytes = store.objects().get(record.fork->parent_checkpoint, "fork start checkpoint");
+    scratch_store.objects().put(bytes.view());
+  } else if (starts_from_lammps_data(record.manifest)) {
+    const auto bytes =
+        store.objects().get(record.manifest.initial.lammps_data_sha256, "LAMMPS data start");
     scratch_store.objects().put(bytes.view());
   }
 

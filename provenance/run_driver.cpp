@@ -17,6 +17,7 @@
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/fork.hpp"
+#include "provenance/lammps_start.hpp"
 #include "provenance/run_schedule.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
@@ -27,17 +28,6 @@ namespace chute::provenance {
 namespace {
 
 constexpr const char* kFlowStartCounter = "flow_start_step";
-
-// The z range of every profile of a run: fixed from the manifest so all samples share one
-// grid. Flowing piles dilate by 10-20 %; 1.8x the resting height leaves room to spare.
-experiments::ProfileGrid profile_grid(const Manifest& m) {
-  experiments::ProfileGrid g;
-  g.z_min = 0.0;
-  g.z_max = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
-  g.bin_width = m.output.bin_width;
-  g.variance_bin_width = m.output.variance_bin_width;
-  return g;
-}
 
 storage::ProfilesMeta profiles_meta(const Manifest& m, const std::string& run_id,
                                     const core::Box& box, std::uint64_t flow_start_step) {
@@ -54,7 +44,7 @@ storage::ProfilesMeta profiles_meta(const Manifest& m, const std::string& run_id
   meta.profile_every = m.output.profile_every;
   meta.kinetic_energy_every = m.output.kinetic_energy_every;
   meta.average_window = m.output.average_window;
-  meta.grid = profile_grid(m);
+  meta.grid = experiments::profile_grid(m);
   return meta;
 }
 
@@ -88,6 +78,8 @@ class Execution {
       restore(*status.latest_checkpoint);
     } else if (fork_) {
       start_from_fork();
+    } else if (starts_from_lammps_data(m_)) {
+      start_from_lammps_data();
     } else {
       build_and_settle();
     }
@@ -155,6 +147,24 @@ class Execution {
     // Tilting is a change of gravity only; the forces of the last settling step stay the
     // state's forces, exactly as in a checkpoint taken here.
     sim_->set_params(experiments::simulation_params(m_, /*tilted=*/true));
+    begin_flow();
+  }
+
+  // A data file is taken as a settled (or flowing) start: no settling stage. Its forces
+  // are evaluated once under tilted gravity, as LAMMPS's setup does before the first step.
+  void start_from_lammps_data() {
+    core::State state = lammps_start_state(store_.objects(), m_);
+    notice("start: " + std::to_string(state.particles.size()) + " particles from " +
+           m_.initial.lammps_data + " (sha256 " + m_.initial.lammps_data_sha256 +
+           "), settling skipped");
+    sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
+    sim_->evaluate_forces();
+    begin_flow();
+  }
+
+  // The flow starts at the current step: open the profiles and record the first sample and
+  // checkpoint (the start every resume, reproduce and fork can rely on).
+  void begin_flow() {
     schedule_.emplace(m_, sim_->step_count());
     const auto path = run_.profiles_path();
     writer_.emplace(storage::ProfilesWriter::create(
@@ -327,7 +337,14 @@ Manifest recorded_manifest(const storage::RunStatus& status) {
 }
 
 RunResult start_run(storage::RunStore& store, const Manifest& manifest,
-                    const DriverOptions& options) {
+                    const DriverOptions& options, const std::string* lammps_data) {
+  if (starts_from_lammps_data(manifest)) {
+    if (manifest.initial.lammps_data_sha256.empty())
+      throw std::invalid_argument("initial.lammps_data is set but its SHA-256 is not pinned");
+    if (!lammps_data && !store.objects().contains(manifest.initial.lammps_data_sha256))
+      throw std::runtime_error("the start data " + manifest.initial.lammps_data_sha256 +
+                               " is not in the store");
+  }
   const std::string canonical = canonical_text(manifest, build_info());
   const std::string id = run_id(canonical);
   // A log without a single event is a creation killed before its RunCreated record: not a
@@ -335,6 +352,12 @@ RunResult start_run(storage::RunStore& store, const Manifest& manifest,
   if (store.has_run(id) && !store.read_events(id).events.empty())
     throw std::runtime_error("run " + id + " already exists in " + store.root().string() +
                              "; continue it with `chute resume " + id.substr(0, 12) + "`");
+  // The data file becomes an object before the run exists: a run never names an absent start.
+  if (lammps_data) {
+    const std::string address = store.objects().put(*lammps_data);
+    if (address != manifest.initial.lammps_data_sha256)
+      throw std::invalid_argument("the start data given does not have the pinned SHA-256");
+  }
   storage::ActiveRun run = store.create_run(id, canonical);
   Execution exec(store, std::move(run), manifest, options);
   return exec.execute();

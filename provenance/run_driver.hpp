@@ -52,9 +52,12 @@ struct RunResult {
   bool finished = false;
 };
 
-// Creates the run of `manifest` (refusing if its id already exists) and runs it.
+// Creates the run of `manifest` (refusing if its id already exists) and runs it. A run
+// from a LAMMPS data file needs a pinned manifest (provenance/lammps_start.hpp) and the
+// file's bytes, stored as an object before the run is created; without them, the object
+// must already be in the store.
 RunResult start_run(storage::RunStore& store, const Manifest& manifest,
-                    const DriverOptions& options = {});
+                    const DriverOptions& options = {}, const std::string* lammps_data = nullptr);
 
 // Creates a run from a recorded canonical manifest, kept byte for byte (its [code] part
 // names the build that made the original, not this binary), and runs it: the scratch run

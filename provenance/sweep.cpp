@@ -105,7 +105,10 @@ std::vector<SweepPoint> plan_sweep(const std::filesystem::path& manifest_file,
                                    const std::vector<double>& fcs) {
   const std::string text = read_text(manifest_file);
   // Syntax and keys of the sweep manifest itself are reported as `chute run` would.
-  parse_manifest(text, manifest_file.string());
+  if (!parse_manifest(text, manifest_file.string()).initial.lammps_data.empty())
+    throw ManifestError(manifest_file.string() +
+                        ": initial.lammps_data: a sweep varies alpha and f_c, which a data-file "
+                        "start fixes; sweep manifests build their pile");
   toml::table doc = toml::parse(text, manifest_file.string());
   std::vector<SweepPoint> points;
   // Range errors name the option, not a line of the generated point manifest.

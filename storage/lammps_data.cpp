@@ -463,6 +463,7 @@ LammpsStart load_lammps_start(const std::filesystem::path& path, const TypeMap& 
                           ", the manifest expects " + expected_sha256 +
                           " (initial.lammps_data_sha256): the file has changed");
   start.state = parse_lammps_data(text, path.string(), types);
+  start.text = text;
   return start;
 }
 

@@ -73,6 +73,7 @@ std::vector<std::uint64_t> frozen_ids(const core::State& state);
 struct LammpsStart {
   core::State state;
   std::string sha256;  // lowercase hex
+  std::string text;    // the bytes parsed and hashed
 };
 // Reads `path` once; if `expected_sha256` is not empty the file must have that SHA-256
 // (a manifest that pins its file), else LammpsDataError names both digests.

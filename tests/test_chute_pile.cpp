@@ -81,3 +81,70 @@ TEST_CASE("the built pile has no overlaps among mobile particles and a covered b
   CHECK(largest <= 1.1);
   CHECK(largest - smallest > 0.15);
 }
+
+namespace {
+
+// Mean height of the mobile particles of one species.
+double mean_height(const core::Particles& p, core::Species s) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (!p.frozen[k] && p.species[k] == s) {
+      sum += p.position[k].z();
+      ++n;
+    }
+  return sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+TEST_CASE("every layout places the same particles without overlaps, ids fines first",
+          "[experiments][pile]") {
+  for (double alpha : {1.0, 2.0, 4.0}) {
+    experiments::PileSpec spec;
+    spec.alpha = alpha;
+    spec.coarse_mass_fraction = 0.5;
+    spec.length = 16;
+    spec.width = 12;
+    spec.resting_height = 12;
+    double stacked_gap = 0.0, inverted_gap = 0.0, mixed_gap = 0.0;
+    for (auto layout : {experiments::Layout::stacked, experiments::Layout::inverted,
+                        experiments::Layout::mixed}) {
+      spec.layout = layout;
+      const auto pile = experiments::build_pile(spec);
+      const auto& p = pile.state.particles;
+      CHECK(max_overlap(pile.state) <= 0.0);
+      std::size_t fine = 0, coarse = 0;
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        CHECK(p.id[k] == k);  // added in id order: base, then fines, then coarse
+        if (p.frozen[k]) continue;
+        CHECK(p.position[k].z() - p.radius[k] > pile.base_top);
+        CHECK(p.position[k].x() >= 0.0);
+        CHECK(p.position[k].x() < spec.length);
+        if (p.species[k] == core::Species::fine) {
+          ++fine;
+          CHECK(k < pile.base_count + pile.blocks.fine);
+        } else {
+          ++coarse;
+        }
+      }
+      CHECK(fine == pile.blocks.fine);
+      CHECK(coarse == pile.blocks.coarse);
+      const double gap = mean_height(p, core::Species::coarse) - mean_height(p, core::Species::fine);
+      if (layout == experiments::Layout::stacked) stacked_gap = gap;
+      if (layout == experiments::Layout::inverted) inverted_gap = gap;
+      if (layout == experiments::Layout::mixed) mixed_gap = gap;
+    }
+    // Stacked: coarse well above; inverted: well below; mixed: centres of mass close,
+    // within a tenth of the stacked separation.
+    CHECK(stacked_gap > 2.0);
+    CHECK(inverted_gap < -2.0);
+    CHECK(std::fabs(mixed_gap) < 0.1 * stacked_gap);
+  }
+}
+
+TEST_CASE("an unknown layout name is refused with the choices", "[experiments][pile]") {
+  CHECK(experiments::parse_layout("mixed") == experiments::Layout::mixed);
+  CHECK_THROWS_WITH(experiments::parse_layout("shuffled"),
+                    Catch::Contains("\"stacked\", \"inverted\" or \"mixed\""));
+}

@@ -48,3 +48,11 @@ TEST_CASE("sweep points re-resolve the preset per alpha and name the point in er
   REQUIRE_THROWS_WITH(plan_sweep(tiny, {0.5}, {0.5}), Contains("--alpha 0.5: particles.alpha"));
   REQUIRE_THROWS_WITH(plan_sweep(tiny, {2.0}, {1.5}), Contains("--fc 1.5"));
 }
+
+TEST_CASE("a sweep refuses a data-file start, whose composition it cannot vary", "[sweep]") {
+  chute::test::ScratchDir dir;
+  const auto file = dir.path() / "from_data.toml";
+  std::ofstream(file) << "preset = \"tiny\"\n[initial]\nlammps_data = \"pile.data\"\n";
+  REQUIRE_THROWS_WITH(plan_sweep(file, {2.0}, {0.5}),
+                      Catch::Contains("from_data.toml") && Catch::Contains("initial.lammps_data"));
+}
