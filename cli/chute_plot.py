@@ -4,12 +4,13 @@
 Usage: chute_plot.py RUN_DIR_OR_H5 [-o OUTDIR]
 
 Reads the run's HDF5 profile file (layout: storage/profiles_h5.hpp) and writes PNGs:
-  phi_c.png               coarse share phi_c(z) and its rolling mean over 2d(1 + alpha)
+  phi_c.png               coarse share phi_c(z), its rolling mean over 2d(1 + alpha), and
+                          phi_c(z) at the start of flow
   phi.png                 packing density phi(z), phi0 marked
   vx.png                  flow speed v_x(z) with the least-squares Bagnold profile
   shear_rate.png          dv_x/dz over z <= 0.9 H with the Bagnold shear rate
   velocity_variance.png   fine and coarse <dv^2>(z) over z <= 0.8 H
-  segregation_index.png   2 (COM_c - COM_f) / H vs t, raw and normalized
+  segregation_index.png   2 (COM_c - COM_f) / H vs t, and normalized by its start value
   kinetic_energy.png      kinetic energy vs t with the detected bursts, and H(t)
   rdf.png                 g_cc vs r / ((1 + alpha) d), if the run stored one
 and prints each path. Profiles are the run's time average (/summary); for a run still in
@@ -89,6 +90,8 @@ class Run:
             self.t = f["profiles/time"][()]
             self.series = {k: f[f"series/{k}"][()] for k in
                            ["flow_height", "segregation_index", "segregation_index_normalized"]}
+            # The first sample (start of flow), drawn beside the average to show the change.
+            self.phi_c_start = f["profiles/phi_c"][0] if len(self.t) else None
             e = f["kinetic_energy"]
             self.ke = {k: e[k][()] for k in ["time", "translational", "rotational", "total"]}
             self.bursts = None
@@ -183,7 +186,11 @@ def save(fig, outdir, name, written):
 def plot_phi_c(run, outdir, written):
     fig, ax = profile_axes(run, "$\\phi_c$")
     zh = run.z / run.h
-    ax.plot(run.avg["phi_c"], zh, color=COARSE, lw=0.8, label="$\\phi_c(z)$")
+    if run.phi_c_start is not None:
+        h0 = run.series["flow_height"][0]
+        ax.plot(run.phi_c_start, run.z / h0, color="gray", ls="--", lw=0.8,
+                label=f"$\\phi_c(z)$ at $t$ = {run.t[0]:g} (start of flow)")
+    ax.plot(run.avg["phi_c"], zh, color=COARSE, lw=0.8, label="$\\phi_c(z)$, averaged")
     ax.plot(run.avg["phi_c_window"], zh, color="k", lw=1.6,
             label=f"rolling mean, width $2d(1+\\alpha)$ = {run.rolling:g}$d$")
     ax.set_xlim(-0.02, 1.02)
@@ -237,10 +244,15 @@ def plot_variance(run, outdir, written):
 
 def plot_segregation(run, outdir, written):
     fig, ax = plt.subplots(figsize=(7.0, 4.0), constrained_layout=True)
-    ax.plot(run.t, run.series["segregation_index_normalized"], color="k", marker="o", ms=3,
-            label="normalized to its $t = 0$ value")
-    ax.plot(run.t, run.series["segregation_index"], color="gray", ls="--", lw=1.0,
-            label="raw $2(COM_c - COM_f)/H$")
+    raw = run.series["segregation_index"]
+    ax.plot(run.t, raw, color="k", marker="o", ms=3, label="$2(COM_c - COM_f)/H$")
+    # The paper normalizes by the value at the start of flow, which its stacked piles make
+    # close to +1; from a mixed start (index near 0) that ratio only magnifies noise.
+    if len(raw) and abs(raw[0]) >= 0.2:
+        ax.plot(run.t, run.series["segregation_index_normalized"], color="gray", ls="--",
+                lw=1.0, label=f"normalized to its $t$ = 0 value ({raw[0]:.3f})")
+    elif len(raw):
+        ax.plot([], [], " ", label=f"not normalized: its $t$ = 0 value is {raw[0]:.3f}")
     ax.axhline(0.0, color="gray", lw=0.5)
     ax.set_xlabel("$t$ [$\\sqrt{d/g}$]")
     ax.set_ylabel("segregation index")

@@ -1,6 +1,6 @@
 #include "core/digest.hpp"
 
-#include <openssl/evp.h>
+#include "core/sha256.hpp"
 
 #include <bit>
 #include <cstring>
@@ -15,14 +15,10 @@ namespace {
 // every platform this code builds on.
 class CanonicalHasher {
  public:
-  CanonicalHasher() : ctx_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
-    if (!ctx_ || EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) != 1)
-      throw std::runtime_error("SHA-256 unavailable");
-  }
   void u64(std::uint64_t v) {
     unsigned char b[8];
     for (int k = 0; k < 8; ++k) b[k] = static_cast<unsigned char>(v >> (8 * k));
-    bytes(b, 8);
+    hash_.update(b, 8);
   }
   void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
   void vec(const Vec3& v) {
@@ -30,16 +26,10 @@ class CanonicalHasher {
     f64(v.y());
     f64(v.z());
   }
-  Digest finish() {
-    Digest d{};
-    unsigned int len = 0;
-    EVP_DigestFinal_ex(ctx_.get(), d.data(), &len);
-    return d;
-  }
+  Digest finish() { return hash_.finish(); }
 
  private:
-  void bytes(const unsigned char* b, std::size_t n) { EVP_DigestUpdate(ctx_.get(), b, n); }
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx_;
+  Sha256 hash_;
 };
 
 }  // namespace

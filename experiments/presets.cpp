@@ -47,30 +47,42 @@ std::vector<PresetEntry> paper(double alpha) {
   return e;
 }
 
-// A quick look at segregation on a 2-core machine in a few minutes: alpha 2, f_c 0.5,
-// 16 x 10 base, resting height 20 -> about 1800 fine + 230 coarse mobile particles at
-// packing 0.6. Contacts are 10x softer than the paper's (k_n 2e4) so that dt can be 3x
-// larger (1.5e-4; the t_c/50 limit is then 1.9e-4): 40 time units is ~2.7e5 steps, about
-// 5.5e8 particle-steps. The overlaps stay below 1e-3 d at this depth, so the granular
-// behaviour is that of hard spheres; the paper's values stay in `paper`.
+// Segregation to watch on a 2-core machine in about six minutes: alpha 2, f_c 0.5, 16 x 10
+// base, resting height 20 -> about 1800 fine + 230 coarse mobile particles at packing 0.6.
+// Where it departs from the paper, and why:
+//   - A homogeneous mixture, not the paper's coarse-on-fine stack: at alpha 2 the stack is
+//     already what the flow produces (usual segregation), so its index barely moves. From
+//     a mixture the coarse rise and the index climbs from ~0 (0.015 -> 0.31 in 200 tau,
+//     measured), with a coarse-rich top and a fine-rich base forming in phi_c(z).
+//   - 25 degrees, not 22: a 20 d deep mixture at 22 degrees barely creeps (surface speed
+//     ~0.5 d/tau, phi ~0.62, measured), so segregation takes thousands of tau. The paper's
+//     100 d piles flow at 22 degrees; at 25 degrees this thin one reaches ~5 d/tau and
+//     its kinetic energy levels off within the 200 tau.
+//   - Contacts 10x softer than the paper's (k_n 2e4) so that dt can be 3x larger (1.5e-4;
+//     the t_c/50 limit is then 1.9e-4): 200 time units is 1.3e6 steps, about 3e9
+//     particle-steps. The overlaps stay below 1e-3 d at this depth, so the granular
+//     behaviour is that of hard spheres.
+// The paper's values stay in `paper`.
 std::vector<PresetEntry> demo() {
   std::vector<PresetEntry> e;
   add_paper_material(e);
   e.push_back({"particles.alpha", 2.0});
   e.push_back({"particles.coarse_mass_fraction", 0.5});
+  e.push_back({"initial.layout", std::string("mixed")});
   e.push_back({"contact.k_n", 2.0e4});
   e.push_back({"geometry.length", 16.0});
   e.push_back({"geometry.width", 10.0});
   e.push_back({"geometry.resting_height", 20.0});
+  e.push_back({"run.angle_deg", 25.0});
   e.push_back({"run.dt", 1.5e-4});
-  e.push_back({"run.duration", 40.0});
-  e.push_back({"run.checkpoint_every", 10.0});
+  e.push_back({"run.duration", 200.0});
+  e.push_back({"run.checkpoint_every", 50.0});
   e.push_back({"run.settle_max_time", 40.0});
-  e.push_back({"output.profile_every", 2.0});
-  e.push_back({"output.average_window", 20.0});
+  e.push_back({"output.profile_every", 5.0});
+  e.push_back({"output.average_window", 50.0});
   e.push_back({"output.bin_width", 0.01});
   e.push_back({"output.kinetic_energy_every", 0.1});
-  e.push_back({"output.snapshot_every", 5.0});
+  e.push_back({"output.snapshot_every", 20.0});
   return e;
 }
 
@@ -104,7 +116,7 @@ struct Preset {
 
 // Sorted by name.
 constexpr Preset kPresets[] = {
-    {"demo", "alpha 2, f_c 0.5, ~2000 particles, softer contacts: a few minutes on 2 cores"},
+    {"demo", "alpha 2, f_c 0.5 mixed, ~2000 particles, 25 deg, soft contacts: ~6 min on 2 cores"},
     {"paper", "the paper's system: 50d x 50d base (100d x 50d for alpha >= 5), 100d deep"},
     {"tiny", "a few hundred particles, one time unit: for tests"},
 };

@@ -201,7 +201,7 @@ ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
       staged.events = std::move(content);
     } else if (name.starts_with(kObjects)) {
       const std::string address = name.substr(kObjects.size());
-      if (!storage::is_sha256_hex(address))
+      if (!core::is_sha256_hex(address))
         refuse(bundle, "entry " + name + " is not an object address");
       const storage::ObjectStore objects(stage.path() / "objects");
       write_file(objects.path_of(address), content);

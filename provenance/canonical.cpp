@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "provenance/keys.hpp"
-#include "provenance/sha256.hpp"
+#include "core/sha256.hpp"
 
 namespace chute::provenance {
 namespace {
@@ -247,7 +247,7 @@ std::string canonical_text(const Manifest& m, const BuildInfo& code, const ForkO
 }
 
 std::string run_id(const std::string& canonical) {
-  return sha256_hex(canonical);
+  return core::sha256_hex(canonical);
 }
 
 std::string manifest_run_id(const Manifest& m, const BuildInfo& code) {

@@ -84,7 +84,7 @@ class Reader {
 // Hashes the file's bytes before its final 32 and compares them with those.
 void check_final_hash(Reader& in, const fs::path& file) {
   if (in.size() < kMagic.size() + 4 + 4 + kHashBytes) in.fail("too short to be a bundle");
-  Sha256 hash;
+  core::Sha256 hash;
   std::vector<char> buf(1 << 20);
   std::uint64_t left = in.size() - kHashBytes;
   while (left > 0) {

@@ -17,7 +17,7 @@
 #include <string_view>
 
 #include "storage/atomic_file.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 
 namespace chute::storage {
 
@@ -33,7 +33,7 @@ class BundleWriter {
   void write(const void* data, std::size_t size);
   fs::path destination_;
   TempFile temp_;
-  Sha256 hash_;
+  core::Sha256 hash_;
 };
 
 // True for a name add() accepts.

@@ -14,7 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 
 namespace chute::storage {
 
@@ -457,7 +457,7 @@ LammpsStart load_lammps_start(const std::filesystem::path& path, const TypeMap& 
                               const std::string& expected_sha256) {
   const std::string text = read_whole(path);
   LammpsStart start;
-  start.sha256 = sha256_hex(text);
+  start.sha256 = core::sha256_hex(text);
   if (!expected_sha256.empty() && expected_sha256 != start.sha256)
     throw LammpsDataError(path.string() + ": SHA-256 is " + start.sha256 +
                           ", the manifest expects " + expected_sha256 +

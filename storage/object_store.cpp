@@ -9,7 +9,7 @@
 #include "storage/atomic_file.hpp"
 #include "storage/errors.hpp"
 #include "storage/posix_io.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 
 namespace chute::storage {
 namespace {
@@ -23,7 +23,7 @@ ObjectStore::ObjectStore(fs::path directory, ZstdOptions options)
     : directory_(std::move(directory)), options_(options) {}
 
 fs::path ObjectStore::path_of(std::string_view address) const {
-  if (!is_sha256_hex(address)) {
+  if (!core::is_sha256_hex(address)) {
     throw std::invalid_argument("not an object address (64 lowercase hex digits): '" +
                                 std::string(address) + "'");
   }
@@ -37,7 +37,7 @@ bool ObjectStore::contains(std::string_view address) const {
 }
 
 std::string ObjectStore::put(std::string_view bytes) {
-  const std::string address = sha256_hex(bytes);
+  const std::string address = core::sha256_hex(bytes);
   const fs::path final_path = path_of(address);
   if (contains(address)) return address;
 
@@ -64,7 +64,7 @@ ByteBuffer ObjectStore::get(std::string_view address, std::string_view kind) con
   if (::fstat(fd.get(), &st) != 0) throw_errno("cannot stat", file);
   ByteBuffer bytes =
       zstd_decompress_fd(fd.get(), file, static_cast<std::uint64_t>(st.st_size), label);
-  const std::string actual = sha256_hex(bytes);
+  const std::string actual = core::sha256_hex(bytes);
   if (actual != address) {
     throw CorruptDataError(label + ": content hash " + actual + " does not match address " +
                            std::string(address));
@@ -81,7 +81,7 @@ std::vector<std::string> ObjectStore::list() const {
     const std::string prefix = fan.path().filename().string();
     for (const auto& entry : fs::directory_iterator(fan.path())) {
       std::string address = prefix + entry.path().filename().string();
-      if (entry.is_regular_file() && is_sha256_hex(address)) addresses.push_back(address);
+      if (entry.is_regular_file() && core::is_sha256_hex(address)) addresses.push_back(address);
     }
   }
   std::sort(addresses.begin(), addresses.end());

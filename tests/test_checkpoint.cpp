@@ -6,7 +6,7 @@
 
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -182,7 +182,7 @@ TEST_CASE("checkpoint objects are addressed by the hash of the uncompressed mess
   const core::State state = varied_state(200, 9);
   const Counters counters{{"profile_samples", 17}};
   const std::string address = write_checkpoint(store, state, counters);
-  REQUIRE(address == sha256_hex(encode_checkpoint(state, counters)));
+  REQUIRE(address == core::sha256_hex(encode_checkpoint(state, counters)));
   REQUIRE(store.contains(address));
 
   Counters read_counters;

@@ -28,7 +28,7 @@
 #include "storage/event_log.hpp"
 #include "storage/object_store.hpp"
 #include "storage/run_store.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 
@@ -61,7 +61,7 @@ std::string printed_digest(const CommandResult& r) {
   INFO(r.describe());
   REQUIRE(line.size() == 7 + 64);
   REQUIRE(line.rfind("digest ", 0) == 0);
-  REQUIRE(storage::is_sha256_hex(line.substr(7)));
+  REQUIRE(core::is_sha256_hex(line.substr(7)));
   return line.substr(7);
 }
 
@@ -72,7 +72,7 @@ std::string printed_run_id(const CommandResult& r) {
   in >> word >> id;
   INFO(r.describe());
   REQUIRE(word == "run");
-  REQUIRE(storage::is_sha256_hex(id));
+  REQUIRE(core::is_sha256_hex(id));
   return id;
 }
 
@@ -200,7 +200,7 @@ std::size_t check_store_after_kill(const fs::path& root, const StoredRun& ref) {
           continue;
         }
         REQUIRE(name.size() == 62);
-        REQUIRE(storage::is_sha256_hex(prefix + name));
+        REQUIRE(core::is_sha256_hex(prefix + name));
         REQUIRE_NOTHROW(store.objects().get(prefix + name));
       }
     }

@@ -14,7 +14,7 @@
 #include "provenance/manifest.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -230,7 +230,7 @@ TEST_CASE("a run start hashes the exact bytes it parses", "[lammps]") {
   const auto file = dir.path() / "pile.data";
   { std::ofstream(file) << small_file(); }
   const auto start = storage::load_lammps_start(file, {});
-  CHECK(start.sha256 == storage::sha256_hex(small_file()));
+  CHECK(start.sha256 == core::sha256_hex(small_file()));
   CHECK(start.state.particles.size() == 2);
   CHECK(storage::load_lammps_start(file, {}, start.sha256).sha256 == start.sha256);
   { std::ofstream(file) << small_file("1 1 1.0 1.0 1.0 1.0 1.5\n2 2 2.0 1.0 4.0 4.0 2.0\n"); }
@@ -293,8 +293,8 @@ TEST_CASE("the [initial] keys are read, validated and part of the run id", "[lam
   // The file's digest is part of the canonical text: another file, another run.
   const auto code = provenance::build_info();
   provenance::Manifest a = m, b = m;
-  a.initial.lammps_data_sha256 = storage::sha256_hex("one file");
-  b.initial.lammps_data_sha256 = storage::sha256_hex("another file");
+  a.initial.lammps_data_sha256 = core::sha256_hex("one file");
+  b.initial.lammps_data_sha256 = core::sha256_hex("another file");
   CHECK_THAT(provenance::canonical_text(a, code),
              Contains("\ninitial.lammps_data_sha256 = \"" + a.initial.lammps_data_sha256 + "\"\n"));
   CHECK(provenance::manifest_run_id(a, code) != provenance::manifest_run_id(b, code));

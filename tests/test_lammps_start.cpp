@@ -16,7 +16,7 @@
 #include "provenance/run_driver.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/lammps_data.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -66,7 +66,7 @@ TEST_CASE("a run from a LAMMPS data file starts from its particles bit for bit",
   const fs::path manifest_file = write_manifest(dir.path());
   const auto m = provenance::load_manifest(manifest_file);
   const auto pinned = provenance::pin_lammps_start(m, manifest_file);
-  CHECK(pinned.manifest.initial.lammps_data_sha256 == storage::sha256_hex(pinned.bytes));
+  CHECK(pinned.manifest.initial.lammps_data_sha256 == core::sha256_hex(pinned.bytes));
 
   storage::RunStore store(dir.path() / "store");
   provenance::DriverOptions d;

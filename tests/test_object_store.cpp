@@ -9,9 +9,10 @@
 #include "storage/byte_buffer.hpp"
 #include "storage/errors.hpp"
 #include "storage/object_store.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
+using namespace chute;
 using namespace chute::storage;
 using chute::test::ScratchDir;
 using chute::test::snapshot_tree;
@@ -38,19 +39,6 @@ std::vector<std::string> files_under(const fs::path& dir) {
 }
 
 }  // namespace
-
-TEST_CASE("sha256 matches the FIPS 180-2 test vectors", "[storage][object_store]") {
-  REQUIRE(sha256_hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  REQUIRE(sha256_hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  Sha256 pieces;
-  pieces.update("abcdbcdecdefdefgefghfghighijhijk");
-  pieces.update("ijkljklmklmnlmnomnopnopq");
-  REQUIRE(pieces.finish_hex() ==
-          "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  REQUIRE(is_sha256_hex(sha256_hex("abc")));
-  REQUIRE_FALSE(is_sha256_hex("BA7816BF8F01CFEA414140DE5DAE2223B00361A396177A9CB410FF61F20015AD"));
-  REQUIRE_FALSE(is_sha256_hex("abc"));
-}
 
 TEST_CASE("byte buffers start zeroed and keep their bytes when resized",
           "[storage][object_store]") {
@@ -79,7 +67,7 @@ TEST_CASE("objects are stored compressed under the hash of their uncompressed by
   ObjectStore store(dir.path() / "objects");
   const std::string bytes(100000, 'a');  // compresses to almost nothing
   const std::string address = store.put(bytes);
-  REQUIRE(address == sha256_hex(bytes));
+  REQUIRE(address == core::sha256_hex(bytes));
 
   const fs::path file = dir.path() / "objects" / address.substr(0, 2) / address.substr(2);
   REQUIRE(store.path_of(address) == file);
@@ -116,7 +104,7 @@ TEST_CASE("putting an object that exists changes nothing", "[storage][object_sto
 TEST_CASE("reading leaves no trace and reports what is missing", "[storage][object_store]") {
   ScratchDir dir;
   ObjectStore store(dir.path() / "objects");
-  const std::string absent = sha256_hex("never stored");
+  const std::string absent = core::sha256_hex("never stored");
   REQUIRE_FALSE(store.contains(absent));
   REQUIRE_THROWS_AS(store.get(absent), NotFoundError);
   REQUIRE_THROWS_WITH(store.get(absent, "checkpoint"),
@@ -185,7 +173,7 @@ TEST_CASE("a write that fails midway publishes nothing", "[storage][object_store
   ScratchDir dir;
   ObjectStore store(dir.path() / "objects");
   const std::string bytes = noise(std::size_t{4} << 20, 3);
-  const std::string address = sha256_hex(bytes);
+  const std::string address = core::sha256_hex(bytes);
 
   // Make the kernel refuse file growth past 1 MiB, so the compressed write fails with EFBIG
   // part way through (SIGXFSZ ignored so it is an error, not a kill).

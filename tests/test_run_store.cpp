@@ -6,7 +6,7 @@
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
 #include "storage/run_store.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -41,7 +41,7 @@ class ScopedEnv {
 };
 
 std::string id_of(const std::string& manifest) {
-  return sha256_hex(manifest);
+  return core::sha256_hex(manifest);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/run_store.hpp"
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 
@@ -78,7 +78,7 @@ std::string word_after(const CommandResult& r, const std::string& word) {
     std::istringstream l(line);
     std::string w, value;
     l >> w >> value;
-    if (w == word && storage::is_sha256_hex(value)) return value;
+    if (w == word && core::is_sha256_hex(value)) return value;
   }
   FAIL("no \"" << word << " <hex>\" line in: " << r.describe());
   return {};
@@ -321,7 +321,7 @@ TEST_CASE(
   std::string other = canonical;
   const auto value = at + commit_line.size();
   other.replace(value, other.find('"', value) - value, std::string(40, 'f'));
-  const std::string other_id = storage::sha256_hex(other);
+  const std::string other_id = core::sha256_hex(other);
   {
     auto run = store.create_run(other_id, other);
     for (const auto& d : p.status.digests) run.append(storage::Advanced{d.step, d.step, d.digest});
@@ -364,7 +364,7 @@ TEST_CASE(
   REQUIRE(forked->note == "less friction");
   // The manifest records the lineage; the id is its hash.
   const std::string& canonical = std::get<storage::RunCreated>(events[0].body).manifest;
-  REQUIRE(storage::sha256_hex(canonical) == child);
+  REQUIRE(core::sha256_hex(canonical) == child);
   REQUIRE_THAT(canonical, Contains("[fork]\nparent_checkpoint = \"" + fork_point.address +
                                    "\"\nparent_run = \"" + p.id +
                                    "\"\nparent_step = " + std::to_string(fork_point.step) +

@@ -1,10 +1,10 @@
-#include "storage/sha256.hpp"
+#include "core/sha256.hpp"
 
 #include <openssl/evp.h>
 
 #include <stdexcept>
 
-namespace chute::storage {
+namespace chute::core {
 
 struct Sha256::Context {
   EVP_MD_CTX* ctx = nullptr;
@@ -26,12 +26,17 @@ void Sha256::update(const void* data, std::size_t size) {
   }
 }
 
-std::string Sha256::finish_hex() {
-  unsigned char digest[EVP_MAX_MD_SIZE];
+std::array<std::uint8_t, 32> Sha256::finish() {
+  std::array<std::uint8_t, 32> digest{};
   unsigned int length = 0;
-  if (EVP_DigestFinal_ex(context_->ctx, digest, &length) != 1 || length != 32) {
+  if (EVP_DigestFinal_ex(context_->ctx, digest.data(), &length) != 1 || length != 32) {
     throw std::runtime_error("SHA-256: OpenSSL digest finalisation failed");
   }
+  return digest;
+}
+
+std::string Sha256::finish_hex() {
+  const auto digest = finish();
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex(64, '0');
   for (unsigned int i = 0; i < 32; ++i) {
@@ -55,4 +60,4 @@ bool is_sha256_hex(std::string_view text) {
   return true;
 }
 
-}  // namespace chute::storage
+}  // namespace chute::core

@@ -1,12 +1,14 @@
-// SHA-256 as lowercase hex: the address of every stored object.
+// SHA-256 (OpenSSL EVP): state digests, object addresses and run ids all use it.
 #pragma once
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
 
-namespace chute::storage {
+namespace chute::core {
 
 // Incremental hashing, for data that arrives in pieces.
 class Sha256 {
@@ -18,7 +20,9 @@ class Sha256 {
 
   void update(const void* data, std::size_t size);
   void update(std::string_view bytes) { update(bytes.data(), bytes.size()); }
-  // Returns the 64-character lowercase hex digest; the object is then spent.
+  // Returns the 32-byte digest; the object is then spent.
+  std::array<std::uint8_t, 32> finish();
+  // finish() as 64 lowercase hex digits.
   std::string finish_hex();
 
  private:
@@ -31,4 +35,4 @@ std::string sha256_hex(std::string_view bytes);
 // True for exactly 64 lowercase hex digits, the form of every address and digest.
 bool is_sha256_hex(std::string_view text);
 
-}  // namespace chute::storage
+}  // namespace chute::core
