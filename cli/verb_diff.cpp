@@ -2,13 +2,11 @@
 // maximum differences of the two runs' time-averaged profiles on z and on z/H
 // (provenance/diff.hpp), each run's H and segregation index, and a PNG overlaying them
 // drawn by chute_diff_plot.py (installed next to the chute binary).
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
+#include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/diff.hpp"
@@ -34,21 +32,7 @@ std::string num(double v) {
 }
 
 int draw(const std::filesystem::path& json, const std::string& png) {
-  const auto script =
-      std::filesystem::read_symlink("/proc/self/exe").parent_path() / "chute_diff_plot.py";
-  if (!std::filesystem::exists(script))
-    throw std::runtime_error("diff plot script not found: " + script.string());
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/usr/bin/python3", "python3", script.c_str(), json.c_str(), "-o", png.c_str(),
-          static_cast<char*>(nullptr));
-    std::perror("chute diff: cannot start /usr/bin/python3");
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return run_python_script("chute diff", "chute_diff_plot.py", {json.string(), "-o", png});
 }
 
 int diff(const DiffOptions& o) {
