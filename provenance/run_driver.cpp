@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 
 #include "core/digest.hpp"
@@ -67,7 +68,23 @@ class Execution {
         fork_(std::move(fork)),
         fork_note_(std::move(fork_note)) {}
 
+  // Any error after the run exists is recorded as a Failed event (best effort: a full disk
+  // may refuse that too), so `chute ls` and `chute log` say what happened. `chute resume`
+  // continues a failed run from its latest checkpoint.
   RunResult execute() {
+    try {
+      return execute_unguarded();
+    } catch (const std::exception& e) {
+      try {
+        run_.append(storage::Failed{e.what(), sim_ ? sim_->step_count() : 0});
+      } catch (const std::exception&) {
+      }
+      throw;
+    }
+  }
+
+ private:
+  RunResult execute_unguarded() {
     const storage::RunStatus status = run_.status();
     if (status.finished) {
       notice("run " + run_.id() + " is already finished at step " +
@@ -87,7 +104,6 @@ class Execution {
     return result_;
   }
 
- private:
   void notice(const std::string& text) {
     if (options_.notice) options_.notice(text);
   }
@@ -187,7 +203,13 @@ class Execution {
                                " but the event log recorded " + ref.digest);
     sim_.emplace(state, experiments::simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, it->second);
-    writer_.emplace(storage::ProfilesWriter::resume(run_.profiles_path(), ref.step));
+    invocation_start_ = ref.step;
+    try {
+      writer_.emplace(storage::ProfilesWriter::resume(run_.profiles_path(), ref.step));
+    } catch (const storage::ProfilesError& e) {
+      recompute_profiles(ref, e.what());
+      return;
+    }
     normalizer_.reference = writer_->segregation_reference();
     last_checkpoint_step_ = ref.step;
     // The state's digest until the next checkpoint: what an invocation reports (and what
@@ -198,13 +220,65 @@ class Execution {
            " (flow time " + std::to_string(schedule_->flow_time(ref.step, m_.run.dt)) + ")");
   }
 
+  // A profiles file that cannot be read (cut short by a full disk, or deleted) is rebuilt:
+  // the run restarts from its first checkpoint, which reproduces every sample bit for bit,
+  // and the checkpoints it passes up to `ref` are compared with the log instead of being
+  // recorded again. The unreadable file is kept beside the new one, never deleted.
+  void recompute_profiles(const storage::CheckpointRef& ref, const std::string& why) {
+    const auto path = run_.profiles_path();
+    const std::string kept = keep_aside(path);
+    notice("the profiles of run " + run_.id() + " cannot be read (" + why + ")" +
+           (kept.empty() ? "" : "; kept as " + kept) + "; recomputing them from the first checkpoint up to step " + std::to_string(ref.step));
+    const storage::RunStatus status = run_.status();
+    const storage::CheckpointRef first = *std::min_element(
+        status.checkpoints.begin(), status.checkpoints.end(),
+        [](const auto& a, const auto& b) { return a.step < b.step; });
+    storage::Counters counters;
+    core::State state = storage::read_checkpoint(store_.objects(), first.address, &counters);
+    if (core::to_hex(core::state_digest(state)) != first.digest)
+      throw std::runtime_error("checkpoint " + first.address + " does not hold the state the log recorded");
+    const std::uint64_t flow_start = counters.at(kFlowStartCounter);
+    const storage::ProfilesMeta meta = profiles_meta(m_, run_.id(), state.box, flow_start);
+    sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
+    schedule_.emplace(m_, flow_start);
+    normalizer_ = {};
+    if (fork_) {
+      // A fork's samples before its start are its parent's, copied again.
+      seed_fork_profiles(store_, *fork_, path, meta);
+      writer_.emplace(storage::ProfilesWriter::resume(path, first.step));
+      normalizer_.reference = writer_->segregation_reference();
+    } else {
+      writer_.emplace(storage::ProfilesWriter::create(path, meta));
+      record(first.step);
+    }
+    last_checkpoint_step_ = first.step;
+    last_digest_ = first.digest;
+    verify_through_ = ref.step;
+    for (const auto& d : status.digests) recorded_.emplace(d.step, d.digest);
+  }
+
+  // Moves an unreadable profiles file to profiles.h5.damaged (or -2, -3, ...); returns the
+  // new name, or "" if there was no file.
+  static std::string keep_aside(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return {};
+    for (int n = 1;; ++n) {
+      std::filesystem::path aside = path;
+      aside += n == 1 ? ".damaged" : ".damaged-" + std::to_string(n);
+      if (std::filesystem::exists(aside, ec)) continue;
+      std::filesystem::rename(path, aside);
+      return aside.string();
+    }
+  }
+
   void flow() {
     const RunSchedule& sch = *schedule_;
     std::uint64_t stop = sch.end_step;
     if (options_.until_flow_time)
       stop = std::min(stop, sch.flow_start_step + static_cast<std::uint64_t>(std::llround(
                                                       *options_.until_flow_time / m_.run.dt)));
-    if (options_.max_flow_steps) stop = std::min(stop, sim_->step_count() + *options_.max_flow_steps);
+    if (options_.max_flow_steps)
+      stop = std::min(stop, std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
     constexpr std::uint64_t kProgressChunk = 500;
     while (sim_->step_count() < stop && !stop_requested_) {
@@ -267,6 +341,16 @@ class Execution {
   void checkpoint(std::uint64_t step) {
     const core::State st = sim_->state();
     const std::string digest = core::to_hex(core::state_digest(st));
+    if (step <= verify_through_) {  // recomputing profiles: this state is on record already
+      const auto it = recorded_.find(step);
+      if (it != recorded_.end() && it->second != digest)
+        throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
+                                 std::to_string(step) + " has digest " + digest +
+                                 " but the log recorded " + it->second);
+      last_checkpoint_step_ = step;
+      last_digest_ = digest;
+      return;
+    }
     const storage::Counters counters{{kFlowStartCounter, schedule_->flow_start_step}};
     const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
     run_.append(storage::Advanced{last_checkpoint_step_, step, digest});
@@ -327,6 +411,10 @@ class Execution {
   experiments::SegregationNormalizer normalizer_;
   std::uint64_t last_checkpoint_step_ = 0;
   std::string last_digest_;
+  std::uint64_t invocation_start_ = 0;  // the step this invocation resumed from
+  // While recomputing profiles: checkpoints up to this step are verified, not recorded.
+  std::uint64_t verify_through_ = 0;
+  std::map<std::uint64_t, std::string> recorded_;
   RunResult result_;
 };
 

@@ -23,6 +23,55 @@ constexpr std::uint64_t kFormatVersion = 1;
 constexpr hsize_t kSeriesChunk = 1024;  // elements per chunk of a 1-D dataset
 
 // ---------------------------------------------------------------------------------------
+// HDF5's defaults do not suit a program that reports its own errors: it prints its error
+// stack to stderr, and its exit handler closes files left open by a failed write, which
+// HDF5 1.10 can crash on (a segfault after a write failed on a full disk). Chute closes
+// every handle itself, so neither is needed. Runs before main, ahead of any HDF5 call.
+const bool kHdf5Configured = [] {
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  return true;
+}();
+
+// The most specific message on HDF5's error stack, shortened to the operating system's
+// reason when there is one ("File too large", "No space left on device"); then clears it.
+std::string hdf5_reason() {
+  std::string desc;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
+        if (n == 0 && e->desc != nullptr) *static_cast<std::string*>(out) = e->desc;
+        return 0;
+      },
+      &desc);
+  H5Eclear2(H5E_DEFAULT);
+  const std::string key = "error message = '";
+  if (const auto at = desc.find(key); at != std::string::npos) {
+    const auto end = desc.find('\'', at + key.size());
+    return desc.substr(at + key.size(), end == std::string::npos ? end : end - at - key.size());
+  }
+  return desc;
+}
+
+std::string failure(const std::string& what) {
+  const std::string reason = hdf5_reason();
+  return "HDF5: " + what + " failed" + (reason.empty() ? "" : ": " + reason);
+}
+
+// Runs f; a ProfilesError from it is rethrown with the file's path in front, so every
+// message names the file it is about.
+template <class F>
+auto naming(const std::filesystem::path& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const ProfilesError& e) {
+    const std::string what = e.what();
+    if (what.find(path.string()) != std::string::npos) throw;
+    throw ProfilesError(path.string() + ": " + what);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Thin RAII over hid_t: every HDF5 handle is closed on every path, including exceptions.
 
 using Closer = herr_t (*)(hid_t);
@@ -31,7 +80,7 @@ class Hid {
  public:
   Hid() = default;
   Hid(hid_t id, Closer close, const std::string& what) : id_(id), close_(close) {
-    if (id_ < 0) throw ProfilesError("HDF5: " + what + " failed");
+    if (id_ < 0) throw ProfilesError(failure(what));
   }
   Hid(Hid&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
   Hid& operator=(Hid&& o) noexcept {
@@ -58,7 +107,7 @@ class Hid {
 };
 
 void check(herr_t status, const std::string& what) {
-  if (status < 0) throw ProfilesError("HDF5: " + what + " failed");
+  if (status < 0) throw ProfilesError(failure(what));
 }
 
 Hid group_plist() {
@@ -868,52 +917,64 @@ ProfilesWriter& ProfilesWriter::operator=(ProfilesWriter&&) noexcept = default;
 ProfilesWriter::~ProfilesWriter() = default;
 
 ProfilesWriter ProfilesWriter::create(const std::filesystem::path& path, const ProfilesMeta& meta) {
-  auto impl = std::make_unique<Impl>();
-  impl->path = path;
-  impl->set_meta(meta);
-  impl->create_layout();
-  impl->flush();
-  return ProfilesWriter(std::move(impl));
+  return naming(path, [&] {
+    auto impl = std::make_unique<Impl>();
+    impl->path = path;
+    impl->set_meta(meta);
+    impl->create_layout();
+    impl->flush();
+    return ProfilesWriter(std::move(impl));
+  });
 }
 
 ProfilesWriter ProfilesWriter::open(const std::filesystem::path& path) {
-  auto impl = std::make_unique<Impl>();
-  impl->path = path;
-  impl->open_layout();
-  if (exists(impl->file, "summary")) {
-    throw ProfilesError("open: " + path.string() +
-                        " already has a summary; use resume() to drop it");
-  }
-  if (impl->profiles > 0) {
-    double first = ex::kNaN;
-    read_rows(open_dataset(impl->file, "series/segregation_index"), H5T_NATIVE_DOUBLE, 0, 1,
-              &first);
-    impl->reference = first;
-  }
-  return ProfilesWriter(std::move(impl));
+  return naming(path, [&] {
+    auto impl = std::make_unique<Impl>();
+    impl->path = path;
+    impl->open_layout();
+    if (exists(impl->file, "summary")) {
+      throw ProfilesError("open: " + path.string() +
+                          " already has a summary; use resume() to drop it");
+    }
+    if (impl->profiles > 0) {
+      double first = ex::kNaN;
+      read_rows(open_dataset(impl->file, "series/segregation_index"), H5T_NATIVE_DOUBLE, 0, 1,
+                &first);
+      impl->reference = first;
+    }
+    return ProfilesWriter(std::move(impl));
+  });
 }
 
 ProfilesWriter ProfilesWriter::resume(const std::filesystem::path& path,
                                       std::uint64_t checkpoint_step) {
-  truncate_profiles(path, checkpoint_step);
-  return open(path);
+  return naming(path, [&] {
+    truncate_profiles(path, checkpoint_step);
+    return open(path);
+  });
 }
 
 void ProfilesWriter::append_profile(const ex::TimedProfile& sample) {
-  impl_->append_profiles({sample});
-  if (!impl_->reference) impl_->reference = sample.segregation.index;
-  impl_->flush();
+  return naming(impl_->path, [&] {
+    impl_->append_profiles({sample});
+    if (!impl_->reference) impl_->reference = sample.segregation.index;
+    impl_->flush();
+  });
 }
 
 void ProfilesWriter::append_kinetic_energy(const ex::KineticEnergySample& sample) {
-  impl_->append_energies({sample});
-  impl_->flush();
+  return naming(impl_->path, [&] {
+    impl_->append_energies({sample});
+    impl_->flush();
+  });
 }
 
 void ProfilesWriter::write_summary(const ex::RunSummary& summary) {
-  if (exists(impl_->file, "summary")) throw ProfilesError("write_summary: summary exists");
-  write_summary_group(impl_->file, summary);
-  impl_->flush();
+  return naming(impl_->path, [&] {
+    if (exists(impl_->file, "summary")) throw ProfilesError("write_summary: summary exists");
+    write_summary_group(impl_->file, summary);
+    impl_->flush();
+  });
 }
 
 const ProfilesMeta& ProfilesWriter::meta() const {
@@ -930,86 +991,96 @@ std::optional<double> ProfilesWriter::segregation_reference() const {
 }
 
 void ProfilesWriter::finalize() {
-  impl_->close_all();
-  rewrite(impl_->path, std::nullopt, true);
+  return naming(impl_->path, [&] {
+    impl_->close_all();
+    rewrite(impl_->path, std::nullopt, true);
+  });
 }
 
 void ProfilesWriter::close() {
-  impl_->close_all();
+  return naming(impl_->path, [&] {
+    impl_->close_all();
+  });
 }
 
 // ---------------------------------------------------------------------------------------
 
 ProfilesData read_profiles(const std::filesystem::path& path, const ReadOptions& options) {
-  Hid file = open_file(path, H5F_ACC_RDONLY);
-  ProfilesData d;
-  d.meta = read_meta(file);
-  const ex::ZGrid grid = d.meta.grid.grid();
-  const ex::ZGrid vgrid = d.meta.grid.variance_grid();
-  const std::vector<Column> pcols = profile_columns(grid, vgrid);
-  const std::vector<Column> ecols = energy_columns();
+  return naming(path, [&] {
+    Hid file = open_file(path, H5F_ACC_RDONLY);
+    ProfilesData d;
+    d.meta = read_meta(file);
+    const ex::ZGrid grid = d.meta.grid.grid();
+    const ex::ZGrid vgrid = d.meta.grid.variance_grid();
+    const std::vector<Column> pcols = profile_columns(grid, vgrid);
+    const std::vector<Column> ecols = energy_columns();
 
-  const std::size_t rows = complete_rows(file, pcols);
-  std::vector<std::uint64_t> steps(rows);
-  read_rows(open_dataset(file, "profiles/step"), H5T_NATIVE_UINT64, 0, rows, steps.data());
-  // Profile arrays only from the first row at or after profiles_from_step (steps increase).
-  const auto first = static_cast<std::size_t>(
-      std::lower_bound(steps.begin(), steps.end(), options.profiles_from_step) - steps.begin());
-  d.profiles.resize(rows);
-  for (std::size_t t = 0; t < rows; ++t) {
-    d.profiles[t].step = steps[t];
-    d.profiles[t].profile.grid = grid;
-    d.profiles[t].profile.variance_grid = vgrid;
-  }
-  for (std::size_t f = 0; f < std::size(kProfileFields); ++f) {
-    const hsize_t cols = pcols[1 + f].cols;
-    Hid ds = open_dataset(file, pcols[1 + f].path);
-    std::vector<double> row(cols);
-    for (std::size_t t = first; t < rows; ++t) {
-      read_rows(ds, H5T_NATIVE_DOUBLE, t, t + 1, row.data());
-      kProfileFields[f].ref(d.profiles[t].profile) = row;
+    const std::size_t rows = complete_rows(file, pcols);
+    std::vector<std::uint64_t> steps(rows);
+    read_rows(open_dataset(file, "profiles/step"), H5T_NATIVE_UINT64, 0, rows, steps.data());
+    // Profile arrays only from the first row at or after profiles_from_step (steps increase).
+    const auto first = static_cast<std::size_t>(
+        std::lower_bound(steps.begin(), steps.end(), options.profiles_from_step) - steps.begin());
+    d.profiles.resize(rows);
+    for (std::size_t t = 0; t < rows; ++t) {
+      d.profiles[t].step = steps[t];
+      d.profiles[t].profile.grid = grid;
+      d.profiles[t].profile.variance_grid = vgrid;
     }
-  }
-  for (std::size_t f = 0; f < std::size(kSampleScalars); ++f) {
-    std::vector<double> v(rows);
-    read_rows(open_dataset(file, kSampleScalars[f].path), H5T_NATIVE_DOUBLE, 0, rows, v.data());
-    for (std::size_t t = 0; t < rows; ++t) kSampleScalars[f].ref(d.profiles[t]) = v[t];
-  }
+    for (std::size_t f = 0; f < std::size(kProfileFields); ++f) {
+      const hsize_t cols = pcols[1 + f].cols;
+      Hid ds = open_dataset(file, pcols[1 + f].path);
+      std::vector<double> row(cols);
+      for (std::size_t t = first; t < rows; ++t) {
+        read_rows(ds, H5T_NATIVE_DOUBLE, t, t + 1, row.data());
+        kProfileFields[f].ref(d.profiles[t].profile) = row;
+      }
+    }
+    for (std::size_t f = 0; f < std::size(kSampleScalars); ++f) {
+      std::vector<double> v(rows);
+      read_rows(open_dataset(file, kSampleScalars[f].path), H5T_NATIVE_DOUBLE, 0, rows, v.data());
+      for (std::size_t t = 0; t < rows; ++t) kSampleScalars[f].ref(d.profiles[t]) = v[t];
+    }
 
-  const std::size_t erows = complete_rows(file, ecols);
-  std::vector<std::uint64_t> esteps(erows);
-  std::vector<double> etime(erows), etrans(erows), erot(erows);
-  read_rows(open_dataset(file, "kinetic_energy/step"), H5T_NATIVE_UINT64, 0, erows, esteps.data());
-  read_rows(open_dataset(file, "kinetic_energy/time"), H5T_NATIVE_DOUBLE, 0, erows, etime.data());
-  read_rows(open_dataset(file, "kinetic_energy/translational"), H5T_NATIVE_DOUBLE, 0, erows,
-            etrans.data());
-  read_rows(open_dataset(file, "kinetic_energy/rotational"), H5T_NATIVE_DOUBLE, 0, erows,
-            erot.data());
-  for (std::size_t i = 0; i < erows; ++i) {
-    d.kinetic_energy.push_back({esteps[i], etime[i], etrans[i], erot[i]});
-  }
+    const std::size_t erows = complete_rows(file, ecols);
+    std::vector<std::uint64_t> esteps(erows);
+    std::vector<double> etime(erows), etrans(erows), erot(erows);
+    read_rows(open_dataset(file, "kinetic_energy/step"), H5T_NATIVE_UINT64, 0, erows, esteps.data());
+    read_rows(open_dataset(file, "kinetic_energy/time"), H5T_NATIVE_DOUBLE, 0, erows, etime.data());
+    read_rows(open_dataset(file, "kinetic_energy/translational"), H5T_NATIVE_DOUBLE, 0, erows,
+              etrans.data());
+    read_rows(open_dataset(file, "kinetic_energy/rotational"), H5T_NATIVE_DOUBLE, 0, erows,
+              erot.data());
+    for (std::size_t i = 0; i < erows; ++i) {
+      d.kinetic_energy.push_back({esteps[i], etime[i], etrans[i], erot[i]});
+    }
 
-  if (exists(file, "summary")) d.summary = read_summary_group(file, d.meta);
-  return d;
+    if (exists(file, "summary")) d.summary = read_summary_group(file, d.meta);
+    return d;
+  });
 }
 
 void write_profiles(const std::filesystem::path& path, const ProfilesData& data) {
-  const std::filesystem::path tmp = temporary_name(path);
-  {
-    Layout w;
-    w.path = tmp;
-    w.set_meta(data.meta);
-    w.create_layout();
-    w.append_profiles(data.profiles);
-    w.append_energies(data.kinetic_energy);
-    if (data.summary) write_summary_group(w.file, *data.summary);
-    w.close_all();
-  }
-  publish(tmp, path);
+  return naming(path, [&] {
+    const std::filesystem::path tmp = temporary_name(path);
+    {
+      Layout w;
+      w.path = tmp;
+      w.set_meta(data.meta);
+      w.create_layout();
+      w.append_profiles(data.profiles);
+      w.append_energies(data.kinetic_energy);
+      if (data.summary) write_summary_group(w.file, *data.summary);
+      w.close_all();
+    }
+    publish(tmp, path);
+  });
 }
 
 void truncate_profiles(const std::filesystem::path& path, std::uint64_t keep_through_step) {
-  rewrite(path, keep_through_step, false);
+  return naming(path, [&] {
+    rewrite(path, keep_through_step, false);
+  });
 }
 
 }  // namespace chute::storage

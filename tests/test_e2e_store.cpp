@@ -903,3 +903,44 @@ TEST_CASE(
     REQUIRE(r.last_out_line() == "digest " + ref.digest);
   }
 }
+
+TEST_CASE(
+    "e2e: a run whose files hit a full disk fails with the file and the reason, and resume "
+    "completes it with the same bits",
+    "[e2e]") {
+  ScratchDir dir;
+  const fs::path ref_store = dir.path() / "reference";
+  const CommandResult ref =
+      run_chute({"run", manifest("e2e_flow.toml").string(), "--store", ref_store.string()});
+  const std::string ref_digest = printed_digest(ref);
+  const std::string id = printed_run_id(ref);
+  const std::string ref_profiles = read_bytes(ref_store / "runs" / id / "profiles.h5");
+
+  // RLIMIT_FSIZE stands in for a full disk: a write past the limit fails with EFBIG (SIGXFSZ
+  // ignored, as a full disk raises no signal). Limits at fractions of the final profiles
+  // file fail while creating it, between checkpoints (a file cut short) and at the end.
+  for (const double fraction : {0.3, 0.55, 0.9}) {
+    const auto limit_kib =
+        static_cast<long>(fraction * static_cast<double>(ref_profiles.size()) / 1024.0);
+    const fs::path store = dir.path() / ("full-" + std::to_string(limit_kib));
+    const std::string script = "trap '' XFSZ; ulimit -f " + std::to_string(limit_kib) +
+                               "; exec '" + std::string(CHUTE_BINARY) + "' run '" +
+                               manifest("e2e_flow.toml").string() + "' --store '" +
+                               store.string() + "'";
+    const CommandResult full = test::run_command({"/bin/bash", "-c", script}, kCommandDeadline);
+    INFO("limit " << limit_kib << " KiB: " << full.describe());
+    CHECK(full.signal == 0);  // an error, not a crash
+    REQUIRE(full.exit_code == 1);
+    CHECK_THAT(full.err, Contains("File too large") && Contains(store.string()));
+
+    // No object under an address holds anything but its bytes; the log records the failure.
+    const storage::ObjectStore objects(store / "objects");
+    for (const auto& address : objects.list()) CHECK_NOTHROW(objects.get(address));
+    const storage::RunStore rs(store);
+    CHECK(rs.status(id).failure.has_value());
+
+    const CommandResult resumed = run_chute({"resume", id, "--store", store.string()});
+    CHECK(printed_digest(resumed) == ref_digest);
+    CHECK(byte_difference(read_bytes(store / "runs" / id / "profiles.h5"), ref_profiles) == "");
+  }
+}
