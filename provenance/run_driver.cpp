@@ -68,12 +68,17 @@ class Execution {
         fork_(std::move(fork)),
         fork_note_(std::move(fork_note)) {}
 
-  // Any error after the run exists is recorded as a Failed event (best effort: a full disk
-  // may refuse that too), so `chute ls` and `chute log` say what happened. `chute resume`
-  // continues a failed run from its latest checkpoint.
+  // An error while running is recorded as a Failed event (best effort: a full disk may
+  // refuse that too), so `chute ls` and `chute log` say what happened; `chute resume`
+  // continues a failed run from its latest checkpoint. Damaged or missing store contents
+  // are not: they are reported and the store is left exactly as it was.
   RunResult execute() {
     try {
       return execute_unguarded();
+    } catch (const storage::CorruptDataError&) {
+      throw;
+    } catch (const storage::NotFoundError&) {
+      throw;
     } catch (const std::exception& e) {
       try {
         run_.append(storage::Failed{e.what(), sim_ ? sim_->step_count() : 0});

@@ -530,13 +530,24 @@ TEST_CASE(
     require_refused({"digest", "resume"}, latest);
   }
 
-  SECTION("a truncated profiles.h5 behind a checkpoint") {
+  SECTION("a truncated profiles.h5 behind a checkpoint is kept aside and recomputed") {
     // Not what a kill leaves (the file only grows), but what a full disk or a careless copy
-    // can: its samples up to the checkpoint cannot be recomputed, so resume must refuse.
+    // can. The samples are a function of the checkpoints: resume re-runs from the first
+    // one, checks the digests the log recorded on the way, and writes the same bytes.
     const fs::path profiles = store.profiles_path(id);
     const std::string bytes = read_bytes(profiles);
-    write_bytes(profiles, bytes.substr(0, bytes.size() / 2));
-    require_refused({"resume"}, profiles);
+    const std::string damaged = bytes.substr(0, bytes.size() / 2);
+    write_bytes(profiles, damaged);
+    const auto r = run_chute({"resume", id, "--store", s.string()});
+    INFO(r.describe());
+    REQUIRE(r.exit_code == 0);
+    CHECK_THAT(r.err, Contains(profiles.string()) && Contains("recomputing"));
+    CHECK(printed_digest(r) == ref.digest);
+    CHECK(byte_difference(read_bytes(profiles), ref.profiles) == "");
+    fs::path aside = profiles;
+    aside += ".damaged";
+    CHECK(read_bytes(aside) == damaged);  // what the user had is never deleted
+    CHECK(store.status(id).conflicting_steps.empty());
   }
 
   SECTION("a record in the middle of events.log that fails its CRC") {
