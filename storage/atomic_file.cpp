@@ -1,9 +1,11 @@
 #include "storage/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <string>
 
@@ -16,6 +18,7 @@ TempFile::TempFile(const fs::path& dir) {
   if (fd < 0) throw_errno("cannot create a temporary file in", dir);
   fd_ = UniqueFd(fd);
   path_ = pattern;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) throw_errno("cannot lock temporary", path_);
 }
 
 TempFile::~TempFile() {
@@ -37,6 +40,24 @@ void TempFile::commit(const fs::path& final_path, unsigned mode) {
 
 bool is_temp_name(std::string_view file_name) {
   return file_name.starts_with(TempFile::kPrefix);
+}
+
+std::size_t remove_abandoned_temporaries(const fs::path& dir, double min_age_s) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path path = it->path();
+    if (!is_temp_name(path.filename().string()) || !it->is_regular_file(ec)) continue;
+    const auto modified = fs::last_write_time(path, ec);
+    if (ec || std::chrono::duration<double>(now - modified).count() < min_age_s) continue;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    UniqueFd held(fd);
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) continue;  // its writer is alive
+    if (::unlink(path.c_str()) == 0) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace chute::storage

@@ -16,7 +16,8 @@ class TempFile {
   // mistaken for the final names used in this layer (hex addresses, fixed file names).
   static constexpr std::string_view kPrefix = ".tmp-";
 
-  // Creates a new, empty, uniquely named temporary in dir (which must exist).
+  // Creates a new, empty, uniquely named temporary in dir (which must exist), flock'ed
+  // while this object lives: a temporary nobody holds was left by a process that died.
   explicit TempFile(const fs::path& dir);
   // Removes the temporary unless commit() succeeded.
   ~TempFile();
@@ -38,5 +39,10 @@ class TempFile {
 
 // True if a directory entry's name is one of TempFile's temporaries.
 bool is_temp_name(std::string_view file_name);
+
+// Removes the temporaries in dir that a killed writer left: unlocked, and not modified for
+// `min_age_s` seconds (a temporary is locked a moment after it is created; the age keeps a
+// sweep from taking one in that moment). Returns how many it removed; never throws.
+std::size_t remove_abandoned_temporaries(const fs::path& dir, double min_age_s = 60.0);
 
 }  // namespace chute::storage

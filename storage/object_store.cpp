@@ -88,4 +88,12 @@ std::vector<std::string> ObjectStore::list() const {
   return addresses;
 }
 
+std::size_t ObjectStore::remove_abandoned_temporaries() const {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(directory_, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_directory(ec)) removed += storage::remove_abandoned_temporaries(it->path());
+  return removed;
+}
+
 }  // namespace chute::storage

@@ -40,6 +40,10 @@ class ObjectStore {
   // Every address present, sorted (temporaries of interrupted writes are skipped).
   std::vector<std::string> list() const;
 
+  // Deletes the temporaries of writes whose process died (storage/atomic_file.hpp); called
+  // when a run is opened for writing. Returns how many.
+  std::size_t remove_abandoned_temporaries() const;
+
   const fs::path& directory() const { return directory_; }
 
  private:

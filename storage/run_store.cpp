@@ -149,6 +149,7 @@ ActiveRun RunStore::create_run(std::string_view run_id, std::string_view canonic
     throw StorageError("run " + std::string(run_id) + " already exists in store " + root_.string());
   }
   log.append(RunCreated{std::string(run_id), std::string(canonical_manifest)});
+  objects_.remove_abandoned_temporaries();
   return ActiveRun(std::move(lock), std::move(log), run_directory(run_id));
 }
 
@@ -163,6 +164,7 @@ ActiveRun RunStore::open_run(std::string_view run_id) {
   } catch (const CorruptDataError& e) {
     throw CorruptDataError("event log " + log.path().string() + ": " + e.what());
   }
+  objects_.remove_abandoned_temporaries();
   return ActiveRun(std::move(lock), std::move(log), run_directory(run_id));
 }
 
