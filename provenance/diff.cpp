@@ -36,7 +36,10 @@ std::string json_number(double v) {
 
 std::string json_array(const std::vector<double>& v) {
   std::string out = "[";
-  for (std::size_t k = 0; k < v.size(); ++k) out += (k ? "," : "") + json_number(v[k]);
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (k) out += ',';
+    out += json_number(v[k]);
+  }
   return out + "]";
 }
 
