@@ -17,8 +17,8 @@
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/manifest.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/manifest.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 

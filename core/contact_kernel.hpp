@@ -14,8 +14,8 @@ struct ContactCoefficients {
   double k_n;
   double k_t;
   double friction;
-  double damping_factor;     // beta(e): eta_n = beta * sqrt(k_n m_eff)
-  double tangential_damping; // eta_t / eta_n
+  double damping_factor;      // beta(e): eta_n = beta * sqrt(k_n m_eff)
+  double tangential_damping;  // eta_t / eta_n
   double dt;
 };
 
@@ -24,8 +24,8 @@ struct ContactCoefficients {
 inline constexpr double kFrameUpdateEpsilon = 1e-10;
 
 struct ContactResult {
-  double f[3];      // force on i; j receives -f
-  double tor[3];    // n x f_t; torque on k is -(r_k - half_overlap) * tor
+  double f[3];    // force on i; j receives -f
+  double tor[3];  // n x f_t; torque on k is -(r_k - half_overlap) * tor
   double half_overlap;
 };
 
@@ -33,8 +33,8 @@ struct ContactResult {
 // velocity vr = v_i - v_j, wr = r_i w_i + r_j w_j, the pair's normal damping coefficient
 // eta_n = beta sqrt(k_n m_eff) and its history h (updated in place unless `setup`).
 inline void evaluate_contact(const ContactCoefficients& c, const double d[3], double rsq,
-                             double radsum, const double vr[3], const double wr[3],
-                             double eta_n, double h[3], bool setup, ContactResult& out) {
+                             double radsum, const double vr[3], const double wr[3], double eta_n,
+                             double h[3], bool setup, ContactResult& out) {
   const double r = std::sqrt(rsq);
   const double rinv = 1.0 / r;
   const double nx = d[0] * rinv, ny = d[1] * rinv, nz = d[2] * rinv;

@@ -8,7 +8,8 @@ namespace chute::core {
 
 std::string ContactParams::validate() const {
   std::ostringstream err;
-  if (!(k_n > 0.0) || !std::isfinite(k_n)) err << "contact.k_n must be a finite number > 0";
+  if (!(k_n > 0.0) || !std::isfinite(k_n))
+    err << "contact.k_n must be a finite number > 0";
   else if (!(restitution > 0.0 && restitution <= 1.0))
     err << "contact.restitution must be in (0, 1]";
   else if (!(friction >= 0.0) || !std::isfinite(friction))

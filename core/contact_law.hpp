@@ -12,11 +12,11 @@
 namespace chute::core {
 
 struct ContactParams {
-  double k_n = 2.0e5;                      // normal stiffness, m g / d
-  double restitution = 0.9;                // normal coefficient of restitution e, (0, 1]
-  double friction = 0.5;                   // Coulomb coefficient mu
-  double k_t_ratio = 2.0 / 7.0;            // k_t / k_n
-  double tangential_damping = 0.0;         // eta_t / eta_n
+  double k_n = 2.0e5;               // normal stiffness, m g / d
+  double restitution = 0.9;         // normal coefficient of restitution e, (0, 1]
+  double friction = 0.5;            // Coulomb coefficient mu
+  double k_t_ratio = 2.0 / 7.0;     // k_t / k_n
+  double tangential_damping = 0.0;  // eta_t / eta_n
 
   // Empty if valid, else a message naming the offending field and the allowed range.
   std::string validate() const;

@@ -20,9 +20,7 @@ struct Grid {
 
   int cx(double x) const { return std::clamp(static_cast<int>(x / cell_x), 0, nx - 1); }
   int cy(double y) const { return std::clamp(static_cast<int>(y / cell_y), 0, ny - 1); }
-  int cz(double z) const {
-    return std::clamp(static_cast<int>((z - z_min) / cell_z), 0, nz - 1);
-  }
+  int cz(double z) const { return std::clamp(static_cast<int>((z - z_min) / cell_z), 0, nz - 1); }
   int index(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
 };
 
@@ -144,11 +142,12 @@ void NeighborList::build(const Particles& p, const Box& box, double skin) {
     for (std::size_t i = 0; i < n; ++i) {
       const int s = static_cast<int>(p.species[i]);
       // like pairs: each recorded from its lower memory index
-      scan(i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; },
-           out);
+      scan(
+          i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; }, out);
       // unlike pairs: recorded from the coarse side, scanning the fine grid
       if (p.species[i] == Species::coarse)
-        scan(i, grids[0], p.radius[i] + rmax[0] + skin, [](std::uint32_t) { return true; }, out);
+        scan(
+            i, grids[0], p.radius[i] + rmax[0] + skin, [](std::uint32_t) { return true; }, out);
     }
   }
   std::size_t total = 0;

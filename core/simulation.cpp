@@ -42,7 +42,7 @@ struct Simulation::Impl {
   ContactCoefficients coef{};
   std::uint64_t step = 0;
   Box box;
-  Particles p;  // memory order
+  Particles p;                                   // memory order
   std::vector<std::uint32_t> index_of_id_order;  // k-th smallest id -> memory index
 
   // per-particle integration constants (same expressions as LAMMPS fix nve/sphere)
@@ -77,8 +77,12 @@ struct Simulation::Impl {
     const bool eta_changes = !list_valid || sp.contact.k_n != params.contact.k_n ||
                              sp.contact.restitution != params.contact.restitution;
     params = sp;
-    coef = {sp.contact.k_n, sp.contact.k_t(), sp.contact.friction, sp.contact.damping_factor(),
-            sp.contact.tangential_damping, sp.dt};
+    coef = {sp.contact.k_n,
+            sp.contact.k_t(),
+            sp.contact.friction,
+            sp.contact.damping_factor(),
+            sp.contact.tangential_damping,
+            sp.dt};
     const double dtf = 0.5 * sp.dt;
     const double dtfrotate = dtf / 0.4;  // I = 0.4 m r^2
     dtf_over_m.resize(p.size());
@@ -210,8 +214,9 @@ struct Simulation::Impl {
       auto partner = [&](const GatherEntry& e) {
         return p.id[e.is_j ? pairs[e.slot].i : pairs[e.slot].j];
       };
-      std::sort(gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
-                [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
+      std::sort(
+          gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
+          [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
     }
   }
 
@@ -398,7 +403,9 @@ Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
-void Simulation::evaluate_forces() { impl_->compute_forces(/*setup=*/true); }
+void Simulation::evaluate_forces() {
+  impl_->compute_forces(/*setup=*/true);
+}
 
 void Simulation::step() {
   Impl& s = *impl_;
@@ -412,13 +419,27 @@ void Simulation::advance(std::uint64_t steps) {
   for (std::uint64_t k = 0; k < steps; ++k) step();
 }
 
-std::uint64_t Simulation::step_count() const { return impl_->step; }
-double Simulation::time() const { return static_cast<double>(impl_->step) * impl_->params.dt; }
-const SimulationParams& Simulation::params() const { return impl_->params; }
-void Simulation::set_params(const SimulationParams& params) { impl_->set_params(params); }
-const Particles& Simulation::particles() const { return impl_->p; }
-const Box& Simulation::box() const { return impl_->box; }
-const SimulationStats& Simulation::stats() const { return impl_->stats; }
+std::uint64_t Simulation::step_count() const {
+  return impl_->step;
+}
+double Simulation::time() const {
+  return static_cast<double>(impl_->step) * impl_->params.dt;
+}
+const SimulationParams& Simulation::params() const {
+  return impl_->params;
+}
+void Simulation::set_params(const SimulationParams& params) {
+  impl_->set_params(params);
+}
+const Particles& Simulation::particles() const {
+  return impl_->p;
+}
+const Box& Simulation::box() const {
+  return impl_->box;
+}
+const SimulationStats& Simulation::stats() const {
+  return impl_->stats;
+}
 
 State Simulation::state() const {
   const Impl& s = *impl_;

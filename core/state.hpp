@@ -33,16 +33,15 @@ struct Particles {
   std::vector<Vec3> position;  // wrapped into the box in x and y
   std::vector<Vec3> velocity;
   std::vector<Vec3> angular_velocity;
-  std::vector<Vec3> force;   // last evaluated total force (contacts + gravity)
-  std::vector<Vec3> torque;  // last evaluated total torque
+  std::vector<Vec3> force;            // last evaluated total force (contacts + gravity)
+  std::vector<Vec3> torque;           // last evaluated total torque
   std::vector<std::int32_t> image_x;  // periodic crossings, for unwrapped trajectories
   std::vector<std::int32_t> image_y;
 
   std::size_t size() const { return id.size(); }
   void reserve(std::size_t n);
   // Appends a particle at rest with zero force; returns its index.
-  std::size_t add(std::uint64_t pid, Species s, bool is_frozen, double r, double m,
-                  const Vec3& x);
+  std::size_t add(std::uint64_t pid, Species s, bool is_frozen, double r, double m, const Vec3& x);
   // Reorders every array so that entry k becomes old entry order[k].
   void permute(const std::vector<std::size_t>& order);
 };

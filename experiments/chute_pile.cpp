@@ -68,8 +68,8 @@ void add_base(const PileSpec& s, core::State& st, std::uint64_t& next_id, double
       // Jitter of a good fraction of d in every direction: a flow over a regular monolayer
       // slips along it; heights varying by +-0.35 d make the base rough on the scale of a
       // fine particle, so the flowing layer sticks to it (no-slip, as on a jammed packing).
-      double x = (ix + 0.5 * (iy % 2)) * ax + core::uniform(-0.15, 0.15, s.seed, id,
-                                                            Purpose::base_position, 0);
+      double x = (ix + 0.5 * (iy % 2)) * ax +
+                 core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 0);
       double y = iy * ay + core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 1);
       const double z = r + core::uniform(-0.35, 0.35, s.seed, id, Purpose::base_position, 2);
       x = std::fmod(x + lx, lx);
@@ -105,8 +105,9 @@ double add_block(const PileSpec& s, core::State& st, std::uint64_t& next_id, std
   // which sites of the last layer are used: the `last` smallest keys
   std::vector<std::pair<std::uint64_t, std::uint64_t>> keys;
   for (std::uint64_t q = 0; q < per_layer; ++q)
-    keys.push_back({core::random_bits(s.seed, q, Purpose::block_order,
-                                      static_cast<std::uint64_t>(species)), q});
+    keys.push_back(
+        {core::random_bits(s.seed, q, Purpose::block_order, static_cast<std::uint64_t>(species)),
+         q});
   std::sort(keys.begin(), keys.end());
   std::vector<std::uint8_t> used(per_layer, 0);
   for (std::uint64_t q = 0; q < last; ++q) used[keys[q].second] = 1;

@@ -23,11 +23,11 @@ struct PileSpec {
   double coarse_mass_fraction = 0.5;  // f_c = N_c a^3 / (N_f + N_c a^3)
   double size_spread = 0.10;          // diameters uniform in mean * [1 - s, 1 + s]
   std::uint64_t seed = 1;
-  double length = 20.0;               // x, periodic
-  double width = 10.0;                // y, periodic
-  double resting_height = 20.0;       // combined settled thickness of both blocks
-  double base_coarse_coverage = 0.28; // share of the base area under frozen coarse spheres
-  double resting_packing = 0.60;      // packing fraction assumed for the settled blocks
+  double length = 20.0;                // x, periodic
+  double width = 10.0;                 // y, periodic
+  double resting_height = 20.0;        // combined settled thickness of both blocks
+  double base_coarse_coverage = 0.28;  // share of the base area under frozen coarse spheres
+  double resting_packing = 0.60;       // packing fraction assumed for the settled blocks
   Layout layout = Layout::stacked;
 };
 
@@ -43,10 +43,10 @@ BlockCounts block_counts(const PileSpec& spec);
 double coarse_mass_fraction(const BlockCounts& n, double alpha);
 
 struct Pile {
-  core::State state;        // unsettled: blocks on loose lattices above the base
-  std::uint64_t base_count; // ids [0, base_count) are the frozen base
+  core::State state;         // unsettled: blocks on loose lattices above the base
+  std::uint64_t base_count;  // ids [0, base_count) are the frozen base
   BlockCounts blocks;
-  double base_top;          // highest point of the base
+  double base_top;  // highest point of the base
 };
 
 // Builds the unsettled pile. Ids: base first, then fines, then coarse. Every random draw is

@@ -8,8 +8,8 @@
 #include <variant>
 #include <vector>
 
-#include "provenance/keys.hpp"
 #include "core/sha256.hpp"
+#include "provenance/keys.hpp"
 
 namespace chute::provenance {
 namespace {
@@ -204,8 +204,9 @@ void read_fork_part(LineReader& in, CanonicalRecord& rec) {
     if (!fork.changes.empty() && fork.changes.back().first >= key)
       in.fail("[fork.set]: keys not strictly sorted at " + key);
     auto v = parse_canonical_value(kv->second, info->kind);
-    if (!v) in.fail(key + ": \"" + std::string(kv->second) + "\" is not a canonical " +
-                    kind_name(info->kind));
+    if (!v)
+      in.fail(key + ": \"" + std::string(kv->second) + "\" is not a canonical " +
+              kind_name(info->kind));
     if (canonical_value(*v) != canonical_value(get_value(rec.manifest, key)))
       in.fail("[fork.set]: " + key + " differs from the manifest's value of that key");
     fork.changes.emplace_back(key, *v);

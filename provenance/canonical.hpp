@@ -39,9 +39,9 @@ namespace chute::provenance {
 
 // Where a forked run starts: a checkpoint of its parent, and the keys it changed.
 struct ForkOrigin {
-  std::string parent_run;         // full run id
-  std::uint64_t parent_step = 0;  // step of the parent checkpoint
-  std::string parent_checkpoint;  // its object address
+  std::string parent_run;                              // full run id
+  std::uint64_t parent_step = 0;                       // step of the parent checkpoint
+  std::string parent_checkpoint;                       // its object address
   std::vector<std::pair<std::string, Value>> changes;  // sorted by key, values of the child
   bool operator==(const ForkOrigin&) const = default;
 };

@@ -46,7 +46,8 @@ void require_profiles_cover(const PinnedStart& start, const std::filesystem::pat
   std::snprintf(text, sizeof text,
                 "the pile in %s reaches z = %.4g, above what the profiles cover; set "
                 "geometry.resting_height to at least %.4g",
-                start.manifest.initial.lammps_data.c_str(), start.top, (start.top * 1.2 - 2.0 * start.manifest.particles.alpha - 5.0) / 1.8);
+                start.manifest.initial.lammps_data.c_str(), start.top,
+                (start.top * 1.2 - 2.0 * start.manifest.particles.alpha - 5.0) / 1.8);
   throw ManifestError(manifest_file.string() + ": geometry.resting_height: " + text);
 }
 

@@ -133,9 +133,11 @@ class Execution {
     const ForkOrigin& f = *fork_;
     if (!run_.status().fork) run_.append(forked_event(f, fork_note_));
     storage::Counters counters;
-    const core::State state = storage::read_checkpoint(store_.objects(), f.parent_checkpoint, &counters);
+    const core::State state =
+        storage::read_checkpoint(store_.objects(), f.parent_checkpoint, &counters);
     if (state.step != f.parent_step || counters.find(kFlowStartCounter) == counters.end())
-      throw std::runtime_error("fork start " + f.parent_checkpoint + " is not a flowing checkpoint at step " +
+      throw std::runtime_error("fork start " + f.parent_checkpoint +
+                               " is not a flowing checkpoint at step " +
                                std::to_string(f.parent_step));
     const std::string digest = core::to_hex(core::state_digest(state));
     verify_fork_start(store_, f, digest);
@@ -159,7 +161,8 @@ class Execution {
            std::to_string(experiments::coarse_mass_fraction(pile.blocks, m_.particles.alpha)));
     sim_.emplace(pile.state, experiments::simulation_params(m_, /*tilted=*/false));
     sim_->evaluate_forces();
-    const auto settle_end = static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
+    const auto settle_end =
+        static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
     const auto report = experiments::settle(*sim_, m_, mobile, [&](std::uint64_t s, double ke) {
       progress("settling", s, 0, settle_end, ke);
     });
@@ -221,8 +224,9 @@ class Execution {
     // Finished records) if it stops or finishes without advancing, e.g. resumed at the
     // end step after a kill during finish(), or `resume --until` a time already reached.
     last_digest_ = ref.digest;
-    notice("resuming run " + run_.id() + " from its checkpoint at step " + std::to_string(ref.step) +
-           " (flow time " + std::to_string(schedule_->flow_time(ref.step, m_.run.dt)) + ")");
+    notice("resuming run " + run_.id() + " from its checkpoint at step " +
+           std::to_string(ref.step) + " (flow time " +
+           std::to_string(schedule_->flow_time(ref.step, m_.run.dt)) + ")");
   }
 
   // A profiles file that cannot be read (cut short by a full disk, or deleted) is rebuilt:
@@ -233,15 +237,17 @@ class Execution {
     const auto path = run_.profiles_path();
     const std::string kept = keep_aside(path);
     notice("the profiles of run " + run_.id() + " cannot be read (" + why + ")" +
-           (kept.empty() ? "" : "; kept as " + kept) + "; recomputing them from the first checkpoint up to step " + std::to_string(ref.step));
+           (kept.empty() ? "" : "; kept as " + kept) +
+           "; recomputing them from the first checkpoint up to step " + std::to_string(ref.step));
     const storage::RunStatus status = run_.status();
-    const storage::CheckpointRef first = *std::min_element(
-        status.checkpoints.begin(), status.checkpoints.end(),
-        [](const auto& a, const auto& b) { return a.step < b.step; });
+    const storage::CheckpointRef first =
+        *std::min_element(status.checkpoints.begin(), status.checkpoints.end(),
+                          [](const auto& a, const auto& b) { return a.step < b.step; });
     storage::Counters counters;
     core::State state = storage::read_checkpoint(store_.objects(), first.address, &counters);
     if (core::to_hex(core::state_digest(state)) != first.digest)
-      throw std::runtime_error("checkpoint " + first.address + " does not hold the state the log recorded");
+      throw std::runtime_error("checkpoint " + first.address +
+                               " does not hold the state the log recorded");
     const std::uint64_t flow_start = counters.at(kFlowStartCounter);
     const storage::ProfilesMeta meta = profiles_meta(m_, run_.id(), state.box, flow_start);
     sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
@@ -283,7 +289,8 @@ class Execution {
       stop = std::min(stop, sch.flow_start_step + static_cast<std::uint64_t>(std::llround(
                                                       *options_.until_flow_time / m_.run.dt)));
     if (options_.max_flow_steps)
-      stop = std::min(stop, std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
+      stop = std::min(stop,
+                      std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
     constexpr std::uint64_t kProgressChunk = 500;
     while (sim_->step_count() < stop && !stop_requested_) {
@@ -346,7 +353,8 @@ class Execution {
   void checkpoint(std::uint64_t step) {
     const core::State st = sim_->state();
     const std::string digest = core::to_hex(core::state_digest(st));
-    if (step <= verify_through_) {  // recomputing profiles: this state is on record already
+    if (verify_through_ &&
+        step <= *verify_through_) {  // recomputing profiles: this state is on record already
       const auto it = recorded_.find(step);
       if (it != recorded_.end() && it->second != digest)
         throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
@@ -399,8 +407,8 @@ class Execution {
   void progress(const char* phase, std::uint64_t step, std::uint64_t from, std::uint64_t to,
                 double ke) {
     if (!options_.progress) return;
-    options_.progress({phase, step, from, to, sim_->particles().size(),
-                       ke >= 0 ? ke : sim_->kinetic_energy()});
+    options_.progress(
+        {phase, step, from, to, sim_->particles().size(), ke >= 0 ? ke : sim_->kinetic_energy()});
   }
 
   storage::RunStore& store_;
@@ -418,7 +426,7 @@ class Execution {
   std::string last_digest_;
   std::uint64_t invocation_start_ = 0;  // the step this invocation resumed from
   // While recomputing profiles: checkpoints up to this step are verified, not recorded.
-  std::uint64_t verify_through_ = 0;
+  std::optional<std::uint64_t> verify_through_;
   std::map<std::uint64_t, std::string> recorded_;
   RunResult result_;
 };
@@ -467,8 +475,7 @@ RunResult resume_run(storage::RunStore& store, const std::string& run_id,
     if (options.notice)
       options.notice("note: this binary's code version differs from the run's (recorded commit " +
                      record.code.commit + (record.code.dirty ? "-dirty" : "") + ", this build " +
-                     build_info().commit + (build_info().dirty ? "-dirty" : "") +
-                     "); continuing");
+                     build_info().commit + (build_info().dirty ? "-dirty" : "") + "); continuing");
   }
   Execution exec(store, std::move(run), record.manifest, options, record.fork);
   return exec.execute();

@@ -14,8 +14,9 @@ namespace chute::provenance {
 
 // A time interval in steps; 0 stays 0 (never).
 inline std::uint64_t steps_of(double time, double dt) {
-  return time > 0.0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(time / dt)))
-                    : 0;
+  return time > 0.0
+             ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(time / dt)))
+             : 0;
 }
 
 struct RunSchedule {
@@ -40,7 +41,9 @@ struct RunSchedule {
   bool is_profile_step(std::uint64_t s) const { return on(s, profile_every); }
   bool is_kinetic_energy_step(std::uint64_t s) const { return on(s, kinetic_energy_every); }
   bool is_snapshot_step(std::uint64_t s) const { return on(s, snapshot_every); }
-  bool is_checkpoint_step(std::uint64_t s) const { return s == end_step || on(s, checkpoint_every); }
+  bool is_checkpoint_step(std::uint64_t s) const {
+    return s == end_step || on(s, checkpoint_every);
+  }
 
   // The last step at which a profile is sampled (the summary window ends there).
   std::uint64_t last_profile_step() const {
@@ -51,7 +54,8 @@ struct RunSchedule {
   // The first step after `s` at which anything is recorded (or `limit`).
   std::uint64_t next_event(std::uint64_t s, std::uint64_t limit) const {
     std::uint64_t next = limit;
-    for (std::uint64_t every : {profile_every, kinetic_energy_every, checkpoint_every, snapshot_every}) {
+    for (std::uint64_t every :
+         {profile_every, kinetic_energy_every, checkpoint_every, snapshot_every}) {
       if (every == 0) continue;
       const std::uint64_t k = (s - flow_start_step) / every + 1;
       next = std::min(next, flow_start_step + k * every);

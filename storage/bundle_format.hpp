@@ -16,8 +16,8 @@
 #include <string>
 #include <string_view>
 
-#include "storage/atomic_file.hpp"
 #include "core/sha256.hpp"
+#include "storage/atomic_file.hpp"
 
 namespace chute::storage {
 

@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "core/sha256.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/errors.hpp"
 #include "storage/posix_io.hpp"
-#include "core/sha256.hpp"
 
 namespace chute::storage {
 namespace {

@@ -998,9 +998,7 @@ void ProfilesWriter::finalize() {
 }
 
 void ProfilesWriter::close() {
-  return naming(impl_->path, [&] {
-    impl_->close_all();
-  });
+  return naming(impl_->path, [&] { impl_->close_all(); });
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1045,7 +1043,8 @@ ProfilesData read_profiles(const std::filesystem::path& path, const ReadOptions&
     const std::size_t erows = complete_rows(file, ecols);
     std::vector<std::uint64_t> esteps(erows);
     std::vector<double> etime(erows), etrans(erows), erot(erows);
-    read_rows(open_dataset(file, "kinetic_energy/step"), H5T_NATIVE_UINT64, 0, erows, esteps.data());
+    read_rows(open_dataset(file, "kinetic_energy/step"), H5T_NATIVE_UINT64, 0, erows,
+              esteps.data());
     read_rows(open_dataset(file, "kinetic_energy/time"), H5T_NATIVE_DOUBLE, 0, erows, etime.data());
     read_rows(open_dataset(file, "kinetic_energy/translational"), H5T_NATIVE_DOUBLE, 0, erows,
               etrans.data());
@@ -1078,9 +1077,7 @@ void write_profiles(const std::filesystem::path& path, const ProfilesData& data)
 }
 
 void truncate_profiles(const std::filesystem::path& path, std::uint64_t keep_through_step) {
-  return naming(path, [&] {
-    rewrite(path, keep_through_step, false);
-  });
+  return naming(path, [&] { rewrite(path, keep_through_step, false); });
 }
 
 }  // namespace chute::storage

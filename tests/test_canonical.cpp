@@ -55,8 +55,12 @@ Manifest perturbed(const Manifest& m, const KeyInfo& k) {
     // a format or layout name, a type list or a path/hash: one of these is valid for each
     // string key
     candidates = {std::string(*s == "dump" ? "xyz" : "dump"),
-                  std::string(*s == "mixed" ? "stacked" : "mixed"), *s + (s->empty() ? "9" : ",9"),
-                  *s + "x", std::string(64, 'a'), std::string("1"), std::string("2")};
+                  std::string(*s == "mixed" ? "stacked" : "mixed"),
+                  *s + (s->empty() ? "9" : ",9"),
+                  *s + "x",
+                  std::string(64, 'a'),
+                  std::string("1"),
+                  std::string("2")};
   } else {
     candidates = {!std::get<bool>(v)};
   }
@@ -88,8 +92,8 @@ TEST_CASE("the canonical text lists every key once, sorted, floats as bits", "[c
     keys.push_back(lines[i].substr(0, lines[i].find(" = ")));
   CHECK(std::is_sorted(keys.begin(), keys.end()));
   CHECK(std::set<std::string>(keys.begin(), keys.end()).size() == keys.size());
-  // 35 parameters today (29 + the [initial] layout and LAMMPS-data keys): a new Manifest field must be
-  // added to the key registry too.
+  // 35 parameters today (29 + the [initial] layout and LAMMPS-data keys): a new Manifest field must
+  // be added to the key registry too.
   CHECK(keys.size() == 35);
 
   CHECK_THAT(text, Contains("\nrun.dt = f64:0x3f0a36e2eb1c432d\n"));  // 5e-5

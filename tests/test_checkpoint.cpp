@@ -4,9 +4,9 @@
 #include <bit>
 #include <cstring>
 
+#include "core/sha256.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
-#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;

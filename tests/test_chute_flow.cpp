@@ -57,7 +57,9 @@ TEST_CASE("a monodisperse chute at 22 degrees flows with bulk phi 0.55-0.60 and 
   sim.set_params(experiments::simulation_params(m, true));
 
   // Flow to a steady state, then average profiles over the last stretch.
-  const auto steps = [&](double t) { return static_cast<std::uint64_t>(std::llround(t / m.run.dt)); };
+  const auto steps = [&](double t) {
+    return static_cast<std::uint64_t>(std::llround(t / m.run.dt));
+  };
   sim.advance(steps(150.0));
   experiments::ProfileGrid grid;
   grid.z_max = 40.0;

@@ -130,7 +130,8 @@ TEST_CASE("every layout places the same particles without overlaps, ids fines fi
       }
       CHECK(fine == pile.blocks.fine);
       CHECK(coarse == pile.blocks.coarse);
-      const double gap = mean_height(p, core::Species::coarse) - mean_height(p, core::Species::fine);
+      const double gap =
+          mean_height(p, core::Species::coarse) - mean_height(p, core::Species::fine);
       if (layout == experiments::Layout::stacked) stacked_gap = gap;
       if (layout == experiments::Layout::inverted) inverted_gap = gap;
       if (layout == experiments::Layout::mixed) mixed_gap = gap;

@@ -45,8 +45,8 @@ Collision head_on(double r1, double r2, double dt) {
   }
   const core::State end = sim.state();
   const double v_rel = end.particles.velocity[1].x() - end.particles.velocity[0].x();
-  const double m_eff = core::effective_mass(core::sphere_mass(r1), core::sphere_mass(r2), false,
-                                            false);
+  const double m_eff =
+      core::effective_mass(core::sphere_mass(r1), core::sphere_mass(r2), false, false);
   return {v_rel / 1.0, static_cast<double>(touching_steps) * params.dt,
           core::collision_time(params.contact, m_eff)};
 }
@@ -76,8 +76,8 @@ TEST_CASE("at the production time step the rebound converges to e at first order
   for (const auto& rr : kRadii) {
     const double coarse = std::fabs(head_on(rr[0], rr[1], 5e-5).restitution - 0.9);
     const double fine = std::fabs(head_on(rr[0], rr[1], 5e-6).restitution - 0.9);
-    INFO("radii " << rr[0] << ", " << rr[1] << ": |e - 0.9| = " << coarse << " at dt 5e-5, "
-                  << fine << " at dt 5e-6");
+    INFO("radii " << rr[0] << ", " << rr[1] << ": |e - 0.9| = " << coarse << " at dt 5e-5, " << fine
+                  << " at dt 5e-6");
     CHECK(coarse < 3e-3);
     CHECK(fine <= coarse);
   }

@@ -1,7 +1,7 @@
 // Bitwise determinism: thread count, memory order and neighbor-rebuild timing never change
 // the digest; a state taken mid-run and restored continues to the same bits.
-#include <catch2/catch.hpp>
 #include <omp.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <set>

@@ -23,12 +23,12 @@
 #include <vector>
 
 #include "core/digest.hpp"
+#include "core/sha256.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/event_log.hpp"
 #include "storage/object_store.hpp"
 #include "storage/run_store.hpp"
-#include "core/sha256.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 
@@ -934,10 +934,10 @@ TEST_CASE(
     const auto limit_kib =
         static_cast<long>(fraction * static_cast<double>(ref_profiles.size()) / 1024.0);
     const fs::path store = dir.path() / ("full-" + std::to_string(limit_kib));
-    const std::string script = "trap '' XFSZ; ulimit -f " + std::to_string(limit_kib) +
-                               "; exec '" + std::string(CHUTE_BINARY) + "' run '" +
-                               manifest("e2e_flow.toml").string() + "' --store '" +
-                               store.string() + "'";
+    const std::string script = "trap '' XFSZ; ulimit -f " + std::to_string(limit_kib) + "; exec '" +
+                               std::string(CHUTE_BINARY) + "' run '" +
+                               manifest("e2e_flow.toml").string() + "' --store '" + store.string() +
+                               "'";
     const CommandResult full = test::run_command({"/bin/bash", "-c", script}, kCommandDeadline);
     INFO("limit " << limit_kib << " KiB: " << full.describe());
     CHECK(full.signal == 0);  // an error, not a crash

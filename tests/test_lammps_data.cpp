@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/rng.hpp"
+#include "core/sha256.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
@@ -14,7 +15,6 @@
 #include "provenance/manifest.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
-#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;

@@ -6,17 +6,17 @@
 #include <fstream>
 
 #include "core/rng.hpp"
+#include "core/sha256.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
+#include "provenance/build_info.hpp"
 #include "provenance/bundle.hpp"
 #include "provenance/canonical.hpp"
-#include "provenance/build_info.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/reproduce.hpp"
 #include "provenance/run_driver.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/lammps_data.hpp"
-#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -82,7 +82,8 @@ TEST_CASE("a run from a LAMMPS data file starts from its particles bit for bit",
   const auto status = store.status(r.run_id);
   REQUIRE_FALSE(status.checkpoints.empty());
   CHECK(status.checkpoints.front().step == 0);
-  const core::State first = storage::read_checkpoint(store.objects(), status.checkpoints.front().address);
+  const core::State first =
+      storage::read_checkpoint(store.objects(), status.checkpoints.front().address);
   const auto &a = written.particles, &b = first.particles;
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -145,9 +146,9 @@ TEST_CASE("a data-file run without its start in the store is refused, the store 
       provenance::pin_lammps_start(provenance::load_manifest(manifest_file), manifest_file);
   storage::RunStore store(dir.path() / "store");
   const auto before = test::snapshot_tree(dir.path());
-  CHECK_THROWS_WITH(provenance::start_run(store, pinned.manifest),
-                    Contains(pinned.manifest.initial.lammps_data_sha256) &&
-                        Contains("not in the store"));
+  CHECK_THROWS_WITH(
+      provenance::start_run(store, pinned.manifest),
+      Contains(pinned.manifest.initial.lammps_data_sha256) && Contains("not in the store"));
   CHECK(test::snapshot_tree(dir.path()) == before);
 }
 

@@ -5,11 +5,11 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 
+#include "core/sha256.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/byte_buffer.hpp"
 #include "storage/errors.hpp"
 #include "storage/object_store.hpp"
-#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;

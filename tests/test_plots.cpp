@@ -47,9 +47,14 @@ TEST_CASE("chute plot writes the paper's figures of a run and prints their paths
   const auto plot = run_chute({"plot", id.substr(0, 8), "--store", store});
   INFO(plot.describe());
   REQUIRE(plot.exit_code == 0);
-  const std::set<std::string> expected = {
-      "phi_c.png",             "phi.png",           "vx.png",           "shear_rate.png",
-      "velocity_variance.png", "segregation_index.png", "kinetic_energy.png", "rdf.png"};
+  const std::set<std::string> expected = {"phi_c.png",
+                                          "phi.png",
+                                          "vx.png",
+                                          "shear_rate.png",
+                                          "velocity_variance.png",
+                                          "segregation_index.png",
+                                          "kinetic_energy.png",
+                                          "rdf.png"};
   std::set<std::string> printed;
   std::istringstream lines(plot.out);
   for (std::string line; std::getline(lines, line);) {

@@ -3,10 +3,10 @@
 
 #include <cstdlib>
 
+#include "core/sha256.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
 #include "storage/run_store.hpp"
-#include "core/sha256.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;

@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "core/digest.hpp"
+#include "core/sha256.hpp"
 #include "storage/bundle_format.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/run_store.hpp"
-#include "core/sha256.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 
