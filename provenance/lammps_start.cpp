@@ -30,8 +30,14 @@ double profile_height_limit(const Manifest& m) {
 
 PinnedStart pin_lammps_start(const Manifest& manifest, const std::filesystem::path& manifest_file) {
   const auto path = storage::resolve_lammps_data_path(manifest_file, manifest.initial.lammps_data);
-  storage::LammpsStart start =
-      storage::load_lammps_start(path, type_map_of(manifest), manifest.initial.lammps_data_sha256);
+  storage::LammpsStart start;
+  try {
+    start = storage::load_lammps_start(path, type_map_of(manifest),
+                                       manifest.initial.lammps_data_sha256);
+  } catch (const storage::StorageError& e) {
+    // The data file's own message (file:line: ...), behind the manifest key that names it.
+    throw storage::LammpsDataError(manifest_file.string() + ": initial.lammps_data: " + e.what());
+  }
   PinnedStart pinned;
   pinned.manifest = manifest;
   pinned.manifest.initial.lammps_data_sha256 = start.sha256;
