@@ -9,6 +9,7 @@
 
 #include "core/contact_kernel.hpp"
 #include "core/neighbor_list.hpp"
+#include "core/work_split.hpp"
 
 namespace chute::core {
 
@@ -30,6 +31,16 @@ struct PairRecord {
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
 constexpr std::size_t kParallelMin = 2048;
+
+// Runs body(k) for every item of `split`, each thread over its own contiguous range.
+template <class Body>
+void for_each_item(const WorkSplit& split, Body&& body) {
+#pragma omp parallel if (split.size() > kParallelMin)
+  {
+    const auto [first, last] = split.range(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t k = first; k < last; ++k) body(k);
+  }
+}
 
 bool id_pair_less(const PairHistory& a, const PairHistory& b) {
   return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
@@ -59,6 +70,10 @@ struct Simulation::Impl {
   std::vector<GatherEntry> gather;
   std::vector<Vec3> position_at_build;
   bool list_valid = false;
+
+  // Thread ranges of the per-pair, per-particle gather and integration loops, weighted by
+  // their cost at the last rebuild (core/work_split.hpp).
+  WorkSplit pair_split, gather_split, kick_split;
 
   // flat wall contacts, per particle in memory order
   std::vector<Vec3> wall_history;
@@ -188,6 +203,7 @@ struct Simulation::Impl {
     pending_wall.clear();
 
     build_gather_lists();
+    split_work();
     position_at_build = p.position;
     list_valid = true;
     ++stats.neighbor_builds;
@@ -220,6 +236,38 @@ struct Simulation::Impl {
     }
   }
 
+  // Relative costs measured on the chute benchmark: a touching pair costs about five
+  // times an open one; a frozen particle is skipped by the integrator and the gather.
+  void split_work() {
+    const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+    std::vector<double> cost(pairs.size());
+    std::vector<std::uint8_t> closed(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Vec3& a = p.position[pairs[k].i];
+      const Vec3& b = p.position[pairs[k].j];
+      const double dx = minimum_image(a.x() - b.x(), box.lx, half_lx);
+      const double dy = minimum_image(a.y() - b.y(), box.ly, half_ly);
+      const double dz = a.z() - b.z();
+      closed[k] = dx * dx + dy * dy + dz * dz < pairs[k].radsum * pairs[k].radsum;
+      cost[k] = closed[k] ? 5.0 : 1.0;
+    }
+    pair_split.assign(cost);
+    cost.assign(p.size(), 0.0);
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (p.frozen[k]) {
+        cost[k] = 0.1;
+        continue;
+      }
+      double c = 2.0;
+      for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
+        c += closed[gather[q].slot] ? 1.0 : 0.25;
+      cost[k] = c;
+    }
+    gather_split.assign(cost);
+    for (std::size_t k = 0; k < p.size(); ++k) cost[k] = p.frozen[k] ? 0.1 : 1.0;
+    kick_split.assign(cost);
+  }
+
   bool list_needs_rebuild() const {
     if (!list_valid) return true;
     const double limit = 0.25 * params.skin * params.skin;  // (skin/2)^2
@@ -244,43 +292,44 @@ struct Simulation::Impl {
     const Vec3* w = p.angular_velocity.data();
     const double* rad = p.radius.data();
     std::size_t touching_count = 0;
-#pragma omp parallel for schedule(static) reduction(+ : touching_count) if (pairs.size() > kParallelMin)
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const PairRecord& pr = pairs[k];
-      const std::uint32_t i = pr.i, j = pr.j;
-      double d[3] = {minimum_image(x[i].x() - x[j].x(), box.lx, half_lx),
-                     minimum_image(x[i].y() - x[j].y(), box.ly, half_ly), x[i].z() - x[j].z()};
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      double* h = &history[3 * k];
-      if (rsq >= pr.radsum * pr.radsum) {
-        // the contact is open: its spring is forgotten
-        touching[k] = 0;
-        h[0] = h[1] = h[2] = 0.0;
-        continue;
+#pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
+    {
+      const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
+      for (std::size_t k = first; k < last; ++k) {
+        const PairRecord& pr = pairs[k];
+        const std::uint32_t i = pr.i, j = pr.j;
+        double d[3] = {minimum_image(x[i].x() - x[j].x(), box.lx, half_lx),
+                       minimum_image(x[i].y() - x[j].y(), box.ly, half_ly), x[i].z() - x[j].z()};
+        const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        double* h = &history[3 * k];
+        if (rsq >= pr.radsum * pr.radsum) {
+          // the contact is open: its spring is forgotten
+          touching[k] = 0;
+          h[0] = h[1] = h[2] = 0.0;
+          continue;
+        }
+        touching[k] = 1;
+        ++touching_count;
+        const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
+        const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
+                              rad[i] * w[i].y() + rad[j] * w[j].y(),
+                              rad[i] * w[i].z() + rad[j] * w[j].z()};
+        evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
       }
-      touching[k] = 1;
-      ++touching_count;
-      const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
-      const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
-                            rad[i] * w[i].y() + rad[j] * w[j].y(),
-                            rad[i] * w[i].z() + rad[j] * w[j].z()};
-      evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
     }
     stats.touching_pairs = touching_count;
   }
 
   // Sums each particle's contacts in partner-id order, then the wall, then gravity.
   void gather_forces(bool setup) {
-    const std::size_t n = p.size();
     const Vec3 g = params.gravity;
     const bool has_wall = params.wall_z.has_value();
     const double wall_z = has_wall ? *params.wall_z : 0.0;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-    for (std::size_t k = 0; k < n; ++k) {
+    for_each_item(gather_split, [&](std::size_t k) {
       if (p.frozen[k]) {
         p.force[k].setZero();
         p.torque[k].setZero();
-        continue;
+        return;
       }
       double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
       const double rk = p.radius[k];
@@ -330,7 +379,7 @@ struct Simulation::Impl {
       const double m = p.mass[k];
       p.force[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
       p.torque[k] = Vec3(t0, t1, t2);
-    }
+    });
   }
 
   void compute_forces(bool setup) {
@@ -340,9 +389,8 @@ struct Simulation::Impl {
   }
 
   void half_kick() {
-#pragma omp parallel for schedule(static) if (p.size() > kParallelMin)
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      if (p.frozen[k]) continue;
+    for_each_item(kick_split, [&](std::size_t k) {
+      if (p.frozen[k]) return;
       const double a = dtf_over_m[k];
       Vec3& v = p.velocity[k];
       const Vec3& f = p.force[k];
@@ -351,7 +399,7 @@ struct Simulation::Impl {
       Vec3& w = p.angular_velocity[k];
       const Vec3& t = p.torque[k];
       w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
-    }
+    });
   }
 
   // Half kick and drift together (LAMMPS initial_integrate), then the periodic wrap, which
@@ -359,9 +407,8 @@ struct Simulation::Impl {
   void kick_drift_wrap() {
     const double dt = params.dt;
     const double lx = box.lx, ly = box.ly;
-#pragma omp parallel for schedule(static) if (p.size() > kParallelMin)
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      if (p.frozen[k]) continue;
+    for_each_item(kick_split, [&](std::size_t k) {
+      if (p.frozen[k]) return;
       const double a = dtf_over_m[k];
       Vec3& v = p.velocity[k];
       const Vec3& f = p.force[k];
@@ -376,7 +423,7 @@ struct Simulation::Impl {
       Vec3& w = p.angular_velocity[k];
       const Vec3& t = p.torque[k];
       w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
-    }
+    });
   }
 };
 
