@@ -353,8 +353,8 @@ class Execution {
   void checkpoint(std::uint64_t step) {
     const core::State st = sim_->state();
     const std::string digest = core::to_hex(core::state_digest(st));
-    if (verify_through_ &&
-        step <= *verify_through_) {  // recomputing profiles: this state is on record already
+    // Recomputing profiles (recompute_profiles): this state is on record already.
+    if (verify_through_ && step <= *verify_through_) {
       const auto it = recorded_.find(step);
       if (it != recorded_.end() && it->second != digest)
         throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
