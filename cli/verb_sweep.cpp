@@ -1,13 +1,16 @@
 // chute sweep MANIFEST.toml --alpha 2,4 --fc 0.3:0.5:0.1 [--jobs N]: one run per (alpha,
 // f_c) point, at most N `chute run` children at once; finished points are skipped and
-// unfinished ones resumed (provenance/sweep.hpp). Ends with a table of the points.
+// unfinished ones resumed (provenance/sweep.hpp). Ends with a table of the points and a
+// figure of their segregation index (chute_sweep_plot.py), whose path it prints.
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <thread>
 
+#include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "core/sha256.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/sweep.hpp"
 
@@ -22,7 +25,19 @@ struct SweepOptions {
   std::size_t jobs = 1;
   int threads = 0;
   std::optional<std::string> store;
+  std::string plot;  // "": <store>/plots/sweep-<points>.png
+  bool no_plot = false;
 };
+
+// The default figure's name: one per set of points, so two sweeps never overwrite each
+// other's figure and a repeated sweep replaces its own.
+std::string default_plot(const storage::RunStore& store,
+                         const std::vector<provenance::SweepRow>& rows) {
+  std::string ids;
+  for (const auto& r : rows) ids += r.run_id + "\n";
+  return (store.root() / "plots" / ("sweep-" + core::sha256_hex(ids).substr(0, 12) + ".png"))
+      .string();
+}
 
 std::string num(double v) {
   char buf[32];
@@ -61,6 +76,21 @@ int sweep(const SweepOptions& o) {
                 num(r.flow_height).c_str(), status.c_str());
     if (!r.finished) ++failures;
   }
+  if (!o.no_plot) {
+    std::vector<std::string> args;
+    for (const auto& r : rows)
+      if (r.finished)
+        args.push_back(provenance::format_float(r.alpha) + ":" +
+                       provenance::format_float(r.coarse_mass_fraction) + ":" +
+                       store.profiles_path(r.run_id).string());
+    if (!args.empty()) {
+      const std::string png = o.plot.empty() ? default_plot(store, rows) : o.plot;
+      std::filesystem::create_directories(std::filesystem::path(png).parent_path());
+      args.insert(args.begin(), {"-o", png});
+      std::fflush(stdout);
+      if (run_python_script("chute sweep", "chute_sweep_plot.py", args) != 0) ++failures;
+    }
+  }
   for (const auto& r : rows)
     if (!r.log_tail.empty())
       std::fprintf(stderr, "run %s (alpha=%s, f_c=%s) failed; the end of its output:\n%s",
@@ -83,6 +113,9 @@ void register_sweep(CLI::App& app) {
   cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads,
                   "OpenMP threads per run (default: the cores divided by --jobs)");
+  cmd->add_option("-o,--plot", o->plot,
+                  "Figure of the sweep (default: STORE/plots/sweep-<points>.png)");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the figure");
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(sweep(*o)); });
 }

@@ -133,7 +133,9 @@ double add_block(const PileSpec& s, core::State& st, std::uint64_t& next_id, std
 // A homogeneous mixture: one loose simple-cubic lattice whose spacing clears the largest
 // coarse diameter; each site holds one coarse sphere or a k x k x k cube of fines, k as
 // many fine spacings as fit in a site. Which sites are coarse is drawn at random, so the
-// mixture is uniform on the scale of a coarse diameter. Fines get their ids first.
+// mixture is uniform on the scale of a coarse diameter. Fines get their ids first. Below
+// alpha = 2 a site holds a single fine, so the block starts loose (a fine per coarse-sized
+// site) and needs a longer settle_max_time.
 double add_mixed_block(const PileSpec& s, core::State& st, std::uint64_t& next_id,
                        const BlockCounts& n, double z_floor) {
   const double fine_spacing = (1.0 + s.size_spread) * 1.05;

@@ -566,7 +566,8 @@ TEST_CASE("workflows: a run diffed with itself is exactly zero, with its fork it
   REQUIRE_THAT(bad.err, Contains("unknown profile field \"speed\""));
 }
 
-TEST_CASE("workflows: a 2 x 2 sweep makes 4 runs and a second call does nothing", "[workflows]") {
+TEST_CASE("workflows: a 2 x 2 sweep makes 4 runs and its figure, and a second call does nothing",
+          "[workflows]") {
   ScratchDir dir;
   const fs::path store_dir = dir.path() / "store";
   const std::vector<std::string> args = {"sweep",   wf_manifest().string(), "--alpha", "1.5,2",
@@ -582,6 +583,11 @@ TEST_CASE("workflows: a 2 x 2 sweep makes 4 runs and a second call does nothing"
   }
   for (const char* row : {"1.5      0.3", "1.5      0.5", "2      0.3", "2      0.5"})
     REQUIRE_THAT(first.out, Contains(row));
+  // ... and the figure of the sweep, whose path is the last line.
+  const fs::path figure = first.last_out_line();
+  REQUIRE(figure.extension() == ".png");
+  REQUIRE(figure.parent_path() == store_dir / "plots");
+  REQUIRE(test::read_file(figure).compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
   const auto before = test::snapshot_directory(store_dir);
   const auto second = chute_ok(args);
   REQUIRE(test::snapshot_directory(store_dir) == before);
