@@ -1,25 +1,64 @@
-// chute plot RUN [-o DIR]: PNG figures of the run's profiles and time series, drawn by
-// chute_plot.py (matplotlib + h5py), which is installed next to the chute binary.
+// chute plot RUN [--slice S] [-o DIR]: PNG figures of the run's profiles and time series
+// (or of one of its replayed slices), drawn by chute_plot.py (matplotlib + h5py), which is
+// installed next to the chute binary.
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 
 namespace chute::cli {
 
+namespace {
+
+// The HDF5 file of slice `which` of a run: its 1-based number in the order the slices were
+// recorded (as `chute log` lists them), or its name FROM-TO in steps (as `chute replay`
+// prints it).
+std::filesystem::path slice_file(const storage::RunStore& store, const std::string& id,
+                                 const std::string& which) {
+  const storage::RunStatus status = store.status(id);
+  std::string names;
+  for (std::size_t k = 0; k < status.slices.size(); ++k) {
+    const auto& s = status.slices[k];
+    const std::string name = std::filesystem::path(s.output_file).stem().string();
+    const bool number = !which.empty() && std::all_of(which.begin(), which.end(), ::isdigit);
+    if ((number && std::stoul(which) == k + 1) || which == name)
+      return store.run_directory(id) / s.output_file;
+    names += (names.empty() ? "" : ", ") + std::to_string(k + 1) + " (" + name + ")";
+  }
+  throw std::invalid_argument("run " + id + " has no slice " + which + "; its slices: " +
+                              (names.empty() ? "none (make one with chute replay)" : names));
+}
+
+}  // namespace
+
 void register_plot(CLI::App& app) {
   auto* cmd = app.add_subcommand("plot", "Write PNG figures of a run's profiles");
   auto run = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
+  auto slice = std::make_shared<std::string>();
   auto store_flag = std::make_shared<std::optional<std::string>>();
   cmd->add_option("run", *run, "Run id or a unique prefix of at least 6 hex digits")->required();
-  cmd->add_option("-o,--output", *out, "Output folder (default: the run's folder/plots)");
+  cmd->add_option("--slice", *slice,
+                  "A replayed slice instead of the run: its number or FROM-TO name");
+  cmd->add_option("-o,--output", *out,
+                  "Output folder (default: the run's folder/plots, or plots/slice-FROM-TO)");
   add_store_option(cmd, *store_flag);
   cmd->callback([=] {
     storage::RunStore store = open_store(*store_flag);
     const std::string id = store.resolve_run(*run);
-    const auto h5 = store.profiles_path(id);
-    const std::string dir = out->empty() ? (store.run_directory(id) / "plots").string() : *out;
-    set_exit_code(run_python_script("chute plot", "chute_plot.py", {h5.string(), "-o", dir}));
+    std::filesystem::path h5 = store.profiles_path(id);
+    std::filesystem::path dir = store.run_directory(id) / "plots";
+    if (!slice->empty()) {
+      h5 = slice_file(store, id, *slice);
+      dir /= "slice-" + h5.stem().string();
+    }
+    if (!out->empty()) dir = *out;
+    set_exit_code(
+        run_python_script("chute plot", "chute_plot.py", {h5.string(), "-o", dir.string()}));
   });
 }
 

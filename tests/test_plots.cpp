@@ -31,7 +31,8 @@ bool is_png(const fs::path& file) {
 
 }  // namespace
 
-TEST_CASE("chute plot writes the paper's figures of a run and prints their paths", "[e2e][plots]") {
+TEST_CASE("chute plot writes the paper's figures of a run and of a slice, and prints their paths",
+          "[e2e][plots]") {
   test::ScratchDir dir;
   const std::string store = (dir.path() / "store").string();
   const std::string manifest =
@@ -63,6 +64,27 @@ TEST_CASE("chute plot writes the paper's figures of a run and prints their paths
     printed.insert(fs::path(line).filename().string());
   }
   CHECK(printed == expected);
+
+  // A replayed slice is drawn the same way, into its own folder; a slice that does not
+  // exist is refused with the list of those that do.
+  const auto replay = run_chute({"replay", id, "--from", "0.18", "--to", "0.36", "--store", store});
+  INFO(replay.describe());
+  REQUIRE(replay.exit_code == 0);
+  const auto sliced = run_chute({"plot", id, "--slice", "1", "--store", store});
+  INFO(sliced.describe());
+  REQUIRE(sliced.exit_code == 0);
+  std::istringstream slice_lines(sliced.out);
+  std::size_t slice_figures = 0;
+  for (std::string line; std::getline(slice_lines, line);) {
+    if (line.empty()) continue;
+    CHECK(is_png(line));
+    CHECK(fs::path(line).parent_path().filename().string().rfind("slice-", 0) == 0);
+    ++slice_figures;
+  }
+  CHECK(slice_figures >= 7);  // the rdf figure needs the run's end state, a slice has none
+  const auto missing = run_chute({"plot", id, "--slice", "2", "--store", store});
+  CHECK(missing.exit_code != 0);
+  CHECK_THAT(missing.err, Catch::Contains("no slice 2") && Catch::Contains("1 ("));
 
   // A diff of the run with itself draws its overlay too.
   const std::string png = (dir.path() / "diff.png").string();
