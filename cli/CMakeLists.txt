@@ -3,11 +3,9 @@ add_executable(chute ${CLI_SOURCES})
 target_link_libraries(chute PRIVATE chute_provenance chute_experiments chute_storage chute_core
                       CLI11::CLI11)
 # `chute plot`, `chute diff` and `chute sweep` run their plotting scripts found next to
-# the binary.
-add_custom_command(TARGET chute POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chute_plot.py
-          $<TARGET_FILE_DIR:chute>/chute_plot.py
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chute_diff_plot.py
-          $<TARGET_FILE_DIR:chute>/chute_diff_plot.py
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/chute_sweep_plot.py
-          $<TARGET_FILE_DIR:chute>/chute_sweep_plot.py)
+# the binary. configure_file copies them at configure time and again whenever one changes
+# (CMake re-runs itself when a configured file's source is edited).
+foreach(script chute_plot.py chute_diff_plot.py chute_sweep_plot.py)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/${script} ${CMAKE_CURRENT_BINARY_DIR}/${script}
+                 COPYONLY)
+endforeach()

@@ -109,6 +109,7 @@ class Run:
         self.h = float(s.attrs["flow_height"])
         self.samples = int(s.attrs["samples"])
         self.span = (float(s.attrs["window_start_time"]), float(s.attrs["window_end_time"]))
+        self.span_closed = False  # the summary's window is start < t <= end
         self.rolling = float(s.attrs["rolling_width"])
         b = s["bagnold"]
         self.amplitude = float(b.attrs["amplitude"])
@@ -146,8 +147,9 @@ class Run:
             roll[k] = np.nanmean(phi_c[max(0, k - half):k + half + 1])
         self.avg["phi_c_window"] = roll
         self.samples = int(keep.sum())
-        limited = 0 < self.window <= end  # as experiments::summarize reports the window
-        self.span = (float(end - self.window) if limited else float(self.t[0]), float(end))
+        used = self.t[keep]  # the first and last sample averaged, both included
+        self.span = (float(used[0]), float(used[-1]))
+        self.span_closed = True
         self.h = flow_height(self.avg["phi"], self.edges)
         use = (self.z >= 0) & (self.z <= self.h) & np.isfinite(vx)
         basis = bagnold_scale(self.h, self.phi0, self.angle) * bagnold_shape(self.z, self.h)
@@ -158,12 +160,16 @@ class Run:
 
     def title(self):
         rid = self.run_id if len(self.run_id) <= 16 else self.run_id[:12] + "..."
-        return (f"run {rid}: $\\alpha$ = {self.alpha:g}, $f_c$ = {self.fc:g}, "
+        # A replayed window lives in runs/<id>/slices/FROM-TO.h5 (steps).
+        parent, name = os.path.split(os.path.abspath(self.path))
+        what = f"slice {name[:-3]} of run" if os.path.basename(parent) == "slices" else "run"
+        return (f"{what} {rid}: $\\alpha$ = {self.alpha:g}, $f_c$ = {self.fc:g}, "
                 f"$\\theta$ = {self.angle:g}$^\\circ$")
 
     def average_label(self):
+        first = "$\\leq$" if self.span_closed else "<"
         return (f"average of {self.samples} samples, "
-                f"{self.span[0]:g} < t $\\leq$ {self.span[1]:g}")
+                f"{self.span[0]:g} {first} t $\\leq$ {self.span[1]:g}")
 
 
 def profile_axes(run, xlabel, z_max_fraction=1.05):
@@ -189,7 +195,8 @@ def plot_phi_c(run, outdir, written):
     if run.phi_c_start is not None:
         h0 = run.series["flow_height"][0]
         ax.plot(run.phi_c_start, run.z / h0, color="gray", ls="--", lw=0.8,
-                label=f"$\\phi_c(z)$ at $t$ = {run.t[0]:g} (start of flow)")
+                label=f"$\\phi_c(z)$ at $t$ = {run.t[0]:g} "
+                      f"({'start of flow' if run.t[0] == 0 else 'first sample'})")
     ax.plot(run.avg["phi_c"], zh, color=COARSE, lw=0.8, label="$\\phi_c(z)$, averaged")
     ax.plot(run.avg["phi_c_window"], zh, color="k", lw=1.6,
             label=f"rolling mean, width $2d(1+\\alpha)$ = {run.rolling:g}$d$")
