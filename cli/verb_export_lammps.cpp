@@ -1,8 +1,10 @@
-// chute export-lammps MANIFEST.toml [--steps N] -o DIR: the manifest's chute as LAMMPS
-// files. Builds the pile, settles and tilts it as `chute run` does (or starts from the
-// manifest's [initial] lammps_data), runs N flowing steps, then writes DIR/state.data
-// (positions, image flags, velocities, spins at %.17g; types 1 fine, 2 coarse, 3 fine base,
-// 4 coarse base) and DIR/in.chute, an input for Debian's LAMMPS with the same model.
+// chute export-lammps (MANIFEST.toml | RUN[@STEP]) [--steps N] -o DIR: a chute as LAMMPS
+// files. From a manifest it builds the pile, settles and tilts it as `chute run` does (or
+// starts from the manifest's [initial] lammps_data); from a stored run it takes the
+// checkpoint at STEP (default: the latest) and the run's recorded model. It runs N flowing
+// steps, then writes DIR/state.data (positions, image flags, velocities, spins at %.17g;
+// types 1 fine, 2 coarse, 3 fine base, 4 coarse base) and DIR/in.chute, an input for
+// Debian's LAMMPS with the same model.
 #include <omp.h>
 
 #include <algorithm>
@@ -13,12 +15,15 @@
 #include <string>
 
 #include "cli/progress.hpp"
+#include "cli/run_checkpoint.hpp"
+#include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
+#include "provenance/run_driver.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 
@@ -27,7 +32,8 @@ namespace chute::cli {
 namespace {
 
 struct ExportOptions {
-  std::string manifest;
+  std::string source;  // a manifest file, or RUN[@STEP] of the store
+  std::optional<std::string> store;
   std::string out_dir;
   long long steps = 0;
   int threads = 0;
@@ -78,8 +84,17 @@ int export_lammps(const ExportOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   if (o.steps < 0 || o.lammps_steps < 0 || o.dump_every < 0)
     throw std::invalid_argument("export-lammps: step counts must be >= 0");
-  const provenance::Manifest m = provenance::load_manifest(o.manifest);
-  core::Simulation sim = settled_start(m, o.manifest);
+  std::error_code ec;
+  const bool from_manifest = std::filesystem::is_regular_file(o.source, ec);
+  std::optional<RunCheckpoint> stored;
+  if (!from_manifest) stored = read_run_checkpoint(open_store(o.store), o.source);
+  const provenance::Manifest m =
+      from_manifest ? provenance::load_manifest(o.source)
+                    : provenance::recorded_manifest(open_store(o.store).status(stored->run_id));
+  core::Simulation sim =
+      from_manifest
+          ? settled_start(m, o.source)
+          : core::Simulation(stored->state, experiments::simulation_params(m, /*tilted=*/true));
 
   const auto flow = static_cast<std::uint64_t>(o.steps);
   Progress bar("flowing", flow, sim.particles().size());
@@ -97,7 +112,8 @@ int export_lammps(const ExportOptions& o) {
   char title[256];
   std::snprintf(title, sizeof title,
                 "Chute state from %s at step %llu (export-lammps); ids = Chute id + 1",
-                std::filesystem::path(o.manifest).filename().string().c_str(),
+                from_manifest ? std::filesystem::path(o.source).filename().string().c_str()
+                              : ("run " + stored->run_id).c_str(),
                 static_cast<unsigned long long>(state.step));
   storage::write_lammps_data(dir / "state.data", state, title);
 
@@ -123,9 +139,12 @@ int export_lammps(const ExportOptions& o) {
 void register_export_lammps(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export-lammps",
-      "Build, settle and tilt a manifest's chute, flow N steps, write state.data + in.chute");
+      "Write a manifest's settled chute, or a stored run's checkpoint, as state.data + in.chute");
   auto o = std::make_shared<ExportOptions>();
-  cmd->add_option("manifest", o->manifest, "Manifest (TOML)")->required();
+  cmd->add_option("source", o->source,
+                  "Manifest (TOML), or RUN[@STEP] of the store (default step: the latest)")
+      ->required();
+  add_store_option(cmd, o->store);
   cmd->add_option("-o,--output", o->out_dir, "Folder for state.data and in.chute")->required();
   cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)");
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");

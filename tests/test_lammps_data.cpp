@@ -13,8 +13,10 @@
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/manifest.hpp"
+#include "storage/checkpoint.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
+#include "storage/run_store.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
@@ -392,4 +394,37 @@ TEST_CASE("chute export-lammps writes a data file and an input", "[lammps]") {
   REQUIRE(std::system(again.c_str()) == 0);
   const core::State t = storage::read_lammps_data(dir.path() / "again" / "state.data", {});
   require_same_particles(s.particles, t.particles);
+}
+
+TEST_CASE("chute export-lammps RUN@STEP writes that checkpoint's particles", "[lammps]") {
+  test::ScratchDir dir;
+  const auto store = (dir.path() / "store").string();
+  const auto manifest =
+      (std::filesystem::path(CHUTE_SOURCE_DIR) / "tests" / "manifests" / "wf_flow.toml").string();
+  const std::string run = std::string(CHUTE_BINARY) + " run '" + manifest + "' --store '" +
+                          store + "' > '" + (dir.path() / "run.out").string() + "' 2>&1";
+  REQUIRE(std::system(run.c_str()) == 0);
+  const storage::RunStore rs(store);
+  const auto ids = rs.list_runs();
+  REQUIRE(ids.size() == 1);
+  const storage::CheckpointRef checkpoint = rs.status(ids[0]).checkpoints.at(2);
+  const std::string target = ids[0].substr(0, 10) + "@" + std::to_string(checkpoint.step);
+  const std::string cmd = std::string(CHUTE_BINARY) + " export-lammps " + target + " --store '" +
+                          store + "' -o '" + (dir.path() / "out").string() + "' > /dev/null 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const core::State data = storage::read_lammps_data(dir.path() / "out" / "state.data", {});
+  const core::State saved = storage::read_checkpoint(rs.objects(), checkpoint.address);
+  require_same_particles(saved.particles, data.particles);
+  // The input carries the run's recorded model.
+  CHECK_THAT(test::read_file(dir.path() / "out" / "in.chute"),
+             Contains("fix gravity mobile gravity 1.0 chute 22\n"));
+
+  // A step without a checkpoint is refused with the steps that have one.
+  const std::string bad = std::string(CHUTE_BINARY) + " export-lammps " + ids[0] + "@1 --store '" +
+                          store + "' -o '" + (dir.path() / "bad").string() + "' 2> '" +
+                          (dir.path() / "bad.err").string() + "'";
+  CHECK(std::system(bad.c_str()) != 0);
+  CHECK_THAT(test::read_file(dir.path() / "bad.err"),
+             Contains("no checkpoint at step 1") && Contains(std::to_string(checkpoint.step)));
+  CHECK_FALSE(std::filesystem::exists(dir.path() / "bad"));
 }
