@@ -86,6 +86,9 @@ int export_lammps(const ExportOptions& o) {
     throw std::invalid_argument("export-lammps: step counts must be >= 0");
   std::error_code ec;
   const bool from_manifest = std::filesystem::is_regular_file(o.source, ec);
+  if (!from_manifest && (o.source.ends_with(".toml") || o.source.find('/') != std::string::npos))
+    throw std::invalid_argument("export-lammps: " + o.source +
+                                ": no such manifest file (or give RUN[@STEP] of the store)");
   std::optional<RunCheckpoint> stored;
   if (!from_manifest) stored = read_run_checkpoint(open_store(o.store), o.source);
   const provenance::Manifest m =
