@@ -1,10 +1,32 @@
-// chute ls: the runs in the store with their status and lineage.
+// chute ls: the runs in the store, each with its status, how far its flow has gone, the
+// parameters that tell runs of a study apart (alpha, f_c, angle) and its lineage.
+#include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "provenance/run_driver.hpp"
 
 namespace chute::cli {
+
+namespace {
+
+// The step the flow started at: a run's first checkpoint, or for a fork its parent's
+// (recursively); nullopt if a parent is not in this store.
+std::optional<std::uint64_t> flow_start(const storage::RunStore& store,
+                                        const storage::RunStatus& s, int depth = 0) {
+  if (s.fork) {
+    if (depth > 64 || !store.has_run(s.fork->parent_run_id)) return std::nullopt;
+    return flow_start(store, store.status(s.fork->parent_run_id), depth + 1);
+  }
+  if (s.checkpoints.empty()) return std::nullopt;
+  std::uint64_t first = s.checkpoints.front().step;
+  for (const auto& c : s.checkpoints) first = std::min(first, c.step);
+  return first;
+}
+
+}  // namespace
 
 void register_ls(CLI::App& app) {
   auto* cmd = app.add_subcommand("ls", "List the runs in the store");
@@ -12,7 +34,8 @@ void register_ls(CLI::App& app) {
   add_store_option(cmd, *store_flag);
   cmd->callback([store_flag] {
     storage::RunStore store = open_store(*store_flag);
-    std::printf("%-14s %-10s %12s  %s\n", "run", "status", "step", "lineage");
+    std::printf("%-14s %-10s %12s %17s %6s %6s %6s  %s\n", "run", "status", "step",
+                "flow time / end", "alpha", "f_c", "angle", "lineage");
     for (const auto& id : store.list_runs()) {
       const auto s = store.status(id);
       const char* state = s.finished ? "finished" : s.failure ? "failed" : "unfinished";
@@ -20,8 +43,14 @@ void register_ls(CLI::App& app) {
       if (s.fork)
         lineage = "fork of " + s.fork->parent_run_id.substr(0, 12) + "@" +
                   std::to_string(s.fork->parent_step);
-      std::printf("%-14s %-10s %12llu  %s\n", id.substr(0, 12).c_str(), state,
-                  static_cast<unsigned long long>(s.last_step), lineage.c_str());
+      const provenance::Manifest m = provenance::recorded_manifest(s);
+      char flow[40] = "-";
+      if (const auto start = flow_start(store, s); start && s.last_step >= *start)
+        std::snprintf(flow, sizeof flow, "%.6g / %.6g",
+                      static_cast<double>(s.last_step - *start) * m.run.dt, m.run.duration);
+      std::printf("%-14s %-10s %12llu %17s %6.3g %6.3g %6.3g  %s\n", id.substr(0, 12).c_str(),
+                  state, static_cast<unsigned long long>(s.last_step), flow, m.particles.alpha,
+                  m.particles.coarse_mass_fraction, m.run.angle_deg, lineage.c_str());
     }
     set_exit_code(0);
   });
