@@ -1,4 +1,4 @@
-// Connects the run driver's progress and notices to the terminal.
+// Connects the run driver's progress, notices and result to the terminal.
 #pragma once
 
 #include <cstdio>
@@ -36,6 +36,15 @@ inline provenance::DriverOptions terminal_driver_options() {
     std::fprintf(stderr, "%s\n", text.c_str());
   };
   return o;
+}
+
+// What run, resume and fork print when the driver returns; the last line is always the
+// digest, which scripts and the tests read.
+inline void print_run_result(const storage::RunStore& store, const provenance::RunResult& r) {
+  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
+              static_cast<unsigned long long>(r.step));
+  if (r.finished) std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());
+  std::printf("digest %s\n", r.digest.c_str());
 }
 
 }  // namespace chute::cli

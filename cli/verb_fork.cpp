@@ -39,9 +39,7 @@ int fork_verb(const ForkOptions& o) {
   const auto r = provenance::fork_run(store, request, d);
   std::printf("fork %s of %s@%llu\n", r.run_id.c_str(), request.parent_run.c_str(),
               static_cast<unsigned long long>(step));
-  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
-              static_cast<unsigned long long>(r.step));
-  std::printf("digest %s\n", r.digest.c_str());
+  print_run_result(store, r);
   return 0;
 }
 

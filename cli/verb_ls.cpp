@@ -14,8 +14,8 @@ namespace {
 
 // The step the flow started at: a run's first checkpoint, or for a fork its parent's
 // (recursively); nullopt if a parent is not in this store.
-std::optional<std::uint64_t> flow_start(const storage::RunStore& store,
-                                        const storage::RunStatus& s, int depth = 0) {
+std::optional<std::uint64_t> flow_start(const storage::RunStore& store, const storage::RunStatus& s,
+                                        int depth = 0) {
   if (s.fork) {
     if (depth > 64 || !store.has_run(s.fork->parent_run_id)) return std::nullopt;
     return flow_start(store, store.status(s.fork->parent_run_id), depth + 1);

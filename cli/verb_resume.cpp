@@ -26,9 +26,7 @@ int resume(const ResumeOptions& o) {
   provenance::DriverOptions d = terminal_driver_options();
   d.until_flow_time = o.until;
   const auto r = provenance::resume_run(store, id, d);
-  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
-              static_cast<unsigned long long>(r.step));
-  std::printf("digest %s\n", r.digest.c_str());
+  print_run_result(store, r);
   return 0;
 }
 

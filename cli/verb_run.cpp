@@ -38,10 +38,7 @@ int run(const RunOptions& o) {
   if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
   const auto r = pinned ? provenance::start_run(store, pinned->manifest, d, &pinned->bytes)
                         : provenance::start_run(store, m, d);
-  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
-              static_cast<unsigned long long>(r.step));
-  if (r.finished) std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());
-  std::printf("digest %s\n", r.digest.c_str());
+  print_run_result(store, r);
   return 0;
 }
 

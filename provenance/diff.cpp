@@ -8,23 +8,18 @@
 
 #include "experiments/observables_average.hpp"
 #include "experiments/observables_segregation.hpp"
+#include "provenance/keys.hpp"
 #include "storage/profiles_h5.hpp"
 
 namespace chute::provenance {
 namespace {
 
 double parse_number(const std::string& text, const std::string& whole) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  const auto v = parse_float(text);
+  if (!v)
     throw std::invalid_argument("--window \"" + whole + "\": \"" + text +
                                 "\" is not a number; expected T1:T2 (flow times)");
-  return v;
+  return *v;
 }
 
 std::string json_number(double v) {

@@ -302,6 +302,18 @@ std::string format_float(double v) {
   return std::string(buf, r.ptr);
 }
 
+std::optional<double> parse_float(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 std::string describe_value(const Value& v) {
   struct Describe {
     std::string operator()(double d) const { return "float " + format_float(d); }

@@ -50,4 +50,8 @@ std::string quote(const std::string& s);
 // Shortest decimal text that reads back as the same double (std::to_chars).
 std::string format_float(double v);
 
+// The finite number that is the whole of `text` ("0.5", "2e-3"); nullopt for anything
+// else (empty, trailing characters, nan, inf). For command-line values.
+std::optional<double> parse_float(const std::string& text);
+
 }  // namespace chute::provenance

@@ -27,18 +27,12 @@ double round12(double v) {
 }
 
 double number(const std::string& text, const std::string& option, const std::string& whole) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(v))
+  const auto v = parse_float(text);
+  if (!v)
     throw std::invalid_argument(option + " \"" + whole + "\": \"" + text +
                                 "\" is not a number; expected values like 2,4 or ranges "
                                 "START:STOP:STEP like 0.1:0.9:0.1");
-  return v;
+  return *v;
 }
 
 std::string label(double alpha, double fc) {

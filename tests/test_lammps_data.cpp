@@ -401,8 +401,8 @@ TEST_CASE("chute export-lammps RUN@STEP writes that checkpoint's particles", "[l
   const auto store = (dir.path() / "store").string();
   const auto manifest =
       (std::filesystem::path(CHUTE_SOURCE_DIR) / "tests" / "manifests" / "wf_flow.toml").string();
-  const std::string run = std::string(CHUTE_BINARY) + " run '" + manifest + "' --store '" +
-                          store + "' > '" + (dir.path() / "run.out").string() + "' 2>&1";
+  const std::string run = std::string(CHUTE_BINARY) + " run '" + manifest + "' --store '" + store +
+                          "' > '" + (dir.path() / "run.out").string() + "' 2>&1";
   REQUIRE(std::system(run.c_str()) == 0);
   const storage::RunStore rs(store);
   const auto ids = rs.list_runs();

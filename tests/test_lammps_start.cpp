@@ -57,6 +57,13 @@ fs::path write_manifest(const fs::path& dir, const std::string& extra = "") {
   return file;
 }
 
+// The start file and its manifest written in `dir`, and the manifest pinned to the file.
+provenance::PinnedStart pinned_start(const fs::path& dir) {
+  write_start(dir / "start.data");
+  const fs::path manifest_file = write_manifest(dir);
+  return provenance::pin_lammps_start(provenance::load_manifest(manifest_file), manifest_file);
+}
+
 }  // namespace
 
 TEST_CASE("a run from a LAMMPS data file starts from its particles bit for bit",
@@ -140,10 +147,7 @@ TEST_CASE("the run id follows the data file's bytes, and a pinned digest guards 
 TEST_CASE("a data-file run without its start in the store is refused, the store untouched",
           "[provenance][lammps_start]") {
   test::ScratchDir dir;
-  write_start(dir.path() / "start.data");
-  const fs::path manifest_file = write_manifest(dir.path());
-  const auto pinned =
-      provenance::pin_lammps_start(provenance::load_manifest(manifest_file), manifest_file);
+  const auto pinned = pinned_start(dir.path());
   storage::RunStore store(dir.path() / "store");
   const auto before = test::snapshot_tree(dir.path());
   CHECK_THROWS_WITH(
@@ -154,10 +158,7 @@ TEST_CASE("a data-file run without its start in the store is refused, the store 
 
 TEST_CASE("reproduce and bundles carry a data-file start", "[provenance][lammps_start]") {
   test::ScratchDir dir;
-  write_start(dir.path() / "start.data");
-  const fs::path manifest_file = write_manifest(dir.path());
-  const auto pinned =
-      provenance::pin_lammps_start(provenance::load_manifest(manifest_file), manifest_file);
+  const auto pinned = pinned_start(dir.path());
   storage::RunStore store(dir.path() / "store");
   const auto r = provenance::start_run(store, pinned.manifest, {}, &pinned.bytes);
   REQUIRE(r.finished);
@@ -187,7 +188,6 @@ TEST_CASE("a data-file pile taller than the profile grid is refused naming the k
   const auto pinned = provenance::pin_lammps_start(provenance::load_manifest(file), file);
   CHECK_THROWS_WITH(provenance::require_profiles_cover(pinned, file),
                     Contains("short.toml") && Contains("geometry.resting_height"));
-  const auto tall = provenance::pin_lammps_start(
-      provenance::load_manifest(write_manifest(dir.path())), dir.path() / "from_data.toml");
+  const auto tall = pinned_start(dir.path());
   CHECK_NOTHROW(provenance::require_profiles_cover(tall, dir.path() / "from_data.toml"));
 }

@@ -400,8 +400,8 @@ TEST_CASE(
   REQUIRE_THAT(ls.out,
                Contains("fork of " + p.id.substr(0, 12) + "@" + std::to_string(fork_point.step)));
   // The parent's line: finished, its whole flow time out of its duration, alpha 2, f_c 0.5.
-  REQUIRE_THAT(ls.out, Contains(p.id.substr(0, 12) + "   finished") &&
-                           Contains("0.6 / 0.6      2    0.5"));
+  REQUIRE_THAT(ls.out,
+               Contains(p.id.substr(0, 12) + "   finished") && Contains("0.6 / 0.6      2    0.5"));
   REQUIRE_THAT(chute_ok({"log", child, "--store", store_dir.string()}).out,
                Contains("forked  from run " + p.id));
   REQUIRE_THAT(chute_ok({"reproduce", child, "--store", store_dir.string()}).out,
