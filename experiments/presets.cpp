@@ -54,8 +54,9 @@ std::vector<PresetEntry> paper(double alpha) {
 //     already what the flow produces (usual segregation), so its index barely moves. From
 //     a mixture the coarse rise and the index climbs from ~0 (0.015 -> 0.31 in 200 tau,
 //     measured), with a coarse-rich top and a fine-rich base forming in phi_c(z).
-//   - 25 degrees, not 22: a 20 d deep mixture at 22 degrees barely creeps (surface speed
-//     ~0.5 d/tau, phi ~0.62, measured), so segregation takes thousands of tau. The paper's
+//   - 25 degrees, not 22 (manifests/demo_22deg.toml is the check): a 20 d deep mixture at
+//     22 degrees barely creeps (surface speed ~0.5 d/tau, phi ~0.62, measured), so
+//     segregation takes thousands of tau. The paper's
 //     100 d piles flow at 22 degrees; at 25 degrees this thin one reaches ~5 d/tau and
 //     its kinetic energy levels off within the 200 tau.
 //   - Contacts 10x softer than the paper's (k_n 2e4) so that dt can be 3x larger (1.5e-4;
