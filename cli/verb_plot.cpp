@@ -7,8 +7,10 @@
 #include <string>
 
 #include "cli/python_script.hpp"
+#include "cli/output_path.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::cli {
 
@@ -25,8 +27,11 @@ std::filesystem::path slice_file(const storage::RunStore& store, const std::stri
     const auto& s = status.slices[k];
     const std::string name = std::filesystem::path(s.output_file).stem().string();
     const bool number = !which.empty() && std::all_of(which.begin(), which.end(), ::isdigit);
-    if ((number && std::stoul(which) == k + 1) || which == name)
-      return store.run_directory(id) / s.output_file;
+    if ((number && std::stoul(which) == k + 1) || which == name) {
+      const auto path = store.run_directory(id) / s.output_file;
+      storage::verify_file_sha256(path, s.sha256, "the event log of run " + id);
+      return path;
+    }
     names += (names.empty() ? "" : ", ") + std::to_string(k + 1) + " (" + name + ")";
   }
   throw std::invalid_argument("run " + id + " has no slice " + which + "; its slices: " +
@@ -48,10 +53,13 @@ void register_plot(CLI::App& app) {
                   "Output folder (default: the run's folder/plots, or plots/slice-FROM-TO)");
   add_store_option(cmd, *store_flag);
   cmd->callback([=] {
+    refuse_output_inside_store(*out, *store_flag);
     storage::RunStore store = open_store(*store_flag);
     const std::string id = store.resolve_run(*run);
     std::filesystem::path h5 = store.profiles_path(id);
     std::filesystem::path dir = store.run_directory(id) / "plots";
+    // Checked before h5py sees it: a damaged HDF5 file can crash the HDF5 library.
+    if (slice->empty()) storage::verify_run_profiles(h5, store.status(id));
     if (!slice->empty()) {
       h5 = slice_file(store, id, *slice);
       dir /= "slice-" + h5.stem().string();

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/driver_progress.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/reproduce.hpp"
@@ -49,6 +50,13 @@ int reproduce(const ReproduceOptions& o) {
                 r.compared_steps == 2 ? "" : "s");
     return 1;
   }
+  if (r.profiles_mismatch) {
+    std::printf("run %s: identical digests, but its finished profiles.h5 differs\n"
+                "  recorded   sha256 %s\n  reproduced sha256 %s\n",
+                r.run_id.c_str(), r.profiles_mismatch->recorded.c_str(),
+                r.profiles_mismatch->reproduced.c_str());
+    return 1;
+  }
   if (!r.identical()) {
     std::printf("run %s: compared %zu of %zu recorded steps; not reproduced\n", r.run_id.c_str(),
                 r.compared_steps, r.recorded_steps);
@@ -66,7 +74,8 @@ void register_reproduce(CLI::App& app) {
   auto o = std::make_shared<ReproduceOptions>();
   cmd->add_option("source", o->source, "Run id or unique prefix, or a bundle file")->required();
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   cmd->callback([o] { set_exit_code(reproduce(*o)); });
 }
 

@@ -1,11 +1,14 @@
 #include "provenance/bundle.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <map>
 #include <optional>
 #include <set>
 
 #include "core/digest.hpp"
+#include "core/sha256.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
@@ -15,6 +18,7 @@
 #include "storage/event_log.hpp"
 #include "storage/posix_io.hpp"
 #include "storage/profiles_h5.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 namespace fs = std::filesystem;
@@ -44,6 +48,22 @@ void write_file(const fs::path& path, std::string_view content) {
   storage::TempFile temp(path.parent_path());
   storage::write_all(temp.fd(), content.data(), content.size(), temp.path());
   temp.commit(path, 0644);
+}
+
+// The bytes of a run file, checked against the SHA-256 the run's log records (if any).
+std::string read_recorded_file(const fs::path& path, const std::string& sha256,
+                               const std::string& run_id) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw storage::CorruptDataError(path.string() + ": missing, but the event log of run " +
+                                    run_id + " records it with SHA-256 " + sha256);
+  std::string bytes = storage::read_whole_file(path);
+  const std::string actual = core::sha256_hex(bytes);
+  if (!sha256.empty() && actual != sha256)
+    throw storage::CorruptDataError(path.string() + ": damaged or altered: its SHA-256 is " +
+                                    actual + " but the event log of run " + run_id +
+                                    " records " + sha256);
+  return bytes;
 }
 
 // What a bundle's entries say, once staged.
@@ -101,10 +121,21 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
                          " but the log recorded " + it->second);
   }
 
-  std::set<std::string> slices;
-  for (const auto& sl : status.slices) slices.insert(sl.output_file);
+  std::map<std::string, std::string> slices;  // file -> recorded SHA-256
+  for (const auto& sl : status.slices) slices[sl.output_file] = sl.sha256;
+  const bool has_profiles = std::find(s.run_files.begin(), s.run_files.end(),
+                                      std::string(kProfiles)) != s.run_files.end();
+  if (!status.profiles_sha256.empty() && !has_profiles)
+    refuse(bundle, "its log records profiles.h5 (SHA-256 " + status.profiles_sha256 +
+                       ") but the bundle has no profiles.h5 entry");
   for (const auto& f : s.run_files) {
     if (f == kProfiles) {
+      // Hashed before HDF5 reads a byte of it (see storage/profiles_integrity.hpp).
+      try {
+        storage::verify_file_sha256(stage / "run" / f, status.profiles_sha256, "its event log");
+      } catch (const storage::CorruptDataError& e) {
+        refuse(bundle, std::string("entry profiles.h5 is not the recorded file: ") + e.what());
+      }
       const auto data = storage::read_profiles(stage / "run" / f, [] {
         storage::ReadOptions o;
         o.profiles_from_step = UINT64_MAX;  // the meta and series suffice to identify it
@@ -114,9 +145,24 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
         refuse(bundle, "profiles.h5 is of run " + data.meta.run_id + ", not " + id);
     } else if (!slices.count(f)) {
       refuse(bundle, "entry " + f + " is not a slice the run's log records");
+    } else {
+      try {
+        storage::verify_file_sha256(stage / "run" / f, slices.at(f), "its event log");
+      } catch (const storage::CorruptDataError& e) {
+        refuse(bundle, "entry " + f + " is not the recorded file: " + e.what());
+      }
     }
   }
   return status;
+}
+
+bool object_intact(const storage::ObjectStore& objects, const std::string& address) {
+  try {
+    objects.get(address, "object");
+    return true;
+  } catch (const storage::CorruptDataError&) {
+    return false;
+  }
 }
 
 // Removes the store root on scope exit if this import created it and did not finish.
@@ -145,7 +191,16 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
                            const fs::path& out, const ExportOptions& options) {
   if (!store.has_run(run_id))
     throw storage::NotFoundError("no run " + run_id + " in store " + store.root().string());
-  const storage::RunLock lock = store.lock_run(run_id);
+  // A store this user cannot write (read-only mount, another user's) cannot hold the lock
+  // file; nothing this user runs can write it either, so it is read without the lock.
+  std::optional<storage::RunLock> lock;
+  try {
+    lock.emplace(store.lock_run(run_id));
+  } catch (const storage::RunLockedError&) {
+    throw;
+  } catch (const std::exception&) {
+    if (::access(store.run_directory(run_id).c_str(), W_OK) == 0) throw;
+  }
   const fs::path events_path = store.events_path(run_id);
   std::string log = storage::read_whole_file(events_path);
   const storage::LogContents contents = storage::parse_event_log(log, events_path);
@@ -172,11 +227,15 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
   }
   std::error_code ec;
   const fs::path profiles = store.profiles_path(run_id);
-  if (fs::is_regular_file(profiles, ec)) writer.add(kProfiles, storage::read_whole_file(profiles));
+  // Never export damaged bytes: a file the log records must be there and match its hash.
+  if (!status.profiles_sha256.empty() || fs::is_regular_file(profiles, ec)) {
+    const std::string bytes = read_recorded_file(profiles, status.profiles_sha256, run_id);
+    writer.add(kProfiles, bytes);
+  }
   for (const auto& slice : status.slices) {
     const fs::path file = store.run_directory(run_id) / slice.output_file;
-    if (fs::is_regular_file(file, ec))
-      writer.add(slice.output_file, storage::read_whole_file(file));
+    if (!slice.sha256.empty() || fs::is_regular_file(file, ec))
+      writer.add(slice.output_file, read_recorded_file(file, slice.sha256, run_id));
   }
   writer.commit();
   result.bytes = fs::file_size(out);
@@ -184,8 +243,12 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
 }
 
 ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
-  if (!fs::is_regular_file(bundle))
+  std::error_code ec;
+  if (!fs::exists(bundle, ec))
     throw storage::NotFoundError("bundle " + bundle.string() + ": no such file");
+  if (!fs::is_regular_file(bundle, ec))
+    throw storage::CorruptDataError("bundle " + bundle.string() +
+                                    ": not a regular file (a bundle is a file chute export wrote)");
   RootGuard root_guard(store.root());
   // Staged inside the root, so publishing is a rename within one filesystem.
   ScratchDir stage("import", store.root());
@@ -219,7 +282,9 @@ ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
   result.run_id = status.run_id;
   const storage::ObjectStore staged_objects(stage.path() / "objects");
   for (const auto& address : staged.objects) {
-    if (store.objects().contains(address)) continue;
+    // A present object that no longer matches its address is replaced by the verified copy
+    // (a rename: readers see the old or the new file, never a mix).
+    if (store.objects().contains(address) && object_intact(store.objects(), address)) continue;
     const fs::path dest = store.objects().path_of(address);
     storage::make_directories_durably(dest.parent_path());
     fs::rename(staged_objects.path_of(address), dest);

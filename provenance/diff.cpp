@@ -9,6 +9,7 @@
 #include "experiments/observables_average.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "provenance/keys.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/profiles_h5.hpp"
 
 namespace chute::provenance {
@@ -90,6 +91,7 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
   // First the series only (cheap), to choose the samples; then their profiles.
   storage::ReadOptions series_only;
   series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
+  storage::verify_run_profiles(path, store.status(run_id));
   const storage::ProfilesData series = storage::read_profiles(path, series_only);
   if (series.profiles.empty())
     throw std::runtime_error("run " + run_id + " has no profile samples yet");
@@ -115,7 +117,8 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
 
   storage::ReadOptions from;
   from.profiles_from_step = first_step;
-  const storage::ProfilesData data = storage::read_profiles(path, from);
+  // Verified again: the file is read a second time and may have been republished since.
+  const storage::ProfilesData data = storage::read_verified_profiles(store, run_id, from);
   RunAverage r;
   r.run_id = run_id;
   experiments::ProfileAccumulator acc;

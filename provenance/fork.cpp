@@ -6,6 +6,7 @@
 
 #include "provenance/keys.hpp"
 #include "provenance/run_schedule.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/checkpoint.hpp"
 
 namespace chute::provenance {
@@ -184,6 +185,7 @@ void seed_fork_profiles(const storage::RunStore& store, const ForkOrigin& origin
     const auto parent_path = store.profiles_path(origin.parent_run);
     std::error_code ec;
     if (std::filesystem::is_regular_file(parent_path, ec)) {
+      storage::verify_run_profiles(parent_path, store.status(origin.parent_run));
       storage::ProfilesData parent = storage::read_profiles(parent_path);
       // Samples on another grid cannot share the child's datasets: the child then starts
       // its own series at the fork step.

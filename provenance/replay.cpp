@@ -16,6 +16,7 @@
 #include "experiments/profiles.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/run_schedule.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/posix_io.hpp"
@@ -138,6 +139,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   const fs::path run_profiles = run.profiles_path();
   if (!fs::is_regular_file(run_profiles))
     throw std::runtime_error("run " + run.id() + " has no profile file " + run_profiles.string());
+  storage::verify_run_profiles(run_profiles, status);
   const storage::ProfilesData recorded = storage::read_profiles(run_profiles, series_only());
   experiments::SegregationNormalizer normalizer;
   if (!recorded.profiles.empty())
@@ -238,7 +240,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   }
   storage::fsync_directory(slices);
   temps.published = true;
-  run.append(storage::Sliced{r.from_step, r.to_step, r.file});
+  run.append(storage::Sliced{r.from_step, r.to_step, r.file, storage::file_sha256(final_file)});
   return r;
 }
 
@@ -248,6 +250,7 @@ std::vector<experiments::Burst> run_bursts(const storage::RunStore& store,
   const auto path = store.profiles_path(run_id);
   if (!fs::is_regular_file(path))
     throw std::runtime_error("run " + run_id + " has no profile file " + path.string());
+  storage::verify_run_profiles(path, status);
   const storage::ProfilesData data = storage::read_profiles(path, series_only());
   if (data.summary) return data.summary->bursts;
   const Manifest m = parse_canonical(status.manifest, "run " + run_id + " (RunCreated)").manifest;

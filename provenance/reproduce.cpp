@@ -8,6 +8,7 @@
 #include "provenance/canonical.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 
@@ -32,6 +33,8 @@ std::optional<std::string> code_difference(const BuildInfo& recorded, const Buil
 ReproduceReport reproduce_run(const storage::RunStore& store, const std::string& run_id,
                               const ReproduceOptions& options) {
   const storage::RunStatus status = store.status(run_id);
+  // The original's profiles are part of what it claims: a damaged file is reported first.
+  storage::verify_run_profiles(store.profiles_path(run_id), status);
   const CanonicalRecord record =
       parse_canonical(status.manifest, "run " + run_id + " (RunCreated)");
 
@@ -76,6 +79,15 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
   };
   start_recorded_run(scratch_store, status.manifest, d);
   report.compared_steps = compared.size();
+  // A finished original and a reproduction that finished too: their canonical profiles
+  // files hold the same samples, so they must be the same bytes.
+  const storage::RunStatus again = scratch_store.status(run_id);
+  if (!report.mismatch && status.finished && again.finished && !status.profiles.empty() &&
+      !again.profiles.empty() && !status.profiles.back().sha256.empty() &&
+      status.profiles.back().sha256 != again.profiles.back().sha256)
+    report.profiles_mismatch =
+        DigestMismatch{again.profiles.back().to_step, status.profiles.back().sha256,
+                       again.profiles.back().sha256};
   return report;
 }
 

@@ -44,8 +44,12 @@ struct ReproduceReport {
   // failure of the original; the first one recorded is compared).
   std::vector<std::uint64_t> conflicting_steps;
   std::optional<std::string> code_difference;  // set when the recorded build is not this one
+  // For a finished run whose log records its profiles' SHA-256: the reproduction's finished
+  // file, when its hash differs (the recorded and the reproduced SHA-256).
+  std::optional<DigestMismatch> profiles_mismatch;
   bool identical() const {
-    return !mismatch && compared_steps == recorded_steps && conflicting_steps.empty();
+    return !mismatch && !profiles_mismatch && compared_steps == recorded_steps &&
+           conflicting_steps.empty();
   }
 };
 

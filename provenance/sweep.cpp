@@ -13,6 +13,7 @@
 #include "provenance/child_processes.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/scratch_dir.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/profiles_h5.hpp"
 
 namespace chute::provenance {
@@ -203,7 +204,7 @@ std::vector<SweepRow> run_sweep(const storage::RunStore& store,
     if (!row.finished) continue;
     storage::ReadOptions ro;
     ro.profiles_from_step = std::numeric_limits<std::uint64_t>::max();  // series and summary
-    const auto data = storage::read_profiles(store.profiles_path(row.run_id), ro);
+    const auto data = storage::read_verified_profiles(store, row.run_id, ro);
     if (!data.profiles.empty()) row.segregation_final = data.profiles.back().segregation.index;
     if (data.summary) row.flow_height = data.summary->flow_height;
   }

@@ -79,12 +79,15 @@ std::string format_event(const Event& event) {
           },
           [](const Advanced& e) { return steps(e.from_step, e.to_step) + "  digest " + e.digest; },
           [](const Checkpointed& e) {
-            return "step " + std::to_string(e.step) + "  digest " + e.digest + "  object " +
-                   e.address;
+            std::string t = "step " + std::to_string(e.step) + "  digest " + e.digest +
+                            "  object " + e.address;
+            if (!e.profiles_sha256.empty()) t += "  profiles " + e.profiles_sha256;
+            return t;
           },
           [](const ProfilesWritten& e) {
             return steps(e.from_step, e.to_step) + "  time " + number(e.from_time) + " -> " +
-                   number(e.to_time) + "  file " + quoted(e.file);
+                   number(e.to_time) + "  file " + quoted(e.file) +
+                   (e.sha256.empty() ? std::string() : "  sha256 " + e.sha256);
           },
           [](const Finished& e) {
             return "step " + std::to_string(e.step) + "  digest " + e.digest;
@@ -100,7 +103,8 @@ std::string format_event(const Event& event) {
             return s;
           },
           [](const Sliced& e) {
-            return steps(e.from_step, e.to_step) + "  file " + quoted(e.output_file);
+            return steps(e.from_step, e.to_step) + "  file " + quoted(e.output_file) +
+                   (e.sha256.empty() ? std::string() : "  sha256 " + e.sha256);
           },
       },
       event.body);

@@ -47,6 +47,8 @@ struct Checkpointed {
   step @0 :UInt64;
   digest @1 :Text;
   address @2 :Text;
+  profilesSha256 @3 :Text;    # SHA-256 of runs/<id>/profiles.h5 as published with this
+                              # checkpoint (every sample up to step); "" in older logs
 }
 
 # Profile samples covering [fromStep, toStep] (times fromTime..toTime) were appended to
@@ -57,6 +59,7 @@ struct ProfilesWritten {
   fromTime @2 :Float64;
   toTime @3 :Float64;
   file @4 :Text;
+  sha256 @5 :Text;            # SHA-256 of the finished file; "" in older logs
 }
 
 # The run reached its planned end.
@@ -86,4 +89,5 @@ struct Sliced {
   fromStep @0 :UInt64;
   toStep @1 :UInt64;
   outputFile @2 :Text;
+  sha256 @3 :Text;            # SHA-256 of outputFile; "" in older logs
 }

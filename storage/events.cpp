@@ -43,6 +43,7 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setStep(r.step);
                    b.setDigest(ptr(r.digest));
                    b.setAddress(ptr(r.address));
+                   b.setProfilesSha256(ptr(r.profiles_sha256));
                  },
                  [&](const ProfilesWritten& r) {
                    auto b = e.initProfilesWritten();
@@ -51,6 +52,7 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setFromTime(r.from_time);
                    b.setToTime(r.to_time);
                    b.setFile(ptr(r.file));
+                   b.setSha256(ptr(r.sha256));
                  },
                  [&](const Finished& r) {
                    auto b = e.initFinished();
@@ -75,6 +77,7 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setFromStep(r.from_step);
                    b.setToStep(r.to_step);
                    b.setOutputFile(ptr(r.output_file));
+                   b.setSha256(ptr(r.sha256));
                  },
              },
              event.body);
@@ -93,12 +96,13 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     }
     case W::CHECKPOINTED: {
       auto r = e.getCheckpointed();
-      return Checkpointed{r.getStep(), text(r.getDigest()), text(r.getAddress())};
+      return Checkpointed{r.getStep(), text(r.getDigest()), text(r.getAddress()),
+                          text(r.getProfilesSha256())};
     }
     case W::PROFILES_WRITTEN: {
       auto r = e.getProfilesWritten();
       return ProfilesWritten{r.getFromStep(), r.getToStep(), r.getFromTime(), r.getToTime(),
-                             text(r.getFile())};
+                             text(r.getFile()), text(r.getSha256())};
     }
     case W::FINISHED: {
       auto r = e.getFinished();
@@ -115,7 +119,8 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     }
     case W::SLICED: {
       auto r = e.getSliced();
-      return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile())};
+      return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile()),
+                    text(r.getSha256())};
     }
   }
   throw CorruptDataError(std::string(source) + ": unknown record kind " +

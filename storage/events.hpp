@@ -30,6 +30,8 @@ struct Checkpointed {
   std::uint64_t step = 0;
   std::string digest;
   std::string address;
+  // SHA-256 of profiles.h5 as published with this checkpoint; empty in older logs.
+  std::string profiles_sha256;
   bool operator==(const Checkpointed&) const = default;
 };
 
@@ -40,6 +42,7 @@ struct ProfilesWritten {
   double from_time = 0.0;
   double to_time = 0.0;
   std::string file;
+  std::string sha256;  // of the finished file; empty in older logs
   bool operator==(const ProfilesWritten&) const = default;
 };
 
@@ -72,6 +75,7 @@ struct Sliced {
   std::uint64_t from_step = 0;
   std::uint64_t to_step = 0;
   std::string output_file;
+  std::string sha256;  // of output_file; empty in older logs
   bool operator==(const Sliced&) const = default;
 };
 

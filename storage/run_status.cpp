@@ -62,13 +62,17 @@ RunStatus fold(const std::vector<Event>& events) {
                      // leaves a recorded outcome in place.
                      status.last_step = std::max(status.last_step, e.step);
                      record_digest(e.step, e.digest);
-                     CheckpointRef ref{e.step, e.address, e.digest};
+                     CheckpointRef ref{e.step, e.address, e.digest, e.profiles_sha256};
+                     if (!e.profiles_sha256.empty()) status.profiles_sha256 = e.profiles_sha256;
                      if (!status.latest_checkpoint || e.step >= status.latest_checkpoint->step) {
                        status.latest_checkpoint = ref;
                      }
                      status.checkpoints.push_back(std::move(ref));
                    },
-                   [&](const ProfilesWritten& e) { status.profiles.push_back(e); },
+                   [&](const ProfilesWritten& e) {
+                     if (!e.sha256.empty()) status.profiles_sha256 = e.sha256;
+                     status.profiles.push_back(e);
+                   },
                    [&](const Finished& e) {
                      status.last_step = std::max(status.last_step, e.step);
                      record_digest(e.step, e.digest);

@@ -15,6 +15,7 @@ struct CheckpointRef {
   std::uint64_t step = 0;
   std::string address;  // object in the store
   std::string digest;   // state digest at step
+  std::string profiles_sha256;  // profiles.h5 as published with it; empty in older logs
   bool operator==(const CheckpointRef&) const = default;
 };
 
@@ -43,6 +44,9 @@ struct RunStatus {
   std::optional<Failed> failure;
   std::optional<Forked> fork;  // set if this run was forked from another
   std::vector<ProfilesWritten> profiles;
+  // The SHA-256 profiles.h5 must have now: the one published last (with a checkpoint, or
+  // with the finished file), in log order. Empty if the log predates these records.
+  std::string profiles_sha256;
   std::vector<Sliced> slices;
 
   // Nearest checkpoint at or before step (the start of a replay), if any.

@@ -255,3 +255,32 @@ TEST_CASE("events format as one readable line each", "[storage][event_log]") {
           "#6" + prefix + "sliced  steps 10000 -> 20000  file \"slice-10000-20000.dump\"");
   REQUIRE(lines[7] == "#7" + prefix + "finished  step 40000  digest " + kDigestB);
 }
+
+TEST_CASE("the SHA-256 of published files round-trips and folds into the status",
+          "[storage][event_log][hardening]") {
+  const std::string sha1(64, '1'), sha2(64, '2'), sha3(64, '3');
+  const std::vector<EventBody> bodies = {
+      RunCreated{"0123456789abcdef", "m"},
+      Checkpointed{100, kDigestA, kAddress, sha1},
+      Checkpointed{200, kDigestB, kAddress, sha2},
+      ProfilesWritten{0, 200, 0.0, 1.0, "profiles.h5", sha3},
+      Sliced{100, 200, "slices/100-200.h5", sha1},
+  };
+  std::vector<Event> events;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Event e{i, 0, bodies[i]};
+    const Event back = decode_event(encode_event(e), "test");
+    REQUIRE(back == e);
+    events.push_back(back);
+  }
+  // The file must have the hash published last: a checkpoint's, then the finished file's.
+  RunStatus s = fold({events.begin(), events.begin() + 3});
+  CHECK(s.profiles_sha256 == sha2);
+  CHECK(s.latest_checkpoint->profiles_sha256 == sha2);
+  s = fold(events);
+  CHECK(s.profiles_sha256 == sha3);
+  CHECK(s.slices.back().sha256 == sha1);
+  // A log from before the hashes (empty fields) leaves nothing to check against.
+  CHECK(fold({Event{0, 0, RunCreated{"x", "m"}}, Event{1, 0, Checkpointed{1, kDigestA, kAddress}}})
+            .profiles_sha256.empty());
+}
