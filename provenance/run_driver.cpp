@@ -19,9 +19,13 @@
 #include "provenance/canonical.hpp"
 #include "provenance/fork.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/published_profiles.hpp"
+#include "provenance/run_check.hpp"
 #include "provenance/run_schedule.hpp"
+#include "provenance/state_guard.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/snapshot_writer.hpp"
 
 namespace chute::provenance {
@@ -92,12 +96,14 @@ class Execution {
   RunResult execute_unguarded() {
     const storage::RunStatus status = run_.status();
     if (status.finished) {
+      // Its profiles are part of the result: a missing or damaged file is said, not printed.
+      storage::verify_run_profiles(run_.profiles_path(), status);
       notice("run " + run_.id() + " is already finished at step " +
              std::to_string(status.finished_at->step));
       return {run_.id(), status.finished_at->step, status.finished_at->digest, true};
     }
     if (status.latest_checkpoint) {
-      restore(*status.latest_checkpoint);
+      restore(intact_checkpoint(store_, status, [&](const std::string& t) { notice(t); }));
     } else if (fork_) {
       start_from_fork();
     } else if (starts_from_lammps_data(m_)) {
@@ -144,7 +150,8 @@ class Execution {
     const storage::ProfilesMeta meta =
         profiles_meta(m_, run_.id(), state.box, counters.at(kFlowStartCounter));
     seed_fork_profiles(store_, f, run_.profiles_path(), meta);
-    run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint});
+    run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint,
+                                      storage::file_sha256(run_.profiles_path())});
     notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
            std::to_string(f.parent_step));
     restore(*run_.status().latest_checkpoint);
@@ -164,6 +171,7 @@ class Execution {
     const auto settle_end =
         static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
     const auto report = experiments::settle(*sim_, m_, mobile, [&](std::uint64_t s, double ke) {
+      guard_state(*sim_);
       progress("settling", s, 0, settle_end, ke);
     });
     notice("settled after " + std::to_string(report.steps) + " steps" +
@@ -189,10 +197,11 @@ class Execution {
   // The flow starts at the current step: open the profiles and record the first sample and
   // checkpoint (the start every resume, reproduce and fork can rely on).
   void begin_flow() {
+    guard_state(*sim_);
     schedule_.emplace(m_, sim_->step_count());
     const auto path = run_.profiles_path();
-    writer_.emplace(storage::ProfilesWriter::create(
-        path, profiles_meta(m_, run_.id(), sim_->box(), sim_->step_count())));
+    writer_.emplace(path, storage::ProfilesWriter::create(
+                              path, profiles_meta(m_, run_.id(), sim_->box(), sim_->step_count())));
     record(sim_->step_count());
     last_checkpoint_step_ = sim_->step_count();
     checkpoint(sim_->step_count());
@@ -213,7 +222,7 @@ class Execution {
     schedule_.emplace(m_, it->second);
     invocation_start_ = ref.step;
     try {
-      writer_.emplace(storage::ProfilesWriter::resume(run_.profiles_path(), ref.step));
+      writer_.emplace(resume_profiles(run_.profiles_path(), ref));
     } catch (const storage::ProfilesError& e) {
       recompute_profiles(ref, e.what());
       return;
@@ -256,10 +265,10 @@ class Execution {
     if (fork_) {
       // A fork's samples before its start are its parent's, copied again.
       seed_fork_profiles(store_, *fork_, path, meta);
-      writer_.emplace(storage::ProfilesWriter::resume(path, first.step));
+      writer_.emplace(path, storage::ProfilesWriter::resume(path, first.step));
       normalizer_.reference = writer_->segregation_reference();
     } else {
-      writer_.emplace(storage::ProfilesWriter::create(path, meta));
+      writer_.emplace(path, storage::ProfilesWriter::create(path, meta));
       record(first.step);
     }
     last_checkpoint_step_ = first.step;
@@ -299,6 +308,7 @@ class Execution {
       const std::uint64_t target =
           std::min({sch.next_event(now, stop), stop, now + kProgressChunk, digest_step});
       sim_->advance(target - now);
+      guard_state(*sim_);
       progress("flowing", target, begin, stop, -1.0);
       bool digested = false;
       if (target == sch.end_step || target == stop || sch.next_event(now, stop) == target) {
@@ -360,14 +370,16 @@ class Execution {
         throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
                                  std::to_string(step) + " has digest " + digest +
                                  " but the log recorded " + it->second);
+      writer_->publish();
       last_checkpoint_step_ = step;
       last_digest_ = digest;
       return;
     }
     const storage::Counters counters{{kFlowStartCounter, schedule_->flow_start_step}};
+    const std::string profiles_sha256 = writer_->publish();
     const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
     run_.append(storage::Advanced{last_checkpoint_step_, step, digest});
-    run_.append(storage::Checkpointed{step, digest, address});
+    run_.append(storage::Checkpointed{step, digest, address, profiles_sha256});
     last_checkpoint_step_ = step;
     last_digest_ = digest;
     report_digest(step, digest);
@@ -399,7 +411,8 @@ class Execution {
     writer.write_summary(summary);
     writer.finalize();
     run_.append(storage::ProfilesWritten{schedule_->flow_start_step, step, 0.0,
-                                         schedule_->flow_time(step, m_.run.dt), "profiles.h5"});
+                                         schedule_->flow_time(step, m_.run.dt), "profiles.h5",
+                                         finished_profiles_sha256(path)});
     run_.append(storage::Finished{step, last_digest_});
     result_ = {run_.id(), step, last_digest_, true};
   }
@@ -420,7 +433,7 @@ class Execution {
   bool stop_requested_ = false;
   std::optional<core::Simulation> sim_;
   std::optional<RunSchedule> schedule_;
-  std::optional<storage::ProfilesWriter> writer_;
+  std::optional<PublishedProfiles> writer_;
   experiments::SegregationNormalizer normalizer_;
   std::uint64_t last_checkpoint_step_ = 0;
   std::string last_digest_;
@@ -469,6 +482,7 @@ RunResult resume_run(storage::RunStore& store, const std::string& run_id,
   storage::ActiveRun run = store.open_run(run_id);
   if (!run.recovery_warning().empty() && options.notice) options.notice(run.recovery_warning());
   const storage::RunStatus status = run.status();
+  require_genuine(status, run_id);
   const CanonicalRecord record = parse_canonical(status.manifest, "run " + run_id);
   if (record.code.commit != build_info().commit || record.code.dirty != build_info().dirty ||
       record.code.flags != build_info().flags || record.code.compiler != build_info().compiler) {
