@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "experiments/chute_setup.hpp"
+#include "provenance/start_check.hpp"
 #include "storage/lammps_data.hpp"
 
 namespace chute::provenance {
@@ -38,6 +39,7 @@ PinnedStart pin_lammps_start(const Manifest& manifest, const std::filesystem::pa
     // The data file's own message (file:line: ...), behind the manifest key that names it.
     throw storage::LammpsDataError(manifest_file.string() + ": initial.lammps_data: " + e.what());
   }
+  check_start_state(start.state, manifest, manifest_file);
   PinnedStart pinned;
   pinned.manifest = manifest;
   pinned.manifest.initial.lammps_data_sha256 = start.sha256;

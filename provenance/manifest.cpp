@@ -2,6 +2,7 @@
 #include "provenance/manifest.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -10,6 +11,7 @@
 
 #include "experiments/presets.hpp"
 #include "provenance/keys.hpp"
+#include "provenance/size_limits.hpp"
 #include "provenance/toml_value.hpp"
 
 namespace chute::provenance {
@@ -79,6 +81,39 @@ double alpha_for_preset(const std::string& preset, const std::vector<UserValue>&
   return probe.particles.alpha;
 }
 
+// [limits]: opt-in bounds on a new run's size, kept out of the canonical manifest.
+void read_limits(const toml::table& table, const std::string& source_name, LimitsSection& out,
+                 Problems& problems) {
+  for (auto&& [key, node] : table) {
+    const std::string name(key.str());
+    const std::string at = location(source_name, key.source());
+    const bool integer = name == "max_particles" || name == "max_steps";
+    if (!integer && name != "max_memory_gib") {
+      problems.add(key.source(), at + ": unknown key limits." + name +
+                                     " (known in [limits]: max_particles, max_steps, "
+                                     "max_memory_gib)");
+      continue;
+    }
+    auto v = value_of(node, integer ? ValueKind::Integer : ValueKind::Float);
+    const Value* value = std::get_if<Value>(&v);
+    bool ok = value != nullptr;
+    if (ok && integer) {
+      const auto n = std::get<std::uint64_t>(*value);
+      ok = n > 0;
+      (name == "max_particles" ? out.max_particles : out.max_steps) = n;
+    } else if (ok) {
+      const double g = std::get<double>(*value);
+      ok = g > 0.0 && std::isfinite(g);
+      out.max_memory_gib = g;
+    }
+    if (!ok)
+      problems.add(key.source(),
+                   at + ": limits." + name + ": expected " +
+                       (integer ? "an integer > 0" : "a finite float > 0 (GiB)") + ", got " +
+                       (value ? describe_value(*value) : std::get<std::string>(v)));
+  }
+}
+
 }  // namespace
 
 Manifest parse_manifest(const std::string& toml_text, const std::string& source_name) {
@@ -95,6 +130,7 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
   std::string preset_where;
   std::vector<UserValue> user;
   const std::set<std::string> sections = section_names();
+  LimitsSection limits;
 
   for (auto&& [name, node] : doc) {
     const std::string where = location(source_name, name.source());
@@ -111,6 +147,13 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
         problems.add(name.source(), where + ": preset: expected a string naming a preset (" +
                                         join(experiments::preset_names()) + "), got " + got);
       }
+      continue;
+    }
+    if (top == "limits") {
+      if (const toml::table* t = node.as_table())
+        read_limits(*t, source_name, limits, problems);
+      else
+        problems.add(name.source(), where + ": limits: expected a table [limits]");
       continue;
     }
     if (!sections.count(top)) {
@@ -169,10 +212,15 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
   problems.throw_if_any();
 
   validate_manifest(m, source_name);
+  m.limits = limits;
+  check_size_limits(m, source_name);
   return m;
 }
 
 Manifest load_manifest(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
+    throw ManifestError(file.string() + ": not a regular file (a manifest is a TOML file)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ManifestError(file.string() + ": cannot open the manifest");
   std::ostringstream text;

@@ -68,6 +68,14 @@ struct InitialSection {
   std::string frozen_types = "3,4";
 };
 
+// What a new run may cost (provenance/size_limits.hpp). Not part of the canonical manifest
+// or the run id: these decide what is allowed, not what is computed. TOML [limits].
+struct LimitsSection {
+  std::uint64_t max_particles = 10'000'000;
+  std::uint64_t max_steps = 10'000'000'000;
+  double max_memory_gib = 32.0;
+};
+
 struct Manifest {
   std::string preset;  // empty: none
   ParticlesSection particles;
@@ -76,6 +84,7 @@ struct Manifest {
   RunSection run;
   OutputSection output;
   InitialSection initial;
+  LimitsSection limits;
 };
 
 // A manifest problem: names the file, the key and what was expected.
@@ -99,11 +108,18 @@ void validate_manifest(const Manifest& m, const std::string& source_name);
 // The time-step bound of validate_manifest: dt_max = t_c / 50 with t_c the duration of
 // the fastest collision, between the two smallest fine particles (radius
 // 0.5 * (1 - size_spread), density 1).
+// The limit covers every stiffness and damping: t is the shortest of the collision time,
+// the tangential spring's half period and each dashpot's stopping time m / eta, and
+// dt_max = t / 50.
 struct StabilityLimit {
   double collision_time;
   double dt_max;
+  double shortest_time;     // t
+  std::string shortest_by;  // which time it is: "normal collision", "tangential spring", ...
 };
 StabilityLimit stability_limit(const Manifest& m);
+// The same for a pair of reduced mass m_eff (the two lightest particles of a data file).
+StabilityLimit stability_limit(const core::ContactParams& c, double m_eff);
 
 // The smallest length and width the box may have: twice the largest interaction range,
 // 2 * (2 r_max + 0.5) with r_max = alpha (1 + size_spread) / 2 the largest coarse radius.

@@ -50,12 +50,32 @@ void validate_type_map(const Manifest& m, const std::string& source_name) {
 
 }  // namespace
 
+StabilityLimit stability_limit(const core::ContactParams& c, double m_eff) {
+  const double t_c = core::collision_time(c, m_eff);
+  double limit = t_c;
+  std::string by = "normal collision";
+  auto tighter = [&](double t, const char* what) {
+    if (!(t >= limit)) {  // NaN counts as tighter: it must refuse, not pass
+      limit = t;
+      by = what;
+    }
+  };
+  // The tangential spring's half period pi / sqrt(k_t / m_eff), by the same rule as the
+  // normal one (k_t = 2/7 k_n, the default, is never the tighter).
+  if (c.k_t() > 0.0) tighter(std::numbers::pi / std::sqrt(c.k_t() / m_eff), "tangential spring");
+  // Dashpots: an explicit step is stable below 2 m / eta; it is held to the same margin.
+  const double eta_n = c.damping_factor() * std::sqrt(c.k_n * m_eff);
+  if (eta_n > 0.0) tighter(2.0 * m_eff / eta_n, "normal dashpot");
+  const double eta_t = c.tangential_damping * eta_n;
+  if (eta_t > 0.0) tighter(2.0 * m_eff / eta_t, "tangential dashpot");
+  return {t_c, limit / 50.0, limit, by};
+}
+
 StabilityLimit stability_limit(const Manifest& m) {
   const double r_min = 0.5 * (1.0 - m.particles.size_spread);
   const double mass = 4.0 / 3.0 * std::numbers::pi * r_min * r_min * r_min;
   // Two equal smallest fines: reduced mass m/2, the shortest collision in the system.
-  const double t_c = core::collision_time(m.contact, 0.5 * mass);
-  return {t_c, t_c / 50.0};
+  return stability_limit(m.contact, 0.5 * mass);
 }
 
 double minimum_box_side(const Manifest& m) {
@@ -89,10 +109,47 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
   }
 
   const StabilityLimit limit = stability_limit(m);
-  if (!(m.run.dt <= limit.dt_max))
+  if (!(m.run.dt <= limit.dt_max) && limit.shortest_by == "normal collision")
     throw ManifestError(source_name + ": run.dt = " + format_float(m.run.dt) +
                         " exceeds the stability limit t_c/50 = " + sci(limit.dt_max) +
                         " (t_c = " + sci(limit.collision_time) + ", smallest fine-fine collision)");
+  if (!(m.run.dt <= limit.dt_max))
+    throw ManifestError(source_name + ": run.dt = " + format_float(m.run.dt) +
+                        " exceeds the stability limit t/50 = " + sci(limit.dt_max) + " (t = " +
+                        sci(limit.shortest_time) + ", the " + limit.shortest_by +
+                        " time of the smallest fine-fine pair, from contact.k_n, " +
+                        "contact.k_t_ratio, contact.restitution and contact.tangential_damping;" +
+                        " collision time t_c = " + sci(limit.collision_time) + ")");
+
+  // Step counts are unsigned 64-bit and times step * dt: keep both exact and finite.
+  const double steps = (m.run.settle_max_time + m.run.duration) / m.run.dt;
+  if (!(steps <= 9.0e15))
+    throw ManifestError(source_name + ": (run.settle_max_time + run.duration) / run.dt = " +
+                        sci(steps) + " steps, more than a run can count (9e15)");
+  for (auto [key, value] : {std::pair{"run.checkpoint_every", m.run.checkpoint_every},
+                            std::pair{"output.profile_every", m.output.profile_every},
+                            std::pair{"output.kinetic_energy_every", m.output.kinetic_energy_every},
+                            std::pair{"output.snapshot_every", m.output.snapshot_every},
+                            std::pair{"output.average_window", m.output.average_window}})
+    if (!(value / m.run.dt <= 9.0e15))
+      throw ManifestError(source_name + ": " + key + " = " + format_float(value) +
+                          " is more than 9e15 steps of run.dt");
+
+  // The profile grid spans z_min..z_max (experiments::profile_grid); a bin wider than that
+  // leaves no bin, one far narrower leaves more bins than memory holds.
+  const double height = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
+  for (auto [key, value] : {std::pair{"output.bin_width", m.output.bin_width},
+                            std::pair{"output.variance_bin_width", m.output.variance_bin_width}}) {
+    if (!(value <= height) || !(height / value <= 1.0e7))
+      throw ManifestError(source_name + ": " + key + " = " + format_float(value) +
+                          ": expected a width between " + sci(height / 1.0e7) + " and " +
+                          format_float(height) +
+                          " (the profile grid's height, 1.8 geometry.resting_height + "
+                          "2 particles.alpha + 5, in at most 1e7 bins)");
+  }
+  if (!std::isfinite(m.geometry.length) || !std::isfinite(m.geometry.width) ||
+      !std::isfinite(m.geometry.resting_height))
+    throw ManifestError(source_name + ": geometry: lengths must be finite");
 }
 
 }  // namespace chute::provenance

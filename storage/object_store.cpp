@@ -39,7 +39,15 @@ bool ObjectStore::contains(std::string_view address) const {
 std::string ObjectStore::put(std::string_view bytes) {
   const std::string address = core::sha256_hex(bytes);
   const fs::path final_path = path_of(address);
-  if (contains(address)) return address;
+  // Present and intact: nothing to do. Present but damaged (a flipped byte, a cut file):
+  // these bytes are the object, so writing them again repairs it (atomically, by rename).
+  if (contains(address)) {
+    try {
+      get(address);
+      return address;
+    } catch (const CorruptDataError&) {
+    }
+  }
 
   make_directories_durably(final_path.parent_path());
   // The temporary sits next to its final name so the rename stays within one directory

@@ -23,7 +23,8 @@ class ObjectStore {
   explicit ObjectStore(fs::path directory, ZstdOptions options = {});
 
   // Stores bytes and returns their address (64 lowercase hex digits). If the address is
-  // already present this only hashes: objects are immutable, equal address = equal bytes.
+  // already present and intact this only hashes and reads it back: objects are immutable,
+  // equal address = equal bytes. A present but damaged object is replaced (repaired).
   std::string put(std::string_view bytes);
 
   // Returns the bytes stored under address after checking that they hash to it. kind names

@@ -13,6 +13,11 @@ namespace chute::storage {
 namespace {
 
 constexpr std::size_t kIoChunk = std::size_t{4} << 20;  // few syscalls, small resident buffer
+// Decompression limit: content <= kMaxExpansion * compressed size + kExpansionSlack.
+// Checkpoints (mostly full-entropy doubles) expand about 1.3 times, LAMMPS data text a few
+// times; a frame of zeros can expand 30000 times.
+constexpr std::uint64_t kMaxExpansion = 256;
+constexpr std::uint64_t kExpansionSlack = std::uint64_t{64} << 20;
 
 struct CCtxDeleter {
   void operator()(ZSTD_CCtx* c) const { ZSTD_freeCCtx(c); }
@@ -65,19 +70,33 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
   ZSTD_inBuffer in{in_buffer.data(), read_up_to(fd, in_buffer.data(), in_buffer.size(), file), 0};
   if (in.size == 0) throw corrupt("empty file, expected a zstd frame");
 
-  // The declared size is only an allocation hint, bounded by what the compressed size makes
-  // plausible, so a damaged header cannot make us allocate absurd amounts. One spare byte
-  // keeps the buffer from filling up when the hint is right, so it is never regrown then.
+  // Bounded, so a small damaged or hostile file (a "zstd bomb") cannot take unbounded memory:
+  // the content may not exceed the size the frame declares (Chute always declares it) nor
+  // kMaxExpansion times the compressed size (Chute's objects expand a few times at most).
+  // The declared size then only sizes the first buffer. One spare byte keeps the buffer
+  // from filling up when the declaration is right, so it is never regrown then.
   const unsigned long long declared = ZSTD_getFrameContentSize(in_buffer.data(), in.size);
   if (declared == ZSTD_CONTENTSIZE_ERROR) throw corrupt("not a zstd frame (bad magic or header)");
-  const std::uint64_t plausible = 64 * file_size + (std::uint64_t{1} << 20);
-  const std::uint64_t guess = declared == ZSTD_CONTENTSIZE_UNKNOWN ? 4 * file_size : declared;
-  ByteBuffer content(std::min(guess, plausible) + 1);
+  const std::uint64_t plausible = kMaxExpansion * file_size + kExpansionSlack;
+  const bool known = declared != ZSTD_CONTENTSIZE_UNKNOWN;
+  const std::uint64_t limit = known ? std::min<std::uint64_t>(declared, plausible) : plausible;
+  if (known && declared > plausible)
+    throw corrupt("the zstd frame declares " + std::to_string(declared) + " bytes from " +
+                  std::to_string(file_size) + " compressed, more than the limit of " +
+                  std::to_string(plausible) + " (" + std::to_string(kMaxExpansion) +
+                  " times the file's size)");
+  ByteBuffer content(std::min<std::uint64_t>(known ? declared : 4 * file_size, limit) + 1);
 
   std::size_t produced = 0;
   bool frame_done = false;
   for (;;) {
-    if (produced == content.size()) content.resize(2 * content.size());
+    if (produced == content.size()) {
+      if (produced > limit)
+        throw corrupt("zstd content exceeds " + std::to_string(limit) + " bytes (" +
+                      (known ? "the size its frame declares" : "the decompression limit") + ")");
+      content.resize(static_cast<std::size_t>(std::min<std::uint64_t>(2 * content.size(),
+                                                                       limit + 1)));
+    }
     ZSTD_outBuffer out{content.data(), content.size(), produced};
     const std::size_t hint = ZSTD_decompressStream(dctx.get(), &out, &in);
     if (ZSTD_isError(hint)) throw corrupt(std::string("zstd ") + ZSTD_getErrorName(hint));
@@ -93,6 +112,9 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
     }
   }
   if (!frame_done) throw corrupt("zstd frame truncated");
+  if (produced > limit || (known && produced != declared))
+    throw corrupt("zstd content is " + std::to_string(produced) + " bytes but its frame declares " +
+                  std::to_string(declared));
   char extra;
   if (in.pos < in.size || read_up_to(fd, &extra, 1, file) > 0) {
     throw corrupt("unexpected bytes after the end of the zstd frame");

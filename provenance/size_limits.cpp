@@ -1,0 +1,77 @@
+#include "provenance/size_limits.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "experiments/chute_setup.hpp"
+
+namespace chute::provenance {
+namespace {
+
+// Resident bytes per particle: the engine's state and its canonical copy, neighbour list
+// entries, contact history and the checkpoint's encoding buffers (measured ~1.2 KB on the
+// demo pile; rounded up).
+constexpr double kBytesPerParticle = 2048.0;
+// Arrays per profile sample on the fine grid (phi, phi_fine, phi_coarse, phi_c, vx, vy,
+// vz, shear_rate), 8 bytes each.
+constexpr double kBytesPerBinSample = 8.0 * 8.0;
+
+std::string g3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
+SizeEstimate estimate_size(const Manifest& m) {
+  SizeEstimate e;
+  const double area = m.geometry.length * m.geometry.width;
+  // A hexagonal monolayer of unit spheres under the pile, and the blocks at packing 0.6:
+  // volume / fine volume, fines at (1 - f_c) of it, coarse at f_c / alpha^3.
+  const double base = area / (std::sqrt(3.0) / 2.0);
+  const double fine_volumes = 0.6 * area * m.geometry.resting_height / (std::numbers::pi / 6.0);
+  const double a3 = m.particles.alpha * m.particles.alpha * m.particles.alpha;
+  const double fc = m.particles.coarse_mass_fraction;
+  e.particles = base + fine_volumes * ((1.0 - fc) + fc / a3);
+  e.steps = (m.run.settle_max_time + m.run.duration) / m.run.dt;
+  const auto grid = experiments::profile_grid(m);
+  e.profile_bins = (grid.z_max - grid.z_min) / grid.bin_width;
+  // The summary reads the averaging window's profiles back at once; a checkpoint interval's
+  // samples are held before they are published.
+  double held = 2.0;
+  if (m.output.profile_every > 0.0) {
+    held += m.output.average_window / m.output.profile_every;
+    const double interval = m.run.checkpoint_every > 0.0 ? m.run.checkpoint_every : m.run.duration;
+    held += interval / m.output.profile_every;
+  }
+  e.memory_bytes = e.particles * kBytesPerParticle + e.profile_bins * kBytesPerBinSample * held;
+  return e;
+}
+
+void check_size_limits(const Manifest& m, const std::string& source_name) {
+  if (!m.initial.lammps_data.empty()) return;  // the file's own size bounds a data-file start
+  const SizeEstimate e = estimate_size(m);
+  const LimitsSection& l = m.limits;
+  auto refuse = [&](const std::string& what, const std::string& keys, const std::string& limit_key,
+                    double limit) {
+    throw ManifestError(source_name + ": " + what + " (from " + keys + "), over the limit " +
+                        g3(limit) + "; reduce them, or set [limits] " + limit_key +
+                        " if you mean it");
+  };
+  if (!(e.particles <= static_cast<double>(l.max_particles)))
+    refuse("the pile would hold about " + g3(e.particles) + " particles",
+           "geometry.length, geometry.width, geometry.resting_height", "max_particles",
+           static_cast<double>(l.max_particles));
+  if (!(e.steps <= static_cast<double>(l.max_steps)))
+    refuse("the run would take about " + g3(e.steps) + " steps",
+           "(run.settle_max_time + run.duration) / run.dt", "max_steps",
+           static_cast<double>(l.max_steps));
+  if (!(e.memory_bytes <= l.max_memory_gib * 1073741824.0))
+    refuse("the run would need about " + g3(e.memory_bytes / 1073741824.0) + " GiB",
+           "the particle count and output.bin_width, output.average_window, output.profile_every",
+           "max_memory_gib", l.max_memory_gib);
+}
+
+}  // namespace chute::provenance

@@ -1,0 +1,143 @@
+#include "provenance/start_check.hpp"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <optional>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/state_check.hpp"
+#include "provenance/keys.hpp"
+
+namespace chute::provenance {
+namespace {
+
+// Sides and heights of a start, in fine diameters: far beyond any pile Chute can simulate.
+constexpr double kMaxSide = 1.0e5;
+
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// The pair with a mobile member overlapping by more than kMaxStartOverlap of the smaller diameter, as
+// (index a, index b, fraction), found through a cell grid (periodic in x and y).
+struct Overlap {
+  std::size_t a = 0, b = 0;
+  double fraction = 0.0;
+};
+
+std::optional<Overlap> worst_overlap(const core::Particles& p, const core::Box& box) {
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const double cell = 2.0 * r_max;
+  // Bounded in double before any conversion (check_start_state limits boxes and heights).
+  const auto nx = static_cast<long>(std::clamp(std::floor(box.lx / cell), 1.0, 1.0e6));
+  const auto ny = static_cast<long>(std::clamp(std::floor(box.ly / cell), 1.0, 1.0e6));
+  const double cx = box.lx / static_cast<double>(nx), cy = box.ly / static_cast<double>(ny);
+  auto key = [](long i, long j, long k) {
+    return (static_cast<std::uint64_t>(i) << 42) ^ (static_cast<std::uint64_t>(j) << 21) ^
+           static_cast<std::uint64_t>(k & 0x1fffff);
+  };
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;
+  std::vector<std::array<long, 3>> at(p.size());
+  for (std::size_t n = 0; n < p.size(); ++n) {
+    const auto& x = p.position[n];
+    at[n] = {std::clamp(static_cast<long>(x.x() / cx), 0L, nx - 1),
+             std::clamp(static_cast<long>(x.y() / cy), 0L, ny - 1),
+             static_cast<long>(std::clamp(std::floor(x.z() / cell), -1.0e6, 1.0e6))};
+    cells[key(at[n][0], at[n][1], at[n][2])].push_back(n);
+  }
+  std::optional<Overlap> worst;
+  for (std::size_t n = 0; n < p.size(); ++n) {
+    for (long di = -1; di <= 1; ++di)
+      for (long dj = -1; dj <= 1; ++dj)
+        for (long dk = -1; dk <= 1; ++dk) {
+          const long i = (at[n][0] + di + nx) % nx, j = (at[n][1] + dj + ny) % ny;
+          const auto it = cells.find(key(i, j, at[n][2] + dk));
+          if (it == cells.end()) continue;
+          for (std::size_t m : it->second) {
+            // Frozen pairs never interact: a rough base may interpenetrate.
+            if (m <= n || (p.frozen[n] && p.frozen[m])) continue;
+            core::Vec3 d = p.position[n] - p.position[m];
+            d.x() -= box.lx * std::round(d.x() / box.lx);
+            d.y() -= box.ly * std::round(d.y() / box.ly);
+            const double overlap = p.radius[n] + p.radius[m] - d.norm();
+            const double fraction = overlap / (2.0 * std::min(p.radius[n], p.radius[m]));
+            if (fraction > kMaxStartOverlap && (!worst || fraction > worst->fraction))
+              worst = Overlap{n, m, fraction};
+          }
+        }
+  }
+  return worst;
+}
+
+}  // namespace
+
+void check_start_state(const core::State& s, const Manifest& m,
+                       const std::filesystem::path& manifest_file) {
+  const std::string where = manifest_file.string() + ": initial.lammps_data: ";
+  auto refuse = [&](const std::string& why) { throw ManifestError(where + why); };
+  auto atom = [&](std::size_t k) { return "atom " + std::to_string(s.particles.id[k] + 1); };
+  const core::Particles& p = s.particles;
+
+  if (!(s.box.lx <= kMaxSide) || !(s.box.ly <= kMaxSide))
+    refuse("the box (" + g(s.box.lx) + " x " + g(s.box.ly) + ") is larger than " + g(kMaxSide) +
+           " fine diameters");
+  std::size_t mobile = 0;
+  const double alpha = m.particles.alpha;
+  double m_min = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double d = 2.0 * p.radius[k];
+    const bool coarse = p.species[k] == core::Species::coarse;
+    // Chute's unit of length is the fine diameter: fines within +-50 % of 1, coarse within
+    // +-50 % of particles.alpha (the manifest's size ratio).
+    const double mean = coarse ? alpha : 1.0;
+    if (!(d >= 0.5 * mean && d <= 1.5 * mean))
+      refuse(atom(k) + " (" + (coarse ? "coarse" : "fine") + ") has diameter " + g(d) +
+             ", expected " + g(0.5 * mean) + " to " + g(1.5 * mean) +
+             " (lengths are in fine diameters; coarse ones near particles.alpha = " + g(alpha) +
+             ")");
+    const double density = p.mass[k] / core::sphere_mass(p.radius[k]);
+    if (!(density >= kMinStartDensity && density <= kMaxStartDensity))
+      refuse(atom(k) + " has density " + g(density) + ", expected " + g(kMinStartDensity) +
+             " to " + g(kMaxStartDensity) + " (Chute's units take the material density as 1)");
+    if (!(p.position[k].z() <= kMaxSide))
+      refuse(atom(k) + " has its centre at z = " + g(p.position[k].z()) + ", above " +
+             g(kMaxSide) + " fine diameters");
+    if (!(p.position[k].z() >= 0.0))
+      refuse(atom(k) + " has its centre at z = " + g(p.position[k].z()) +
+             ", below the floor z = 0");
+    if (!p.frozen[k]) {
+      ++mobile;
+      if (p.radius[k] - p.position[k].z() > kMaxStartOverlap * d)
+        refuse(atom(k) + " overlaps the floor z = 0 by " +
+               g((p.radius[k] - p.position[k].z()) / d) + " of its diameter, more than " +
+               g(kMaxStartOverlap));
+    }
+    m_min = std::min(m_min, p.mass[k]);
+  }
+  if (mobile == 0) refuse("no atom is mobile (every type is in initial.frozen_types)");
+  if (auto bad = core::first_unsound_particle(p, m.run.dt, 0.0)) {
+    const auto k = static_cast<std::size_t>(
+        std::find(p.id.begin(), p.id.end(), bad->id) - p.id.begin());
+    refuse(atom(k) + ": " + bad->what);
+  }
+  if (auto o = worst_overlap(p, s.box))
+    refuse(atom(o->a) + " and " + atom(o->b) + " overlap by " + g(o->fraction) +
+           " of the smaller diameter, more than " + g(kMaxStartOverlap));
+  // The stability limit of the real particles: the two lightest ones colliding.
+  const StabilityLimit limit = stability_limit(m.contact, 0.5 * m_min);
+  if (!(m.run.dt <= limit.dt_max))
+    refuse("run.dt = " + format_float(m.run.dt) + " exceeds the stability limit t/50 = " +
+           g(limit.dt_max) + " of the file's lightest particles (mass " + g(m_min) + ", the " +
+           limit.shortest_by + " time t = " + g(limit.shortest_time) + ")");
+}
+
+}  // namespace chute::provenance
