@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "cli/progress.hpp"
@@ -43,7 +44,9 @@ inline provenance::DriverOptions terminal_driver_options() {
 inline void print_run_result(const storage::RunStore& store, const provenance::RunResult& r) {
   std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
               static_cast<unsigned long long>(r.step));
-  if (r.finished) std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());
+  std::error_code ec;
+  if (r.finished && std::filesystem::is_regular_file(store.profiles_path(r.run_id), ec))
+    std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());
   std::printf("digest %s\n", r.digest.c_str());
 }
 

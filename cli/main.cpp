@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli/verbs.hpp"
 
@@ -11,6 +12,20 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every verb");
   chute::cli::register_verbs(app);
+  // CLI11 would report an unknown verb as "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const auto* verb : app.get_subcommands([](CLI::App*) { return true; })) {
+      found = found || verb->get_name() == argv[1];
+      known += (known.empty() ? "" : ", ") + verb->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "chute: error: unknown verb \"%s\" (known: %s; see chute --help)\n",
+                   argv[1], known.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

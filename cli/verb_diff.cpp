@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "cli/python_script.hpp"
+#include "cli/output_path.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/diff.hpp"
@@ -39,6 +40,7 @@ int diff(const DiffOptions& o) {
   const auto fields = provenance::parse_field_list(o.fields);
   std::optional<provenance::TimeWindow> window;
   if (!o.window.empty()) window = provenance::parse_time_window(o.window);
+  refuse_output_inside_store(o.output, o.store);
   storage::RunStore store = open_store(o.store);
   const std::string a = store.resolve_run(o.run_a), b = store.resolve_run(o.run_b);
   const auto r = provenance::diff_runs(store, a, b, fields, window);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cli/output_path.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/bundle.hpp"
@@ -20,6 +21,7 @@ struct ExportOptions {
 };
 
 int export_verb(const ExportOptions& o) {
+  refuse_output_inside_store(o.output, o.store);
   storage::RunStore store = open_store(o.store);
   const std::string id = store.resolve_run(o.run);
   provenance::ExportOptions options;

@@ -16,6 +16,8 @@
 
 #include "cli/progress.hpp"
 #include "cli/run_checkpoint.hpp"
+#include "cli/output_path.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"
@@ -81,6 +83,7 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
 }
 
 int export_lammps(const ExportOptions& o) {
+  refuse_output_inside_store(o.out_dir, o.store);
   if (o.threads > 0) omp_set_num_threads(o.threads);
   if (o.steps < 0 || o.lammps_steps < 0 || o.dump_every < 0)
     throw std::invalid_argument("export-lammps: step counts must be >= 0");
@@ -149,12 +152,16 @@ void register_export_lammps(CLI::App& app) {
       ->required();
   add_store_option(cmd, o->store);
   cmd->add_option("-o,--output", o->out_dir, "Folder for state.data and in.chute")->required();
-  cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)")
+      ->check(whole_number_at_least(0));
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   cmd->add_option("--lammps-steps", o->lammps_steps,
-                  "`run` length written into in.chute (default 1000; lmp -var steps N overrides)");
+                  "`run` length written into in.chute (default 1000; lmp -var steps N overrides)")
+      ->check(whole_number_at_least(0));
   cmd->add_option("--dump-every", o->dump_every,
-                  "in.chute dumps x, v, omega, f, torque every N steps (default 0: no dump)");
+                  "in.chute dumps x, v, omega, f, torque every N steps (default 0: no dump)")
+      ->check(whole_number_at_least(0));
   cmd->callback([o] { set_exit_code(export_lammps(*o)); });
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli/driver_progress.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/fork.hpp"
@@ -56,9 +57,11 @@ void register_fork(CLI::App& app) {
                   "run.duration, run.checkpoint_every); repeatable");
   cmd->add_option("--note", o->note, "Free text recorded in the Forked event (not hashed)");
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   cmd->add_option("--steps", o->steps,
-                  "Stop after this many flowing steps (resumable; default: the whole duration)");
+                  "Stop after this many flowing steps (resumable; default: the whole duration)")
+      ->check(whole_number_at_least(0));
   cmd->callback([o] { set_exit_code(fork_verb(*o)); });
 }
 

@@ -2,10 +2,14 @@
 // parameters that tell runs of a study apart (alpha, f_c, angle) and its lineage.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "provenance/run_check.hpp"
 #include "provenance/run_driver.hpp"
 
 namespace chute::cli {
@@ -34,9 +38,21 @@ void register_ls(CLI::App& app) {
   add_store_option(cmd, *store_flag);
   cmd->callback([store_flag] {
     storage::RunStore store = open_store(*store_flag);
+    // A mistyped --store is an error, not an empty store.
+    std::error_code ec;
+    if (!std::filesystem::is_directory(store.root(), ec))
+      throw std::invalid_argument("no store at " + store.root().string() +
+                                  " (no such folder; check --store or $CHUTE_STORE)");
+    int damaged = 0;
     std::printf("%-14s %-10s %12s %17s %6s %6s %6s  %s\n", "run", "status", "step",
                 "flow time / end", "alpha", "f_c", "angle", "lineage");
     for (const auto& id : store.list_runs()) {
+      // One damaged run is listed as such; the others are still shown.
+      if (const auto damage = provenance::run_damage(store, id)) {
+        std::printf("%-14s %-10s  %s\n", id.substr(0, 12).c_str(), "damaged", damage->c_str());
+        ++damaged;
+        continue;
+      }
       const auto s = store.status(id);
       const char* state = s.finished ? "finished" : s.failure ? "failed" : "unfinished";
       std::string lineage = "-";
@@ -52,7 +68,10 @@ void register_ls(CLI::App& app) {
                   state, static_cast<unsigned long long>(s.last_step), flow, m.particles.alpha,
                   m.particles.coarse_mass_fraction, m.run.angle_deg, lineage.c_str());
     }
-    set_exit_code(0);
+    if (damaged > 0)
+      std::fprintf(stderr, "chute: error: %d damaged run%s in %s (listed as damaged)\n", damaged,
+                   damaged == 1 ? "" : "s", store.root().string().c_str());
+    set_exit_code(damaged > 0 ? 1 : 0);
   });
 }
 

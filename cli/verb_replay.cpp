@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/driver_progress.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/keys.hpp"
@@ -76,16 +77,20 @@ void register_replay(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "Re-simulate a window of a run with finer output");
   auto o = std::make_shared<ReplayOptions>();
   cmd->add_option("run", o->run, "Run id or a unique prefix of at least 6 hex digits")->required();
-  cmd->add_option("--from", o->from, "Window start (flow time)");
-  cmd->add_option("--to", o->to, "Window end (flow time)");
-  cmd->add_option("--burst", o->burst, "Replay around burst K (1-based, as chute bursts lists)");
+  cmd->add_option("--from", o->from, "Window start (flow time)")->check(finite_non_negative());
+  cmd->add_option("--to", o->to, "Window end (flow time)")->check(finite_non_negative());
+  cmd->add_option("--burst", o->burst, "Replay around burst K (1-based, as chute bursts lists)")
+      ->check(whole_number_at_least(1));
   cmd->add_option("--margin", o->margin,
-                  "With --burst: time added on both sides (default: half the burst, at least 1)");
+                  "With --burst: time added on both sides (default: half the burst, at least 1)")
+      ->check(finite_non_negative());
   cmd->add_option(
       "--every", o->every,
-      "Sample interval (default: about a tenth of the run's kinetic-energy interval, dividing it)");
+      "Sample interval (default: about a tenth of the run's kinetic-energy interval, dividing it)")
+      ->check(finite_non_negative());
   cmd->add_flag("--snapshots", o->snapshots, "Write an OVITO snapshot at every sample");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(replay(*o)); });
 }

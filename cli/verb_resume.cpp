@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "cli/driver_progress.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/run_driver.hpp"
@@ -37,8 +38,10 @@ void register_resume(CLI::App& app) {
   auto o = std::make_shared<ResumeOptions>();
   cmd->add_option("run", o->run, "Run id or a unique prefix of at least 6 hex digits")->required();
   add_store_option(cmd, o->store);
-  cmd->add_option("--until", o->until, "Stop at this flow time (default: the run's duration)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--until", o->until, "Stop at this flow time (default: the run's duration)")
+      ->check(finite_non_negative());
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   cmd->callback([o] { set_exit_code(resume(*o)); });
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/driver_progress.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/lammps_start.hpp"
@@ -49,9 +50,11 @@ void register_run(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   cmd->add_option("manifest", o->manifest, "Manifest (TOML)")->required();
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
+      ->check(whole_number_at_least(1));
   cmd->add_option("--steps", o->steps,
-                  "Stop after this many flowing steps (resumable; default: the whole duration)");
+                  "Stop after this many flowing steps (resumable; default: the whole duration)")
+      ->check(whole_number_at_least(0));
   cmd->callback([o] { set_exit_code(run(*o)); });
 }
 

@@ -8,6 +8,8 @@
 #include <thread>
 
 #include "cli/python_script.hpp"
+#include "cli/output_path.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/sha256.hpp"
@@ -49,6 +51,7 @@ int sweep(const SweepOptions& o) {
   const auto alphas = provenance::parse_sweep_values(o.alpha, "--alpha");
   const auto fcs = provenance::parse_sweep_values(o.fc, "--fc");
   const auto points = provenance::plan_sweep(o.manifest, alphas, fcs);
+  refuse_output_inside_store(o.plot, o.store);
   storage::RunStore store = open_store(o.store);
   provenance::SweepOptions options;
   options.executable = std::filesystem::read_symlink("/proc/self/exe");
@@ -110,9 +113,10 @@ void register_sweep(CLI::App& app) {
   cmd->add_option("--fc", o->fc,
                   "Values of particles.coarse_mass_fraction: 0.3,0.5 or START:STOP:STEP")
       ->required();
-  cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")->check(whole_number_at_least(1));
   cmd->add_option("--threads", o->threads,
-                  "OpenMP threads per run (default: the cores divided by --jobs)");
+                  "OpenMP threads per run (default: the cores divided by --jobs)")
+      ->check(whole_number_at_least(1));
   cmd->add_option("-o,--plot", o->plot,
                   "Figure of the sweep (default: STORE/plots/sweep-<points>.png)");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the figure");

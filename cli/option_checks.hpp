@@ -1,0 +1,42 @@
+// Checks of numeric command-line options, with messages that say what was expected. CLI11
+// would otherwise take --threads 0, --steps -5 or --until nan as given, wrap a negative
+// --burst to 18446744073709551615, or print its range as a 309-digit number.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <system_error>
+
+namespace chute::cli {
+
+// A whole number >= min, written as such ("4", not "4.0", "-1" or "1e3").
+inline CLI::Validator whole_number_at_least(long long min) {
+  const std::string expected = "a whole number >= " + std::to_string(min);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        long long v = 0;
+        const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < min)
+          return "expected " + expected + ", got \"" + text + "\"";
+        return {};
+      },
+      "INT>=" + std::to_string(min));
+}
+
+// A finite number >= 0 (a flow time, a duration).
+inline CLI::Validator finite_non_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0.0;
+        const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v) ||
+            v < 0.0)
+          return "expected a finite number >= 0, got \"" + text + "\"";
+        return {};
+      },
+      "NUMBER>=0");
+}
+
+}  // namespace chute::cli
