@@ -366,6 +366,16 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   core::State s = state;
   s.canonicalize();
   const core::Particles& p = s.particles;
+  // A file with nan or inf in it is one Chute's own reader (and LAMMPS) refuses: never
+  // write one, whatever state is handed over.
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const auto finite = [](const core::Vec3& v) { return v.allFinite(); };
+    if (!finite(p.position[k]) || !finite(p.velocity[k]) || !finite(p.angular_velocity[k]) ||
+        !std::isfinite(p.radius[k]) || !std::isfinite(p.mass[k]))
+      throw std::invalid_argument("particle " + std::to_string(p.id[k]) +
+                                  " has a non-finite position, velocity, spin, radius or mass; "
+                                  "no LAMMPS data file is written of this state");
+  }
   // z is open in Chute. The box only has to hold every centre (LAMMPS drops atoms outside
   // a fixed boundary): one largest diameter of margin on both sides, and never above 0 at
   // the bottom so the floor z = 0 lies inside.
