@@ -428,3 +428,24 @@ TEST_CASE("chute export-lammps RUN@STEP writes that checkpoint's particles", "[l
              Contains("no checkpoint at step 1") && Contains(std::to_string(checkpoint.step)));
   CHECK_FALSE(std::filesystem::exists(dir.path() / "bad"));
 }
+
+TEST_CASE("a state with NaN or infinity is never written as a data file",
+          "[storage][lammps_data][hardening]") {
+  // varied_state's first particle carries an infinity and a NaN on purpose (codec tests):
+  // made finite here, it is written; spoiled again, it is not.
+  auto finite_state = [] {
+    core::State s = test::varied_state(20, 3);
+    s.particles.velocity[0] = core::Vec3(0.0, 0.0, 0.0);
+    s.particles.angular_velocity[0] = core::Vec3(0.0, 0.0, 0.0);
+    return s;
+  };
+  core::State s = finite_state();
+  REQUIRE_NOTHROW(storage::lammps_data_text(s, "fine"));
+  s.particles.position[7].x() = std::nan("");
+  CHECK_THROWS_WITH(storage::lammps_data_text(s, "nan"),
+                    Contains("particle " + std::to_string(s.particles.id[7])) &&
+                        Contains("non-finite"));
+  s = finite_state();
+  s.particles.velocity[3].z() = INFINITY;
+  CHECK_THROWS_WITH(storage::lammps_data_text(s, "inf"), Contains("non-finite"));
+}

@@ -1,0 +1,87 @@
+// A manifest is sized before anything is allocated (provenance/size_limits.hpp) and the
+// values that cannot make a run (a step count past 2^53, a bin wider than the grid, a time
+// step above the tangential or damping limit) are refused with the key. Before, these ended
+// in bad_alloc, a silent spin, a settle that never ended or NaN reported as success.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "provenance/build_info.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/manifest.hpp"
+#include "provenance/size_limits.hpp"
+
+using namespace chute;
+using namespace chute::provenance;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string error_of(const std::string& toml) {
+  try {
+    parse_manifest(toml, "m.toml");
+  } catch (const ManifestError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+TEST_CASE("a pile too large to allocate is refused with the estimate and the key",
+          "[manifest][size_limits][hardening]") {
+  CHECK_THAT(error_of("[geometry]\nlength = 1e300\n"),
+             Contains("m.toml: the pile would hold about") && Contains("max_particles"));
+  CHECK_THAT(error_of("[geometry]\nresting_height = 1e9\n"), Contains("particles"));
+  CHECK_THAT(error_of("[geometry]\nlength = 1e6\nwidth = 1e6\n"), Contains("[limits]"));
+  CHECK_THAT(error_of("[geometry]\nlength = inf\n"), Contains("m.toml"));
+}
+
+TEST_CASE("a step count past what a run can count is refused",
+          "[manifest][size_limits][hardening]") {
+  CHECK_THAT(error_of("[run]\ndt = 5e-324\n"), Contains("run.dt") && Contains("steps"));
+  CHECK_THAT(error_of("[run]\ndt = 1e-9\nduration = 1e6\n"), Contains("max_steps"));
+}
+
+TEST_CASE("profile bins must fit the grid and memory", "[manifest][size_limits][hardening]") {
+  CHECK_THAT(error_of("[output]\nbin_width = 1e-300\n"), Contains("output.bin_width"));
+  CHECK_THAT(error_of("[output]\nbin_width = 1e308\n"),
+             Contains("output.bin_width") && Contains("grid's height"));
+  CHECK_THAT(error_of("[output]\nvariance_bin_width = 1e308\n"),
+             Contains("output.variance_bin_width"));
+}
+
+TEST_CASE("the time step limit covers the tangential spring and both dashpots",
+          "[manifest][size_limits][hardening]") {
+  CHECK_THAT(error_of("[contact]\nk_t_ratio = 1e308\n"),
+             Contains("run.dt") && Contains("tangential spring"));
+  CHECK_THAT(error_of("[contact]\ntangential_damping = 1e308\n"),
+             Contains("run.dt") && Contains("tangential dashpot"));
+  // The defaults are bound by the normal collision, as before.
+  const Manifest d;
+  CHECK(stability_limit(d).shortest_by == "normal collision");
+  CHECK(stability_limit(d).dt_max == stability_limit(d).collision_time / 50.0);
+}
+
+TEST_CASE("[limits] lets a user who means a big run have it, without changing its id",
+          "[manifest][size_limits][hardening]") {
+  const std::string big = "[geometry]\nlength = 2000.0\nwidth = 2000.0\n";
+  CHECK_THAT(error_of(big), Contains("max_particles"));
+  const Manifest m = parse_manifest(
+      big + "[limits]\nmax_particles = 1000000000\nmax_memory_gib = 10000.0\n", "big.toml");
+  CHECK(m.limits.max_particles == 1000000000u);
+  CHECK(estimate_size(m).particles > 1.0e7);
+  // The limits are not part of the canonical manifest: same values, same run id.
+  const Manifest plain = parse_manifest("preset = \"tiny\"\n", "a.toml");
+  const Manifest limited =
+      parse_manifest("preset = \"tiny\"\n[limits]\nmax_steps = 5000000\n", "b.toml");
+  CHECK(canonical_text(plain, build_info()) == canonical_text(limited, build_info()));
+  CHECK_THAT(error_of("[limits]\nmax_particles = 0\n"), Contains("limits.max_particles"));
+  CHECK_THAT(error_of("[limits]\nmax_cores = 3\n"), Contains("unknown key limits.max_cores"));
+}
+
+TEST_CASE("the shipped manifests fit the default limits", "[manifest][size_limits][hardening]") {
+  for (const char* name : {"demo.toml", "demo_22deg.toml", "paper_alpha6_fc0.7.toml", "tiny.toml"})
+    CHECK_NOTHROW(load_manifest(std::string(CHUTE_SOURCE_DIR) + "/experiments/manifests/" + name));
+  CHECK_NOTHROW(parse_manifest("preset = \"paper\"\n[particles]\nalpha = 8.0\n", "paper8"));
+}
