@@ -386,12 +386,14 @@ core::State decode_checkpoint(std::string_view bytes, Counters* counters, std::s
                  " bytes is not a whole number of 8-byte words");
   }
   // Cap'n Proto reads words in place and needs them aligned; copy only if they are not.
-  std::vector<capnp::word> aligned_copy;
+  // (An array, not a std::vector: capnp::word cannot be moved, which clang's libstdc++
+  // checks in vector::resize.)
+  std::unique_ptr<capnp::word[]> aligned_copy;
   const capnp::word* words = reinterpret_cast<const capnp::word*>(bytes.data());
   if (reinterpret_cast<std::uintptr_t>(bytes.data()) % alignof(capnp::word) != 0) {
-    aligned_copy.resize(bytes.size() / kWordBytes);
-    std::memcpy(aligned_copy.data(), bytes.data(), bytes.size());
-    words = aligned_copy.data();
+    aligned_copy.reset(new capnp::word[bytes.size() / kWordBytes]);
+    std::memcpy(aligned_copy.get(), bytes.data(), bytes.size());
+    words = aligned_copy.get();
   }
   const std::size_t word_count = bytes.size() / kWordBytes;
   capnp::ReaderOptions options;
