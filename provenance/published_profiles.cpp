@@ -1,12 +1,35 @@
 #include "provenance/published_profiles.hpp"
 
+#include <fcntl.h>
+
+#include "storage/atomic_file.hpp"
+#include "storage/errors.hpp"
+#include "storage/posix_io.hpp"
 #include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
+namespace fs = std::filesystem;
 
-PublishedProfiles::PublishedProfiles(std::filesystem::path path, storage::ProfilesWriter writer)
-    : path_(std::move(path)), writer_(std::move(writer)) {
-  reference_ = writer_->segregation_reference();
+namespace {
+
+std::string sha_or_empty(const fs::path& path) {
+  try {
+    return storage::file_sha256(path);
+  } catch (const storage::NotFoundError&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+fs::path PublishedProfiles::staged_path(const fs::path& path) {
+  return path.parent_path() /
+         (std::string(storage::TempFile::kPrefix) + path.filename().string() + ".next");
+}
+
+PublishedProfiles::PublishedProfiles(fs::path path, storage::ProfilesWriter writer)
+    : path_(std::move(path)), meta_(writer.meta()), reference_(writer.segregation_reference()) {
+  writer.close();
 }
 
 void PublishedProfiles::append_profile(const experiments::TimedProfile& sample) {
@@ -18,49 +41,59 @@ void PublishedProfiles::append_kinetic_energy(const experiments::KineticEnergySa
   energies_.push_back(sample);
 }
 
-void PublishedProfiles::write_held() {
-  // Only after a publish() that failed (a full disk): the run has already stopped.
-  if (!writer_) throw storage::ProfilesError(path_.string() + ": not open after a failed write");
-  for (const auto& p : profiles_) writer_->append_profile(p);
-  for (const auto& e : energies_) writer_->append_kinetic_energy(e);
+fs::path PublishedProfiles::stage() {
+  const fs::path staged = staged_path(path_);
+  fs::copy_file(path_, staged, fs::copy_options::overwrite_existing);
+  {
+    storage::ProfilesWriter w = storage::ProfilesWriter::open(staged);
+    for (const auto& p : profiles_) w.append_profile(p);
+    for (const auto& e : energies_) w.append_kinetic_energy(e);
+    w.close();
+  }
+  // Durable before a record names its hash.
+  storage::UniqueFd fd = storage::open_or_throw(staged, O_RDONLY);
+  storage::fsync_or_throw(fd.get(), staged);
   profiles_.clear();
   energies_.clear();
+  return staged;
 }
 
 std::string PublishedProfiles::publish() {
-  write_held();
-  // Closed, so every byte HDF5 will write for these samples is on disk before hashing.
-  writer_->close();
-  writer_.reset();
-  std::string sha = storage::file_sha256(path_);
-  writer_.emplace(storage::ProfilesWriter::open(path_));
-  return sha;
+  return storage::file_sha256(stage());
+}
+
+void PublishedProfiles::commit() {
+  fs::rename(staged_path(path_), path_);
+  storage::fsync_directory(path_.parent_path());
 }
 
 void PublishedProfiles::close() {
-  write_held();
-  writer_->close();
+  if (profiles_.empty() && energies_.empty()) return;
+  stage();
+  commit();
 }
 
-PublishedProfiles resume_profiles(const std::filesystem::path& path,
-                                  const storage::CheckpointRef& ref) {
+PublishedProfiles resume_profiles(const fs::path& path, const storage::CheckpointRef& ref,
+                                  const storage::RunStatus& status) {
   if (ref.profiles_sha256.empty())
     return PublishedProfiles(path, storage::ProfilesWriter::resume(path, ref.step));
-  std::string actual;
-  try {
-    actual = storage::file_sha256(path);
-  } catch (const storage::NotFoundError&) {
-    throw storage::ProfilesError(path.string() + " is missing");
+  const fs::path staged = PublishedProfiles::staged_path(path);
+  std::string actual = sha_or_empty(path);
+  if (actual != ref.profiles_sha256 && sha_or_empty(staged) == ref.profiles_sha256) {
+    // Killed after the checkpoint's record, before its rename: finish the rename.
+    fs::rename(staged, path);
+    storage::fsync_directory(path.parent_path());
+    actual = ref.profiles_sha256;
   }
-  if (actual != ref.profiles_sha256)
-    throw storage::ProfilesError(path.string() + " has SHA-256 " + actual +
-                                 " but the checkpoint at step " + std::to_string(ref.step) +
-                                 " recorded " + ref.profiles_sha256);
-  return PublishedProfiles(path, storage::ProfilesWriter::open(path));
-}
-
-std::string finished_profiles_sha256(const std::filesystem::path& path) {
-  return storage::file_sha256(path);
+  if (actual == ref.profiles_sha256)
+    return PublishedProfiles(path, storage::ProfilesWriter::open(path));
+  // Killed in finish() after the finished file was published: verified, so HDF5 may read
+  // it, and resume() drops its summary.
+  if (!actual.empty() && actual == status.profiles_sha256)
+    return PublishedProfiles(path, storage::ProfilesWriter::resume(path, ref.step));
+  throw storage::ProfilesError(path.string() + (actual.empty() ? " is missing" : " has SHA-256 " + actual) +
+                               " but the checkpoint at step " + std::to_string(ref.step) +
+                               " recorded " + ref.profiles_sha256);
 }
 
 }  // namespace chute::provenance

@@ -222,7 +222,7 @@ class Execution {
     schedule_.emplace(m_, it->second);
     invocation_start_ = ref.step;
     try {
-      writer_.emplace(resume_profiles(run_.profiles_path(), ref));
+      writer_.emplace(resume_profiles(run_.profiles_path(), ref, run_.status()));
     } catch (const storage::ProfilesError& e) {
       recompute_profiles(ref, e.what());
       return;
@@ -371,6 +371,7 @@ class Execution {
                                  std::to_string(step) + " has digest " + digest +
                                  " but the log recorded " + it->second);
       writer_->publish();
+      writer_->commit();
       last_checkpoint_step_ = step;
       last_digest_ = digest;
       return;
@@ -380,6 +381,7 @@ class Execution {
     const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
     run_.append(storage::Advanced{last_checkpoint_step_, step, digest});
     run_.append(storage::Checkpointed{step, digest, address, profiles_sha256});
+    writer_->commit();
     last_checkpoint_step_ = step;
     last_digest_ = digest;
     report_digest(step, digest);
@@ -387,8 +389,9 @@ class Execution {
 
   void finish() {
     const std::uint64_t step = sim_->step_count();
-    const auto path = run_.profiles_path();
-    writer_->close();
+    // The summary goes into the staged copy, which replaces profiles.h5 only once
+    // ProfilesWritten records its hash (provenance/published_profiles.hpp).
+    const auto path = writer_->stage();
     // The summary averages the final window of profiles; read only those arrays back.
     storage::ReadOptions ro;
     experiments::SummaryOptions so;
@@ -412,7 +415,8 @@ class Execution {
     writer.finalize();
     run_.append(storage::ProfilesWritten{schedule_->flow_start_step, step, 0.0,
                                          schedule_->flow_time(step, m_.run.dt), "profiles.h5",
-                                         finished_profiles_sha256(path)});
+                                         storage::file_sha256(path)});
+    writer_->commit();
     run_.append(storage::Finished{step, last_digest_});
     result_ = {run_.id(), step, last_digest_, true};
   }

@@ -464,14 +464,16 @@ TEST_CASE(
   const fs::path s = dir.path() / "s";
   copy_store(ref.store, s);
   const storage::RunStore store(s);
-  // Everything up to the end step's checkpoint; ProfilesWritten and Finished were not yet
-  // appended. profiles.h5 is left as the kill found it: already rewritten with its summary.
+  // Everything up to ProfilesWritten; Finished was not yet appended. profiles.h5 is left as
+  // the kill found it: already rewritten with its summary. (A kill before ProfilesWritten
+  // finds profiles.h5 as the end step's checkpoint published it: the finished file replaces
+  // it only once ProfilesWritten records its hash.)
   std::size_t last_checkpoint = 0;
   for (std::size_t k = 0; k < ref.events.size(); ++k)
     if (std::holds_alternative<storage::Checkpointed>(ref.events[k].body)) last_checkpoint = k;
   REQUIRE(last_checkpoint + 3 == ref.events.size());
   const std::string log = read_bytes(store.events_path(ref.id));
-  write_bytes(store.events_path(ref.id), log.substr(0, frame_starts(log)[last_checkpoint + 1]));
+  write_bytes(store.events_path(ref.id), log.substr(0, frame_starts(log)[last_checkpoint + 2]));
   REQUIRE_FALSE(store.status(ref.id).finished);
 
   const auto r = run_chute({"resume", ref.id, "--store", s.string()});
@@ -512,10 +514,22 @@ TEST_CASE(
     }
   };
 
+  // resume does not refuse a damaged latest checkpoint (issue 10): it names it and goes on
+  // from the latest intact one, to the same digest and profiles.
+  auto require_resume_falls_back = [&](const fs::path& file) {
+    const auto r = run_chute({"resume", id, "--store", s.string()});
+    INFO(r.describe());
+    REQUIRE(r.exit_code == 0);
+    REQUIRE_THAT(r.err, Contains(file.string()) && Contains("trying an earlier one"));
+    REQUIRE(printed_digest(r) == ref.digest);
+    REQUIRE(byte_difference(read_bytes(store.profiles_path(id)), ref.profiles) == "");
+  };
+
   SECTION("a truncated checkpoint object") {
     const std::string bytes = read_bytes(latest);
     test::overwrite_file(latest, bytes.substr(0, bytes.size() / 2));
-    require_refused({"digest", "resume"}, latest);
+    require_refused({"digest"}, latest);
+    require_resume_falls_back(latest);
     // Checkpoints in other objects still read.
     const auto r = run_chute({"digest", at_first, "--store", s.string()});
     INFO(r.describe());
@@ -527,7 +541,8 @@ TEST_CASE(
     std::string bytes = read_bytes(latest);
     bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
     test::overwrite_file(latest, bytes);
-    require_refused({"digest", "resume"}, latest);
+    require_refused({"digest"}, latest);
+    require_resume_falls_back(latest);
   }
 
   SECTION("a truncated profiles.h5 behind a checkpoint is kept aside and recomputed") {
