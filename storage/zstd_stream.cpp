@@ -73,8 +73,6 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
   // Bounded, so a small damaged or hostile file (a "zstd bomb") cannot take unbounded memory:
   // the content may not exceed the size the frame declares (Chute always declares it) nor
   // kMaxExpansion times the compressed size (Chute's objects expand a few times at most).
-  // The declared size then only sizes the first buffer. One spare byte keeps the buffer
-  // from filling up when the declaration is right, so it is never regrown then.
   const unsigned long long declared = ZSTD_getFrameContentSize(in_buffer.data(), in.size);
   if (declared == ZSTD_CONTENTSIZE_ERROR) throw corrupt("not a zstd frame (bad magic or header)");
   const std::uint64_t plausible = kMaxExpansion * file_size + kExpansionSlack;
@@ -85,7 +83,12 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
                   std::to_string(file_size) + " compressed, more than the limit of " +
                   std::to_string(plausible) + " (" + std::to_string(kMaxExpansion) +
                   " times the file's size)");
-  ByteBuffer content(std::min<std::uint64_t>(known ? declared : 4 * file_size, limit) + 1);
+  // The first buffer trusts the declaration only as far as Chute's own objects expand
+  // (4x, plus 1 MiB); a frame that lies within the limit costs regrowth, not a large
+  // zeroed allocation up front. One spare byte keeps the buffer from filling up when the
+  // declaration is right, so it is never regrown then.
+  const std::uint64_t first = std::min(4 * file_size + (std::uint64_t{1} << 20), limit);
+  ByteBuffer content(std::min<std::uint64_t>(known ? declared : 4 * file_size, first) + 1);
 
   std::size_t produced = 0;
   bool frame_done = false;
