@@ -16,6 +16,21 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CHUTE_FP_FLAGS -ffp-contract=off -fno-fast-math)
 add_compile_options(${CHUTE_FP_FLAGS} -Wall -Wextra)
 
+# Sanitizer and fuzzing builds (clang; off by default, so the normal build is unaffected).
+# CHUTE_SANITIZE: every target with AddressSanitizer and UndefinedBehaviorSanitizer (.ci/
+# sanitize.sh runs the unit tests so). CHUTE_FUZZ: that, plus libFuzzer coverage in the
+# libraries and the targets of tests/fuzz (.ci/fuzz.sh).
+option(CHUTE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CHUTE_FUZZ "Build the libFuzzer targets in tests/fuzz (implies CHUTE_SANITIZE)" OFF)
+if(CHUTE_SANITIZE OR CHUTE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CHUTE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(OpenSSL REQUIRED)
@@ -33,6 +48,10 @@ add_subdirectory(experiments)
 add_subdirectory(cli)
 
 add_subdirectory(bench)
+
+if(CHUTE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
