@@ -6,6 +6,7 @@
 
 #include "cli/progress.hpp"
 #include "provenance/run_driver.hpp"
+#include "provenance/stop_request.hpp"
 
 namespace chute::cli {
 
@@ -40,11 +41,19 @@ inline provenance::DriverOptions terminal_driver_options() {
 
 // What run, resume and fork print when the driver returns; the last line is always the
 // digest, which scripts and the tests read.
+// A run stopped by a signal before its first checkpoint (while settling) has no digest yet.
 inline void print_run_result(const storage::RunStore& store, const provenance::RunResult& r) {
-  std::printf("run %s %s at step %llu\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
-              static_cast<unsigned long long>(r.step));
+  std::printf("run %s %s at step %llu%s\n", r.run_id.c_str(), r.finished ? "finished" : "stopped",
+              static_cast<unsigned long long>(r.step),
+              r.stop_signal ? (" by " + provenance::signal_name(r.stop_signal)).c_str() : "");
   if (r.finished) std::printf("profiles %s\n", store.profiles_path(r.run_id).c_str());
-  std::printf("digest %s\n", r.digest.c_str());
+  if (!r.digest.empty()) std::printf("digest %s\n", r.digest.c_str());
+}
+
+// 0, or for a run stopped by a signal 128 + its number, as a shell reports a process the
+// signal ended: scripts (the Slurm job script) tell "stopped, resumable" from "failed" (1).
+inline int run_exit_code(const provenance::RunResult& r) {
+  return r.stop_signal != 0 ? 128 + r.stop_signal : 0;
 }
 
 }  // namespace chute::cli

@@ -5,11 +5,13 @@
 #include <exception>
 
 #include "cli/verbs.hpp"
+#include "provenance/stop_request.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"chute: reproducible DEM simulations of bidisperse chute flows"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every verb");
+  chute::provenance::ignore_file_size_signal();
   chute::cli::register_verbs(app);
   try {
     app.parse(argc, argv);

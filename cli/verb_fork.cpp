@@ -27,6 +27,7 @@ struct ForkOptions {
 
 int fork_verb(const ForkOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   const auto [run_arg, step] = provenance::parse_fork_point(o.point);
   provenance::ForkRequest request;
@@ -40,7 +41,7 @@ int fork_verb(const ForkOptions& o) {
   std::printf("fork %s of %s@%llu\n", r.run_id.c_str(), request.parent_run.c_str(),
               static_cast<unsigned long long>(step));
   print_run_result(store, r);
-  return 0;
+  return run_exit_code(r);
 }
 
 }  // namespace

@@ -38,7 +38,10 @@ void register_ls(CLI::App& app) {
                 "flow time / end", "alpha", "f_c", "angle", "lineage");
     for (const auto& id : store.list_runs()) {
       const auto s = store.status(id);
-      const char* state = s.finished ? "finished" : s.failure ? "failed" : "unfinished";
+      const char* state = s.finished  ? "finished"
+                          : s.failure ? "failed"
+                          : s.stop    ? "stopped"
+                                      : "unfinished";
       std::string lineage = "-";
       if (s.fork)
         lineage = "fork of " + s.fork->parent_run_id.substr(0, 12) + "@" +

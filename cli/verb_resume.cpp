@@ -21,13 +21,14 @@ struct ResumeOptions {
 
 int resume(const ResumeOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   const std::string id = store.resolve_run(o.run);
   provenance::DriverOptions d = terminal_driver_options();
   d.until_flow_time = o.until;
   const auto r = provenance::resume_run(store, id, d);
   print_run_result(store, r);
-  return 0;
+  return run_exit_code(r);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
 #include "provenance/run_driver.hpp"
+#include "provenance/stop_request.hpp"
 
 namespace chute::cli {
 
@@ -33,13 +34,14 @@ int run(const RunOptions& o) {
     pinned = provenance::pin_lammps_start(m, o.manifest);
     provenance::require_profiles_cover(*pinned, o.manifest);
   }
+  provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   provenance::DriverOptions d = terminal_driver_options();
   if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
   const auto r = pinned ? provenance::start_run(store, pinned->manifest, d, &pinned->bytes)
                         : provenance::start_run(store, m, d);
   print_run_result(store, r);
-  return 0;
+  return run_exit_code(r);
 }
 
 }  // namespace

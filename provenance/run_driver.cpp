@@ -20,6 +20,7 @@
 #include "provenance/fork.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/run_schedule.hpp"
+#include "provenance/stop_request.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/snapshot_writer.hpp"
@@ -75,6 +76,9 @@ class Execution {
   RunResult execute() {
     try {
       return execute_unguarded();
+    } catch (const StopRequested&) {
+      // Stopped while settling: no checkpoint yet, so a resume starts over (same bits).
+      return record_stop(sim_ ? sim_->step_count() : 0);
     } catch (const storage::CorruptDataError&) {
       throw;
     } catch (const storage::NotFoundError&) {
@@ -165,6 +169,7 @@ class Execution {
         static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
     const auto report = experiments::settle(*sim_, m_, mobile, [&](std::uint64_t s, double ke) {
       progress("settling", s, 0, settle_end, ke);
+      if (stop_signal() != 0) throw StopRequested{};
     });
     notice("settled after " + std::to_string(report.steps) + " steps" +
            (report.converged ? "" : " (kinetic energy still above threshold at settle_max_time)"));
@@ -293,7 +298,7 @@ class Execution {
                       std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
     constexpr std::uint64_t kProgressChunk = 500;
-    while (sim_->step_count() < stop && !stop_requested_) {
+    while (sim_->step_count() < stop && !stop_requested_ && stop_signal() == 0) {
       const std::uint64_t now = sim_->step_count();
       const std::uint64_t digest_step = next_digest_step(now, stop);
       const std::uint64_t target =
@@ -319,7 +324,19 @@ class Execution {
       if (last_checkpoint_step_ != step) checkpoint(step);
       writer_->close();
       result_ = {run_.id(), step, last_digest_, false};
+      if (step < stop && stop_signal() != 0) result_ = record_stop(step);
     }
+  }
+
+  // A stop on request (stop_request.hpp), after the checkpoint at `step` if there is one.
+  RunResult record_stop(std::uint64_t step) {
+    const int sig = stop_signal();
+    run_.append(storage::Stopped{signal_name(sig), step});
+    notice("run " + run_.id() + " stopped by " + signal_name(sig) + " at step " +
+           std::to_string(step) + "; `chute resume " + run_.id().substr(0, 12) + "` continues it");
+    RunResult r{run_.id(), step, last_digest_, false};
+    r.stop_signal = sig;
+    return r;
   }
 
   // Profile, kinetic energy and snapshot samples due at `step`, from the canonical state

@@ -50,6 +50,7 @@ struct RunResult {
   std::uint64_t step = 0;
   std::string digest;
   bool finished = false;
+  int stop_signal = 0;  // the signal that stopped it (provenance/stop_request.hpp), or 0
 };
 
 // Creates the run of `manifest` (refusing if its id already exists) and runs it. A run

@@ -102,6 +102,9 @@ std::string format_event(const Event& event) {
           [](const Sliced& e) {
             return steps(e.from_step, e.to_step) + "  file " + quoted(e.output_file);
           },
+          [](const Stopped& e) {
+            return "step " + std::to_string(e.step) + "  reason " + quoted(e.reason);
+          },
       },
       event.body);
   // Appended piecewise: GCC 12 gives a false -Wrestrict for "literal" + std::string&&.

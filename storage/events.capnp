@@ -26,6 +26,7 @@ struct Event {
     failed @7 :Failed;
     forked @8 :Forked;
     sliced @9 :Sliced;
+    stopped @10 :Stopped;
   }
 }
 
@@ -86,4 +87,13 @@ struct Sliced {
   fromStep @0 :UInt64;
   toStep @1 :UInt64;
   outputFile @2 :Text;
+}
+
+# The run stopped on request (a signal: Ctrl-C, a scheduler's time limit, a shutdown) at
+# step, unfinished and resumable. If the flow had begun, a checkpoint of step is recorded
+# just before this record; a stop while settling leaves none, and a resume starts the run
+# over, which gives the same bits.
+struct Stopped {
+  reason @0 :Text;            # e.g. "SIGTERM"
+  step @1 :UInt64;
 }

@@ -76,6 +76,11 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setToStep(r.to_step);
                    b.setOutputFile(ptr(r.output_file));
                  },
+                 [&](const Stopped& r) {
+                   auto b = e.initStopped();
+                   b.setReason(ptr(r.reason));
+                   b.setStep(r.step);
+                 },
              },
              event.body);
 }
@@ -117,6 +122,10 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
       auto r = e.getSliced();
       return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile())};
     }
+    case W::STOPPED: {
+      auto r = e.getStopped();
+      return Stopped{text(r.getReason()), r.getStep()};
+    }
   }
   throw CorruptDataError(std::string(source) + ": unknown record kind " +
                          std::to_string(static_cast<unsigned>(e.which())) +
@@ -135,6 +144,7 @@ std::string_view event_kind(const EventBody& body) {
                         [](const Failed&) { return std::string_view("failed"); },
                         [](const Forked&) { return std::string_view("forked"); },
                         [](const Sliced&) { return std::string_view("sliced"); },
+                        [](const Stopped&) { return std::string_view("stopped"); },
                     },
                     body);
 }

@@ -75,8 +75,15 @@ struct Sliced {
   bool operator==(const Sliced&) const = default;
 };
 
+// Stopped on request (a signal) at step, unfinished and resumable; see events.capnp.
+struct Stopped {
+  std::string reason;
+  std::uint64_t step = 0;
+  bool operator==(const Stopped&) const = default;
+};
+
 using EventBody = std::variant<RunCreated, Advanced, Checkpointed, ProfilesWritten, Finished,
-                               Failed, Forked, Sliced>;
+                               Failed, Forked, Sliced, Stopped>;
 
 struct Event {
   std::uint64_t sequence = 0;     // position in the log, from 0

@@ -45,6 +45,7 @@ RunStatus fold(const std::vector<Event>& events) {
     status.finished = false;
     status.finished_at.reset();
     status.failure.reset();
+    status.stop.reset();
   };
 
   for (std::size_t i = 1; i < events.size(); ++i) {
@@ -75,11 +76,13 @@ RunStatus fold(const std::vector<Event>& events) {
                      status.finished = true;
                      status.finished_at = StepDigest{e.step, e.digest};
                      status.failure.reset();
+                     status.stop.reset();
                    },
                    [&](const Failed& e) {
                      status.finished = false;
                      status.finished_at.reset();
                      status.failure = e;
+                     status.stop.reset();
                    },
                    [&](const Forked& e) {
                      if (status.fork) {
@@ -89,6 +92,12 @@ RunStatus fold(const std::vector<Event>& events) {
                      status.fork = e;
                    },
                    [&](const Sliced& e) { status.slices.push_back(e); },
+                   [&](const Stopped& e) {
+                     status.finished = false;
+                     status.finished_at.reset();
+                     status.failure.reset();
+                     status.stop = e;
+                   },
                },
                events[i].body);
   }

@@ -36,11 +36,13 @@ struct RunStatus {
   // failure worth reporting).
   std::vector<StepDigest> digests;
   std::vector<std::uint64_t> conflicting_steps;
-  // Finished and Failed describe the latest outcome: progress recorded after them (a
+  // Finished, Failed and Stopped describe the latest outcome: progress recorded after them (a
   // resumed or extended run) clears them.
   bool finished = false;
   std::optional<StepDigest> finished_at;
   std::optional<Failed> failure;
+  // The latest stop on request (a signal), cleared like failure by later progress.
+  std::optional<Stopped> stop;
   std::optional<Forked> fork;  // set if this run was forked from another
   std::vector<ProfilesWritten> profiles;
   std::vector<Sliced> slices;
