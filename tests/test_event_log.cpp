@@ -28,6 +28,7 @@ std::vector<EventBody> every_kind() {
       Forked{"fedcba9876543210", 20000, kAddress, "run.angle_deg = 25.0", "steeper"},
       Sliced{10000, 20000, "slice-10000-20000.dump"},
       Finished{40000, kDigestB},
+      Stopped{"SIGTERM", 30000},
   };
 }
 
@@ -216,6 +217,16 @@ TEST_CASE("a run is the fold of its events", "[storage][event_log]") {
   REQUIRE(conflicted.digests.size() == 3);
   REQUIRE_FALSE(conflicted.finished);  // progress after Finished reopens the run
 
+  // A stop on request is the latest outcome until the run makes progress again.
+  add(Checkpointed{250, kDigestA, kAddress});
+  add(Stopped{"SIGTERM", 250});
+  RunStatus stopped = fold(events);
+  REQUIRE(stopped.stop == Stopped{"SIGTERM", 250});
+  REQUIRE_FALSE(stopped.finished);
+  REQUIRE_FALSE(stopped.failure);
+  add(Advanced{250, 300, kDigestB});
+  REQUIRE_FALSE(fold(events).stop);
+
   std::vector<Event> forked{Event{0, 0, RunCreated{"child0", "m"}},
                             Event{1, 0, Forked{"abcdef01", 100, kAddress, "x = 1", ""}}};
   REQUIRE(fold(forked).fork == Forked{"abcdef01", 100, kAddress, "x = 1", ""});
@@ -254,4 +265,5 @@ TEST_CASE("events format as one readable line each", "[storage][event_log]") {
   REQUIRE(lines[6] ==
           "#6" + prefix + "sliced  steps 10000 -> 20000  file \"slice-10000-20000.dump\"");
   REQUIRE(lines[7] == "#7" + prefix + "finished  step 40000  digest " + kDigestB);
+  REQUIRE(lines[8] == "#8" + prefix + "stopped  step 30000  reason \"SIGTERM\"");
 }
