@@ -2,16 +2,22 @@
 // f_c) point, at most N `chute run` children at once; finished points are skipped and
 // unfinished ones resumed (provenance/sweep.hpp). Ends with a table of the points and a
 // figure of their segregation index (chute_sweep_plot.py), whose path it prints.
+//
+// With --slurm the points go to Slurm as one job array instead (cli/verb_sweep_slurm.cpp);
+// --status shows what became of them and --gather draws the table and figure once they
+// are done, as the local sweep does.
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <thread>
 
 #include "cli/python_script.hpp"
+#include "cli/slurm_cli.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/sha256.hpp"
 #include "provenance/keys.hpp"
+#include "provenance/manifest.hpp"
 #include "provenance/sweep.hpp"
 
 namespace chute::cli {
@@ -27,6 +33,9 @@ struct SweepOptions {
   std::optional<std::string> store;
   std::string plot;  // "": <store>/plots/sweep-<points>.png
   bool no_plot = false;
+  SlurmCliOptions slurm;
+  bool status = false;
+  bool gather = false;
 };
 
 // The default figure's name: one per set of points, so two sweeps never overwrite each
@@ -45,28 +54,26 @@ std::string num(double v) {
   return buf;
 }
 
-int sweep(const SweepOptions& o) {
+std::vector<provenance::SweepPoint> planned_points(const SweepOptions& o) {
+  if (o.manifest.empty() || o.alpha.empty() || o.fc.empty())
+    throw std::invalid_argument("chute sweep needs a manifest, --alpha and --fc" +
+                                std::string(o.gather ? " (--gather finds the sweep by them)" : ""));
   const auto alphas = provenance::parse_sweep_values(o.alpha, "--alpha");
   const auto fcs = provenance::parse_sweep_values(o.fc, "--fc");
-  const auto points = provenance::plan_sweep(o.manifest, alphas, fcs);
-  storage::RunStore store = open_store(o.store);
-  provenance::SweepOptions options;
-  options.executable = std::filesystem::read_symlink("/proc/self/exe");
-  options.jobs = o.jobs;
-  // Children share the cores: unless told, each gets its share of them.
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  options.threads =
-      o.threads > 0
-          ? o.threads
-          : static_cast<int>(std::max<std::size_t>(1, cores / std::max<std::size_t>(1, o.jobs)));
-  options.notice = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
-  const auto rows = provenance::run_sweep(store, points, options);
+  return provenance::plan_sweep(o.manifest, alphas, fcs);
+}
 
+// The table and the figure of a sweep's rows; returns how many points are not finished
+// (plus one if the figure failed).
+int report(const storage::RunStore& store, const std::vector<provenance::SweepRow>& rows,
+           const SweepOptions& o) {
   std::printf("%8s %8s  %-12s %10s %8s  %s\n", "alpha", "f_c", "run", "S (final)", "H", "status");
   int failures = 0;
   for (const auto& r : rows) {
     std::string status = provenance::outcome_name(r.outcome);
-    if (r.outcome == provenance::PointOutcome::failed)
+    if (o.gather)
+      status = r.finished ? "finished" : store.has_run(r.run_id) ? "unfinished" : "not run";
+    else if (r.outcome == provenance::PointOutcome::failed)
       status += " (exit " + std::to_string(r.exit_code) + ")";
     else if (!r.finished)
       status += ", unfinished";
@@ -91,6 +98,59 @@ int sweep(const SweepOptions& o) {
       if (run_python_script("chute sweep", "chute_sweep_plot.py", args) != 0) ++failures;
     }
   }
+  return failures;
+}
+
+provenance::Batch sweep_batch(const storage::RunStore& store,
+                              const std::vector<provenance::SweepPoint>& points) {
+  std::vector<provenance::BatchPoint> batch;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    // The same point twice in the grid (a repeated value) is one task.
+    bool duplicate = false;
+    for (const auto& b : batch) duplicate = duplicate || b.run_id == points[k].run_id;
+    if (duplicate) continue;
+    batch.push_back({batch.size(), points[k].alpha, points[k].coarse_mass_fraction,
+                     points[k].run_id, provenance::describe(points[k].manifest)});
+  }
+  return provenance::make_batch(store, "sweep", std::move(batch));
+}
+
+int sweep(const SweepOptions& o) {
+  if (o.status + o.gather + o.slurm.slurm > 1)
+    throw std::invalid_argument("--slurm, --status and --gather are separate steps: give one");
+  if (o.status && o.manifest.empty()) {
+    const storage::RunStore store = open_store(o.store);
+    return print_batch_status(store, provenance::list_batches(store));
+  }
+  const auto points = planned_points(o);
+  storage::RunStore store = open_store(o.store);
+  if (o.status) return print_batch_status(store, {sweep_batch(store, points)});
+  if (o.slurm.slurm) return submit_batch(store, sweep_batch(store, points), o.slurm.request);
+  if (o.gather) {
+    std::vector<provenance::SweepRow> rows;
+    for (const auto& p : points) {
+      provenance::SweepRow row;
+      row.alpha = p.alpha;
+      row.coarse_mass_fraction = p.coarse_mass_fraction;
+      row.run_id = p.run_id;
+      provenance::read_results(store, row);
+      rows.push_back(std::move(row));
+    }
+    return report(store, rows, o) == 0 ? 0 : 1;
+  }
+
+  provenance::SweepOptions options;
+  options.executable = std::filesystem::read_symlink("/proc/self/exe");
+  options.jobs = o.jobs;
+  // Children share the cores: unless told, each gets its share of them.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  options.threads =
+      o.threads > 0
+          ? o.threads
+          : static_cast<int>(std::max<std::size_t>(1, cores / std::max<std::size_t>(1, o.jobs)));
+  options.notice = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  const auto rows = provenance::run_sweep(store, points, options);
+  const int failures = report(store, rows, o);
   for (const auto& r : rows)
     if (!r.log_tail.empty())
       std::fprintf(stderr, "run %s (alpha=%s, f_c=%s) failed; the end of its output:\n%s",
@@ -104,18 +164,23 @@ int sweep(const SweepOptions& o) {
 void register_sweep(CLI::App& app) {
   auto* cmd = app.add_subcommand("sweep", "Run a manifest over a grid of alpha and f_c values");
   auto o = std::make_shared<SweepOptions>();
-  cmd->add_option("manifest", o->manifest, "Manifest (TOML) the points start from")->required();
-  cmd->add_option("--alpha", o->alpha, "Values of particles.alpha: 2,4 or START:STOP:STEP")
-      ->required();
+  cmd->add_option("manifest", o->manifest,
+                  "Manifest (TOML) the points start from (required but with --status)");
+  cmd->add_option("--alpha", o->alpha, "Values of particles.alpha: 2,4 or START:STOP:STEP");
   cmd->add_option("--fc", o->fc,
-                  "Values of particles.coarse_mass_fraction: 0.3,0.5 or START:STOP:STEP")
-      ->required();
+                  "Values of particles.coarse_mass_fraction: 0.3,0.5 or START:STOP:STEP");
   cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads,
                   "OpenMP threads per run (default: the cores divided by --jobs)");
   cmd->add_option("-o,--plot", o->plot,
                   "Figure of the sweep (default: STORE/plots/sweep-<points>.png)");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the figure");
+  add_slurm_options(cmd, o->slurm);
+  cmd->add_flag("--status", o->status,
+                "State of the sweep's points in the store and in Slurm (every Slurm batch of "
+                "the store without a manifest)");
+  cmd->add_flag("--gather", o->gather,
+                "Table and figure of a sweep run elsewhere (--slurm), from the store");
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(sweep(*o)); });
 }

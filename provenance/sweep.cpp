@@ -197,17 +197,19 @@ std::vector<SweepRow> run_sweep(const storage::RunStore& store,
                (code == 0 ? " done" : " failed with exit status " + std::to_string(code)));
       });
 
-  for (auto& row : rows) {
-    if (!store.has_run(row.run_id)) continue;
-    row.finished = store.status(row.run_id).finished;
-    if (!row.finished) continue;
-    storage::ReadOptions ro;
-    ro.profiles_from_step = std::numeric_limits<std::uint64_t>::max();  // series and summary
-    const auto data = storage::read_profiles(store.profiles_path(row.run_id), ro);
-    if (!data.profiles.empty()) row.segregation_final = data.profiles.back().segregation.index;
-    if (data.summary) row.flow_height = data.summary->flow_height;
-  }
+  for (auto& row : rows) read_results(store, row);
   return rows;
+}
+
+void read_results(const storage::RunStore& store, SweepRow& row) {
+  if (!store.has_run(row.run_id)) return;
+  row.finished = store.status(row.run_id).finished;
+  if (!row.finished) return;
+  storage::ReadOptions ro;
+  ro.profiles_from_step = std::numeric_limits<std::uint64_t>::max();  // series and summary
+  const auto data = storage::read_profiles(store.profiles_path(row.run_id), ro);
+  if (!data.profiles.empty()) row.segregation_final = data.profiles.back().segregation.index;
+  if (data.summary) row.flow_height = data.summary->flow_height;
 }
 
 }  // namespace chute::provenance

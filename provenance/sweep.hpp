@@ -1,8 +1,8 @@
 // Parameter sweeps over alpha and f_c (`chute sweep`): one run per point, executed as
 // `chute run` child processes (child_processes.hpp), with points already finished in the
 // store skipped and unfinished ones resumed, so repeating a sweep completes it and then
-// does nothing. For clusters the design's answer is a Slurm job array over the same
-// point manifests; this is the one-machine version.
+// does nothing. On a cluster the same points go to Slurm as a job array instead
+// (slurm_batch.hpp, `chute sweep --slurm`); read_results() gathers them afterwards.
 //
 // A point's manifest is the sweep manifest's TOML with particles.alpha and
 // particles.coarse_mass_fraction replaced, read again from the top, so a preset whose box
@@ -66,6 +66,10 @@ struct SweepOptions {
 // Runs what is not finished and reports every point.
 std::vector<SweepRow> run_sweep(const storage::RunStore& store,
                                 const std::vector<SweepPoint>& points, const SweepOptions& options);
+
+// Fills row.finished and, for a finished run, its results from the store (a sweep run
+// elsewhere, e.g. on Slurm, is gathered this way).
+void read_results(const storage::RunStore& store, SweepRow& row);
 
 const char* outcome_name(PointOutcome o);
 

@@ -1,0 +1,138 @@
+// The Slurm batch folder and job script (provenance/slurm_batch.hpp), without a cluster:
+// array lists, the script's options and its shell syntax, the files a batch leaves in the
+// store and how they read back, and requests refused before anything is written.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "provenance/slurm_batch.hpp"
+#include "support/cli_runner.hpp"
+#include "support/storage_fixtures.hpp"
+
+using namespace chute;
+using namespace std::chrono_literals;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+provenance::Batch two_points(const storage::RunStore& store) {
+  return provenance::make_batch(store, "sweep",
+                                {{0, 2.0, 0.1, std::string(64, 'a'), "[particles]\nalpha = 2.0\n"},
+                                 {1, 4.0, 0.9, std::string(64, 'b'), "[particles]\nalpha = 4.0\n"}});
+}
+
+}  // namespace
+
+TEST_CASE("array lists compress runs of indices and read back", "[slurm_batch]") {
+  using provenance::array_list;
+  using provenance::parse_array_list;
+  CHECK(array_list({0, 1, 2, 3}) == "0-3");
+  CHECK(array_list({5, 0, 2, 3, 9, 2}) == "0,2-3,5,9");
+  CHECK(parse_array_list("0,2-3,5,9") == std::vector<std::size_t>{0, 2, 3, 5, 9});
+  CHECK(parse_array_list("0-3%2") == std::vector<std::size_t>{0, 1, 2, 3});
+  CHECK_THROWS_WITH(parse_array_list("1-x"), Contains("not an array index"));
+  CHECK_THROWS_WITH(parse_array_list("5-2"), Contains("bad range"));
+}
+
+TEST_CASE("the job script asks Slurm for the signal, requeue and resources, and is valid bash",
+          "[slurm_batch]") {
+  test::ScratchDir dir;
+  const storage::RunStore store(dir.path() / "store");
+  const auto batch = two_points(store);
+  CHECK(batch.name.rfind("sweep-", 0) == 0);
+  CHECK(batch.name.size() == 6 + 12);
+  CHECK(batch.directory == fs::absolute(store.root()) / "slurm" / batch.name);
+
+  provenance::SlurmRequest r;
+  r.partition = "long";
+  r.time = "2-00:00:00";
+  r.cpus_per_task = 8;
+  r.stop_before_s = 300;
+  r.sbatch_args = {"--mem=8G", "--account=granular"};
+  const std::string s = provenance::job_script(batch, r, "/opt/chute/bin/chute", store.root());
+  for (const char* line :
+       {"#SBATCH --signal=B:TERM@300\n", "#SBATCH --requeue\n", "#SBATCH --partition=long\n",
+        "#SBATCH --time=2-00:00:00\n", "#SBATCH --cpus-per-task=8\n", "#SBATCH --ntasks=1\n",
+        "#SBATCH --mem=8G\n", "#SBATCH --account=granular\n", "#SBATCH --open-mode=append\n",
+        "chute='/opt/chute/bin/chute'\n", "scontrol requeue"})
+    CHECK_THAT(s, Contains(line));
+  CHECK_THAT(s, Contains("#SBATCH --output=" + batch.directory.string() + "/logs/%A_%a.out"));
+  CHECK_THAT(s, Contains("  0) run=" + std::string(64, 'a')));
+  CHECK_THAT(s, Contains("  1) run=" + std::string(64, 'b')));
+  CHECK_THAT(s, Contains("--continue --expect-id \"$run\""));
+  // Every #SBATCH line comes before the first command, or sbatch ignores it.
+  CHECK(s.rfind("#SBATCH") < s.find("\nset -u"));
+
+  provenance::write_batch(batch, s);
+  const auto syntax = test::run_command({"/bin/bash", "-n", (batch.directory / "job.sh").string()},
+                                        std::chrono::milliseconds(10s));
+  INFO(syntax.describe());
+  CHECK(syntax.exit_code == 0);
+  CHECK((fs::status(batch.directory / "job.sh").permissions() & fs::perms::owner_exec) !=
+        fs::perms::none);
+  CHECK(test::read_file(batch.directory / "points" / "1.toml") == "[particles]\nalpha = 4.0\n");
+
+  // Run as a task outside Slurm, it says what it needs.
+  const auto outside = test::run_command({"/bin/bash", (batch.directory / "job.sh").string()},
+                                         std::chrono::milliseconds(10s));
+  CHECK(outside.exit_code != 0);
+  CHECK_THAT(outside.err, Contains("Slurm array task"));
+}
+
+TEST_CASE("a batch reads back from the store with its submissions", "[slurm_batch]") {
+  test::ScratchDir dir;
+  const storage::RunStore store(dir.path() / "store");
+  CHECK(provenance::list_batches(store).empty());
+  const auto batch = two_points(store);
+  provenance::write_batch(batch, provenance::job_script(batch, {}, "/bin/chute", store.root()));
+  provenance::record_submission(batch, {"17", {0, 1}});
+  provenance::record_submission(batch, {"9", {1}});
+  provenance::record_submission(batch, {"123", {1}});
+  CHECK_THROWS_WITH(provenance::record_submission(batch, {"12;x", {0}}), Contains("not a job id"));
+
+  const auto batches = provenance::list_batches(store);
+  REQUIRE(batches.size() == 1);
+  CHECK(batches[0].name == batch.name);
+  REQUIRE(batches[0].points.size() == 2);
+  CHECK(batches[0].points[1].index == 1);
+  CHECK(batches[0].points[1].alpha == 4.0);
+  CHECK(batches[0].points[1].coarse_mass_fraction == 0.9);
+  CHECK(batches[0].points[1].run_id == std::string(64, 'b'));
+  const auto subs = provenance::read_submissions(batches[0]);
+  REQUIRE(subs.size() == 3);
+  // In submission (job id) order, so the latest submission of a point is the last one.
+  CHECK(subs[0].job_id == "9");
+  CHECK(subs[1].job_id == "17");
+  CHECK(subs[1].tasks == std::vector<std::size_t>{0, 1});
+  CHECK(subs[2].job_id == "123");
+
+  // A damaged points file is named.
+  test::overwrite_file(batch.directory / "points.tsv", "0\t2\tnot-a-run\n");
+  CHECK_THROWS_WITH(provenance::list_batches(store), Contains("points.tsv:1"));
+}
+
+TEST_CASE("requests Chute cannot honour are refused before anything is written", "[slurm_batch]") {
+  test::ScratchDir dir;
+  const storage::RunStore store(dir.path() / "store");
+  const auto batch = two_points(store);
+  provenance::SlurmRequest r;
+  r.ntasks = 4;
+  CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
+                    Contains("--ntasks 4") && Contains("MPI"));
+  r = {};
+  r.time = "1:00\n#SBATCH --exclusive";
+  CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
+                    Contains("--time must not contain a line break"));
+  r = {};
+  r.sbatch_args = {"mem=4G"};
+  CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
+                    Contains("expected one sbatch option"));
+  CHECK_FALSE(fs::exists(store.root()));
+}
+
+TEST_CASE("paths are quoted for the shell", "[slurm_batch]") {
+  CHECK(provenance::shell_quote("/a b/c") == "'/a b/c'");
+  CHECK(provenance::shell_quote("it's") == "'it'\\''s'");
+}
