@@ -9,5 +9,9 @@ target_compile_definitions(chute_tests PRIVATE
   CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHUTE_BINARY="$<TARGET_FILE:chute>")
 # The [e2e] tests run the chute binary: build it whenever the tests are built.
 add_dependencies(chute_tests chute)
-catch_discover_tests(chute_tests TEST_SPEC "~[slow]" TEST_PREFIX "unit: ")
+catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]" TEST_PREFIX "unit: ")
 add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
+# The [slurm] tests share one test cluster (tests/slurm/cluster.sh) in one process, and
+# time limits are wall-clock: alone, so no other test takes their cores.
+add_test(NAME "slurm: sweeps and long runs on a one-node cluster" COMMAND chute_tests "[slurm]")
+set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERTIES RUN_SERIAL TRUE)
