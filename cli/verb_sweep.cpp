@@ -125,7 +125,13 @@ int sweep(const SweepOptions& o) {
   const auto points = planned_points(o);
   storage::RunStore store = open_store(o.store);
   if (o.status) return print_batch_status(store, {sweep_batch(store, points)});
-  if (o.slurm.slurm) return submit_batch(store, sweep_batch(store, points), o.slurm.request);
+  if (o.slurm.slurm) {
+    if (o.jobs != 1 || o.threads != 0)
+      throw std::invalid_argument(
+          "--jobs and --threads are for a sweep run here; on Slurm every point is its own task "
+          "and --cpus-per-task sets its threads");
+    return submit_batch(store, sweep_batch(store, points), o.slurm.request);
+  }
   if (o.gather) {
     std::vector<provenance::SweepRow> rows;
     for (const auto& p : points) {

@@ -51,12 +51,12 @@ void add_slurm_options(CLI::App* cmd, SlurmCliOptions& o) {
 
 int submit_batch(const storage::RunStore& store, const provenance::Batch& batch,
                  const provenance::SlurmRequest& request) {
-  if (const std::string missing = provenance::slurm_missing(); !missing.empty())
-    throw std::runtime_error("--slurm needs the Slurm commands, but " + missing +
-                             " is not in PATH");
   const auto chute = std::filesystem::read_symlink("/proc/self/exe");
   // Everything is checked before the store is touched.
   const std::string script = provenance::job_script(batch, request, chute, store.root());
+  if (const std::string missing = provenance::slurm_missing(); !missing.empty())
+    throw std::runtime_error("--slurm needs the Slurm commands, but " + missing +
+                             " is not in PATH");
   const auto before = provenance::batch_status(store, batch);
   std::vector<std::size_t> tasks;
   for (const auto& s : before)

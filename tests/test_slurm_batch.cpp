@@ -136,3 +136,28 @@ TEST_CASE("paths are quoted for the shell", "[slurm_batch]") {
   CHECK(provenance::shell_quote("/a b/c") == "'/a b/c'");
   CHECK(provenance::shell_quote("it's") == "'it'\\''s'");
 }
+
+TEST_CASE("chute refuses --slurm requests it cannot honour and leaves no store behind",
+          "[slurm_batch][e2e]") {
+  test::ScratchDir dir;
+  const fs::path store = dir.path() / "store";
+  const std::string m = (fs::path(CHUTE_SOURCE_DIR) / "tests" / "manifests" / "wf_flow.toml").string();
+  auto refused = [&](std::vector<std::string> args, const std::string& message) {
+    args.insert(args.begin(), CHUTE_BINARY);
+    args.insert(args.end(), {"--store", store.string()});
+    const auto r = test::run_command(args, std::chrono::milliseconds(60s));
+    INFO(r.describe());
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, Contains(message));
+    CHECK_FALSE(fs::exists(store));
+  };
+  refused({"run", m, "--slurm", "--ntasks", "2"}, "--ntasks 2");
+  refused({"run", m, "--slurm", "--steps", "10"}, "--steps");
+  refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3,0.5", "--slurm", "--jobs", "2"},
+          "--cpus-per-task sets its threads");
+  refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3", "--slurm", "--sbatch-arg", "mem=1G"},
+          "expected one sbatch option");
+  refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3", "--slurm", "--status"},
+          "separate steps");
+  refused({"sweep", "--gather"}, "needs a manifest, --alpha and --fc");
+}
