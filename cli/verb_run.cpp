@@ -38,9 +38,10 @@ int submit(const RunOptions& o, const provenance::Manifest& m) {
                                 ": initial.lammps_data: --slurm sends the manifest alone, not its "
                                 "data file; run it here, or on the cluster with `chute run`");
   if (o.steps >= 0 || o.continue_existing || !o.expect_id.empty() || o.threads > 0)
-    throw std::invalid_argument("--slurm runs the whole duration with --cpus-per-task threads; "
-                                "--steps, --continue, --expect-id and --threads are for a run "
-                                "here");
+    throw std::invalid_argument(
+        "--slurm runs the whole duration with --cpus-per-task threads; "
+        "--steps, --continue, --expect-id and --threads are for a run "
+        "here");
   const storage::RunStore store = open_store(o.store);
   const std::string id = provenance::manifest_run_id(m);
   provenance::Batch batch = provenance::make_batch(

@@ -19,12 +19,12 @@ void print_points(const std::vector<provenance::PointStatus>& points) {
   std::printf("%8s %8s  %-12s  %-13s %-14s %-24s %s\n", "alpha", "f_c", "run", "state", "task",
               "scheduler", "detail");
   for (const auto& s : points)
-    std::printf("%8s %8s  %-12s  %-13s %-14s %-24s %s\n",
-                provenance::format_float(s.point.alpha).c_str(),
-                provenance::format_float(s.point.coarse_mass_fraction).c_str(),
-                s.point.run_id.substr(0, 12).c_str(), s.state.c_str(), s.task.empty() ? "-" : s.task.c_str(),
-                s.scheduler.empty() ? "-" : s.scheduler.c_str(),
-                s.detail.empty() ? "-" : s.detail.c_str());
+    std::printf(
+        "%8s %8s  %-12s  %-13s %-14s %-24s %s\n", provenance::format_float(s.point.alpha).c_str(),
+        provenance::format_float(s.point.coarse_mass_fraction).c_str(),
+        s.point.run_id.substr(0, 12).c_str(), s.state.c_str(),
+        s.task.empty() ? "-" : s.task.c_str(), s.scheduler.empty() ? "-" : s.scheduler.c_str(),
+        s.detail.empty() ? "-" : s.detail.c_str());
 }
 
 }  // namespace

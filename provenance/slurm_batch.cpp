@@ -274,8 +274,8 @@ void record_submission(const Batch& batch, const Submission& submission) {
   if (submission.job_id.empty() ||
       submission.job_id.find_first_not_of("0123456789") != std::string::npos)
     throw std::runtime_error("sbatch answered \"" + submission.job_id + "\", not a job id");
-  write_atomically(batch.directory / "jobs" / submission.job_id, array_list(submission.tasks) + "\n",
-                   0644);
+  write_atomically(batch.directory / "jobs" / submission.job_id,
+                   array_list(submission.tasks) + "\n", 0644);
 }
 
 }  // namespace chute::provenance

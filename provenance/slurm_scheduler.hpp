@@ -17,7 +17,8 @@ std::string slurm_missing();
 
 // Submits `script` as a job array of these task ids; returns the job id. std::runtime_error
 // with sbatch's own message if it refuses.
-std::string submit_array(const std::filesystem::path& script, const std::vector<std::size_t>& tasks);
+std::string submit_array(const std::filesystem::path& script,
+                         const std::vector<std::size_t>& tasks);
 
 struct TaskState {
   std::string job_id;  // the array's job id

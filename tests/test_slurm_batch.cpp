@@ -18,9 +18,10 @@ namespace fs = std::filesystem;
 namespace {
 
 provenance::Batch two_points(const storage::RunStore& store) {
-  return provenance::make_batch(store, "sweep",
-                                {{0, 2.0, 0.1, std::string(64, 'a'), "[particles]\nalpha = 2.0\n"},
-                                 {1, 4.0, 0.9, std::string(64, 'b'), "[particles]\nalpha = 4.0\n"}});
+  return provenance::make_batch(
+      store, "sweep",
+      {{0, 2.0, 0.1, std::string(64, 'a'), "[particles]\nalpha = 2.0\n"},
+       {1, 4.0, 0.9, std::string(64, 'b'), "[particles]\nalpha = 4.0\n"}});
 }
 
 }  // namespace
@@ -141,7 +142,8 @@ TEST_CASE("chute refuses --slurm requests it cannot honour and leaves no store b
           "[slurm_batch][e2e]") {
   test::ScratchDir dir;
   const fs::path store = dir.path() / "store";
-  const std::string m = (fs::path(CHUTE_SOURCE_DIR) / "tests" / "manifests" / "wf_flow.toml").string();
+  const std::string m =
+      (fs::path(CHUTE_SOURCE_DIR) / "tests" / "manifests" / "wf_flow.toml").string();
   auto refused = [&](std::vector<std::string> args, const std::string& message) {
     args.insert(args.begin(), CHUTE_BINARY);
     args.insert(args.end(), {"--store", store.string()});
@@ -157,7 +159,6 @@ TEST_CASE("chute refuses --slurm requests it cannot honour and leaves no store b
           "--cpus-per-task sets its threads");
   refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3", "--slurm", "--sbatch-arg", "mem=1G"},
           "expected one sbatch option");
-  refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3", "--slurm", "--status"},
-          "separate steps");
+  refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3", "--slurm", "--status"}, "separate steps");
   refused({"sweep", "--gather"}, "needs a manifest, --alpha and --fc");
 }

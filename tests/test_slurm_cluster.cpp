@@ -72,8 +72,8 @@ class Cluster {
 
   ~Cluster() {
     if (dir_.empty()) return;
-    provenance::run_captured({"bash", source("tests/slurm/cluster.sh").string(), "stop",
-                              (dir_ / "cluster").string()});
+    provenance::run_captured(
+        {"bash", source("tests/slurm/cluster.sh").string(), "stop", (dir_ / "cluster").string()});
     std::error_code ec;
     fs::remove_all(dir_, ec);
   }
@@ -88,8 +88,8 @@ class Cluster {
     }
     dir_ = pattern;
     const auto started = std::chrono::steady_clock::now();
-    const auto r = provenance::run_captured({"bash", source("tests/slurm/cluster.sh").string(),
-                                             "start", (dir_ / "cluster").string()});
+    const auto r = provenance::run_captured(
+        {"bash", source("tests/slurm/cluster.sh").string(), "start", (dir_ / "cluster").string()});
     if (r.status != 0) {
       why_ = "cluster.sh start exited " + std::to_string(r.status) + ": " + r.err + r.out;
       return;
@@ -171,15 +171,15 @@ std::size_t count_stops(const storage::RunStore& store, const std::string& id) {
 
 }  // namespace
 
-TEST_CASE("slurm: a 2 x 2 sweep of tiny points is submitted, completed and gathered",
-          "[slurm]") {
+TEST_CASE("slurm: a 2 x 2 sweep of tiny points is submitted, completed and gathered", "[slurm]") {
   if (!have_cluster()) return;
   test::ScratchDir dir;
   const fs::path store_dir = dir.path() / "store";
-  const std::vector<std::string> sweep = {"sweep",   source("tests/manifests/wf_flow.toml").string(),
-                                          "--alpha", "1.5,2",
-                                          "--fc",    "0.3,0.5",
-                                          "--store", store_dir.string()};
+  const std::vector<std::string> sweep = {
+      "sweep",   source("tests/manifests/wf_flow.toml").string(),
+      "--alpha", "1.5,2",
+      "--fc",    "0.3,0.5",
+      "--store", store_dir.string()};
   auto with = [&](std::vector<std::string> extra) {
     auto a = sweep;
     a.insert(a.end(), extra.begin(), extra.end());
@@ -222,16 +222,17 @@ TEST_CASE("slurm: a 2 x 2 sweep of tiny points is submitted, completed and gathe
   CHECK(provenance::read_submissions(batch).size() == 1);
 }
 
-TEST_CASE("slurm: a run longer than its time limit stops with SIGTERM, requeues and ends at the "
-          "uninterrupted digest",
-          "[slurm]") {
+TEST_CASE(
+    "slurm: a run longer than its time limit stops with SIGTERM, requeues and ends at the "
+    "uninterrupted digest",
+    "[slurm]") {
   if (!have_cluster()) return;
   test::ScratchDir dir;
   const std::string manifest = source("tests/manifests/slurm_long.toml").string();
   // The uninterrupted reference, here, while the cluster runs the pieces.
   auto reference = std::async(std::launch::async, [&] {
-    return run_chute({"run", manifest, "--store", (dir.path() / "reference").string(), "--threads",
-                  "1"});
+    return run_chute(
+        {"run", manifest, "--store", (dir.path() / "reference").string(), "--threads", "1"});
   });
   const fs::path store_dir = dir.path() / "store";
   // SIGTERM once a second of the minute has passed: the first time-limit check after that.
@@ -293,10 +294,11 @@ TEST_CASE("slurm: a cancelled task stops with a checkpoint and a resubmission co
   if (!have_cluster()) return;
   test::ScratchDir dir;
   const fs::path store_dir = dir.path() / "store";
-  const std::vector<std::string> sweep = {"sweep",   source("tests/manifests/slurm_cancel.toml").string(),
-                                          "--alpha", "2",
-                                          "--fc",    "0.5",
-                                          "--store", store_dir.string()};
+  const std::vector<std::string> sweep = {
+      "sweep",   source("tests/manifests/slurm_cancel.toml").string(),
+      "--alpha", "2",
+      "--fc",    "0.5",
+      "--store", store_dir.string()};
   auto with = [&](std::vector<std::string> extra) {
     auto a = sweep;
     a.insert(a.end(), extra.begin(), extra.end());
@@ -309,13 +311,12 @@ TEST_CASE("slurm: a cancelled task stops with a checkpoint and a resubmission co
   // The uninterrupted reference from the point's own manifest, while the task runs.
   auto reference = std::async(std::launch::async, [&] {
     return run_chute({"run", (batch.directory / "points" / "0.toml").string(), "--store",
-                  (dir.path() / "reference").string(), "--threads", "1"});
+                      (dir.path() / "reference").string(), "--threads", "1"});
   });
 
   // Once it flows (a checkpoint after the first), cancel the task.
-  wait_for(
-      [&] { return store.has_run(id) && store.status(id).checkpoints.size() >= 2; }, 300s,
-      [&] { return status_text(store, batch); });
+  wait_for([&] { return store.has_run(id) && store.status(id).checkpoints.size() >= 2; }, 300s,
+           [&] { return status_text(store, batch); });
   const std::string task = provenance::batch_status(store, batch)[0].task;
   REQUIRE(provenance::run_captured({"scancel", task}).status == 0);
   wait_for([&] { return !provenance::batch_status(store, batch)[0].active; }, 120s,

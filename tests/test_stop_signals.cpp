@@ -67,8 +67,8 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> args = {CHUTE_BINARY, "run", manifest().string(), "--store",
-                                   store.string(), "--threads", "1"};
+  std::vector<std::string> args = {
+      CHUTE_BINARY, "run", manifest().string(), "--store", store.string(), "--threads", "1"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -109,15 +109,15 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
 
 }  // namespace
 
-TEST_CASE("e2e: SIGTERM and SIGINT stop a run with a checkpoint and resume completes it bit-exactly",
-          "[e2e][signals]") {
+TEST_CASE(
+    "e2e: SIGTERM and SIGINT stop a run with a checkpoint and resume completes it bit-exactly",
+    "[e2e][signals]") {
   test::ScratchDir dir;
   const fs::path ref_store = dir.path() / "reference";
   const auto ref = run_chute({"run", manifest().string(), "--store", ref_store.string()});
   const std::string ref_digest = digest_of(ref);
   const std::string id = storage::RunStore(ref_store).list_runs().at(0);
-  const std::string ref_profiles =
-      test::read_file(storage::RunStore(ref_store).profiles_path(id));
+  const std::string ref_profiles = test::read_file(storage::RunStore(ref_store).profiles_path(id));
 
   for (const int sig : {SIGTERM, SIGINT}) {
     DYNAMIC_SECTION("signal " << sig) {
@@ -125,12 +125,11 @@ TEST_CASE("e2e: SIGTERM and SIGINT stop a run with a checkpoint and resume compl
       // 50 ms after the flow's first checkpoint: some chunks of steps into the flow, well
       // before its second checkpoint (3333 steps later) even on a fast core.
       std::optional<std::chrono::steady_clock::time_point> flowing;
-      const Signalled s =
-          run_and_signal(store, dir.path(), sig, [&](const storage::RunStatus& st) {
-            if (st.checkpoints.empty()) return false;
-            if (!flowing) flowing = std::chrono::steady_clock::now();
-            return std::chrono::steady_clock::now() - *flowing > 50ms;
-          });
+      const Signalled s = run_and_signal(store, dir.path(), sig, [&](const storage::RunStatus& st) {
+        if (st.checkpoints.empty()) return false;
+        if (!flowing) flowing = std::chrono::steady_clock::now();
+        return std::chrono::steady_clock::now() - *flowing > 50ms;
+      });
       INFO(s.out << s.err);
       CHECK(s.signal == 0);  // it exited on its own, not by the signal
       REQUIRE(s.exit_code == 128 + sig);
@@ -153,9 +152,9 @@ TEST_CASE("e2e: SIGTERM and SIGINT stop a run with a checkpoint and resume compl
       CHECK(storage::event_kind(events.back().body) == "stopped");
 
       CHECK_THAT(run_chute({"ls", "--store", store.string()}).out, Contains("stopped"));
-      CHECK_THAT(run_chute({"log", id, "--store", store.string()}).out,
-                 Contains("stopped  step " + std::to_string(st.stop->step) + "  reason \"" +
-                          name + "\""));
+      CHECK_THAT(
+          run_chute({"log", id, "--store", store.string()}).out,
+          Contains("stopped  step " + std::to_string(st.stop->step) + "  reason \"" + name + "\""));
 
       const auto resumed = run_chute({"resume", id, "--store", store.string()});
       CHECK(resumed.exit_code == 0);
@@ -175,8 +174,8 @@ TEST_CASE("e2e: SIGTERM while settling stops without a checkpoint and resume sta
 
   const fs::path store = dir.path() / "store";
   // As soon as the run exists: it is building its pile or settling.
-  const Signalled s = run_and_signal(store, dir.path(), SIGTERM,
-                                     [](const storage::RunStatus&) { return true; });
+  const Signalled s =
+      run_and_signal(store, dir.path(), SIGTERM, [](const storage::RunStatus&) { return true; });
   INFO(s.out << s.err);
   REQUIRE(s.exit_code == 143);
   const storage::RunStore rs(store);
