@@ -199,7 +199,8 @@ TEST_CASE("slurm: a 2 x 2 sweep of tiny points is submitted, completed and gathe
 
   wait_for([&] { return all_finished(store, batch); }, 300s,
            [&] { return status_text(store, batch); });
-  // Four tasks wrote into one store at once (two cores, one each): nothing lost or damaged.
+  // Four tasks wrote into one store at once (the test node offers four CPUs): nothing lost
+  // or damaged.
   REQUIRE(store.list_runs().size() == 4);
   require_intact(store);
 

@@ -66,7 +66,10 @@ start() {
   slurmd_port=$(free_port)
   while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port=$(free_port); done
   local cpus memory
+  # At least four CPUs, more than a small machine has (config_overrides lets slurmd accept
+  # that), so the four tasks of a 2 x 2 sweep write into their store at the same time.
   cpus=$(nproc)
+  [ "$cpus" -ge 4 ] || cpus=4
   memory=$(($(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 / 2))
   cat >"$T/slurm.conf" <<CONF
 # Written by tests/slurm/cluster.sh for a test cluster in $T.
@@ -95,6 +98,7 @@ JobCompType=jobcomp/none
 AccountingStorageType=accounting_storage/none
 # A test job that is cancelled or hits its limit is killed 5 s after its SIGTERM.
 KillWait=5
+SlurmdParameters=config_overrides
 MinJobAge=600
 NodeName=$host CPUs=$cpus RealMemory=$memory State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
