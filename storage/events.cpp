@@ -79,6 +79,11 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setOutputFile(ptr(r.output_file));
                    b.setSha256(ptr(r.sha256));
                  },
+                 [&](const Stopped& r) {
+                   auto b = e.initStopped();
+                   b.setReason(ptr(r.reason));
+                   b.setStep(r.step);
+                 },
              },
              event.body);
 }
@@ -122,6 +127,10 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
       return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile()),
                     text(r.getSha256())};
     }
+    case W::STOPPED: {
+      auto r = e.getStopped();
+      return Stopped{text(r.getReason()), r.getStep()};
+    }
   }
   throw CorruptDataError(std::string(source) + ": unknown record kind " +
                          std::to_string(static_cast<unsigned>(e.which())) +
@@ -140,6 +149,7 @@ std::string_view event_kind(const EventBody& body) {
                         [](const Failed&) { return std::string_view("failed"); },
                         [](const Forked&) { return std::string_view("forked"); },
                         [](const Sliced&) { return std::string_view("sliced"); },
+                        [](const Stopped&) { return std::string_view("stopped"); },
                     },
                     body);
 }
