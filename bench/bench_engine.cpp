@@ -3,6 +3,7 @@
 //   bench_engine --data state.data [--steps N] [--threads 1,2]      time a given state
 //   bench_engine --alpha 2 --fc 0.5 --length 40 --width 40 --height 20 --tile 4x4
 //                [--settle T] [--flow N] [-o DIR] ...                build one first
+//   --phases: also print the seconds spent in each phase of the step (PHASES line)
 //
 // The model is the paper's (contact defaults, dt 5e-5, 22 degrees) unless overridden; it
 // must match the in.chute the state is run with in LAMMPS (bench/engine_vs_lammps.sh).
@@ -57,6 +58,7 @@ struct Options {
   std::uint64_t flow = 1000;  // tilted steps before the start is taken
   std::string out_dir;        // write the start as state.data + in.chute here
   bool prepare_only = false;  // build and write, time nothing
+  bool phases = false;        // also print seconds per phase (a clock read per phase)
 };
 
 [[noreturn]] void usage(const char* why) {
@@ -117,6 +119,8 @@ Options parse(int argc, char** argv) {
       o.out_dir = value();
     else if (a == "--prepare-only")
       o.prepare_only = true;
+    else if (a == "--phases")
+      o.phases = true;
     else if (a == "--threads") {
       o.threads.clear();
       std::stringstream list(value());
@@ -240,6 +244,7 @@ int main(int argc, char** argv) {
       omp_set_num_threads(t);
       core::Simulation sim(start, params(o, true));
       sim.evaluate_forces();  // as LAMMPS's setup, outside the timed loop as there
+      sim.time_phases(o.phases);
       const auto t0 = std::chrono::steady_clock::now();
       const std::clock_t c0 = std::clock();
       sim.advance(o.steps);
@@ -252,10 +257,16 @@ int main(int argc, char** argv) {
       const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / s;
       std::printf(
           "RESULT threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
-          "neighbor_builds=%llu touching=%zu digest=%s%s\n",
+          "neighbor_builds=%llu candidates=%zu touching=%zu digest=%s%s\n",
           t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
-          static_cast<unsigned long long>(sim.stats().neighbor_builds), sim.stats().touching_pairs,
-          core::to_hex(d).substr(0, 16).c_str(), same ? "" : " DIFFERS");
+          static_cast<unsigned long long>(sim.stats().neighbor_builds), sim.stats().candidate_pairs,
+          sim.stats().touching_pairs, core::to_hex(d).substr(0, 16).c_str(),
+          same ? "" : " DIFFERS");
+      if (o.phases) {
+        const auto& ph = sim.stats().phase_seconds;
+        std::printf("PHASES threads=%d integrate=%.3f neighbor=%.3f pairs=%.3f gather=%.3f\n", t,
+                    ph.integrate, ph.neighbor, ph.pairs, ph.gather);
+      }
       std::fflush(stdout);
       if (!same) return 1;
     }
