@@ -8,14 +8,21 @@ Reads the run's HDF5 profile file (layout: storage/profiles_h5.hpp) and writes P
                           phi_c(z) at the start of flow
   phi.png                 packing density phi(z), phi0 marked
   vx.png                  flow speed v_x(z) with the least-squares Bagnold profile
-  shear_rate.png          dv_x/dz over z <= 0.9 H with the Bagnold shear rate
-  velocity_variance.png   fine and coarse <dv^2>(z) over z <= 0.8 H
+  shear_rate.png          dv_x/dz over the flowing layer up to 0.9 H, with Bagnold's
+  velocity_variance.png   fine and coarse <dv^2>(z) over the flowing layer up to 0.8 H
   segregation_index.png   2 (COM_c - COM_f) / H vs t, and normalized by its start value
-  kinetic_energy.png      kinetic energy vs t with the detected bursts, and H(t)
+  kinetic_energy.png      kinetic energy and H vs t: the bursts, the averaging window
+                          shaded, the steady-state fit drawn over it
   rdf.png                 g_cc vs r / ((1 + alpha) d), if the run stored one
 and prints each path. Profiles are the run's time average (/summary); for a run still in
 progress (no summary yet) the average is recomputed here the same way over the final
-window of the samples written so far, and the Bagnold fit with it.
+window of the samples written so far, and the Bagnold fit and steady-state test with it.
+A window that is not steady says so in the title of every averaged profile.
+
+The base layer (below the lowest bin where phi reaches 0.35: the mobile particles between
+the frozen base spheres) is left out of the derivative and variance profiles and marked
+grey: there phi is small, so dv_x/dz and the variances there are noise that would set the
+axis range and squash the flowing layer's profile into a line.
 """
 import argparse
 import math
@@ -62,6 +69,36 @@ def flow_height(phi, edges, threshold=0.35):
     return float(edges[dense[-1] + 1]) if len(dense) else float("nan")
 
 
+def base_top(phi, z, threshold=0.35):
+    """Lower edge of the flowing layer: the lowest bin centre with phi >= 0.35."""
+    dense = np.nonzero(phi >= threshold)[0]
+    return float(z[dense[0]]) if len(dense) else float(z[0])
+
+
+def trend(t, y, span):
+    """Mirror of experiments::linear_trend: slope, mean, slope * span / mean, samples."""
+    ok = np.isfinite(t) & np.isfinite(y)
+    t, y = t[ok], y[ok]
+    if len(t) < 3 or np.all(t == t[0]):
+        return {"slope": float("nan"), "mean": float(np.mean(y)) if len(y) else float("nan"),
+                "change": float("nan"), "samples": len(t)}
+    tm, ym = t.mean(), y.mean()
+    slope = float(np.sum((t - tm) * (y - ym)) / np.sum((t - tm) ** 2))
+    return {"slope": slope, "mean": float(ym), "change": slope * span / ym, "samples": len(t)}
+
+
+def robust_limits(values, margin=0.08):
+    """x-limits from the 1st to the 99th percentile of the finite values, with a margin."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if not len(v):
+        return None
+    lo, hi = np.percentile(v, [1, 99])
+    lo, hi = min(lo, 0.0), max(hi, 0.0)
+    pad = margin * (hi - lo) if hi > lo else 1.0
+    return lo - pad, hi + pad
+
+
 def bagnold_scale(h, phi0, angle_deg, g=1.0):
     return 2.0 / 3.0 * math.sqrt(phi0 * g * h ** 3 * math.sin(math.radians(angle_deg)))
 
@@ -84,6 +121,7 @@ class Run:
             self.angle = float(a["angle_deg"])
             self.phi0 = float(a["phi0"])
             self.window = float(a["average_window"])
+            self.dt = float(a["dt"])
             self.z = f["grid/z"][()]
             self.edges = f["grid/z_edges"][()]
             self.zv = f["grid/zv"][()]
@@ -104,7 +142,8 @@ class Run:
                 sys.exit(f"chute_plot: {path} holds no profile samples yet")
 
     def _from_summary(self, s):
-        names = ["phi", "phi_c", "phi_c_window", "vx", "shear_rate", "var_fine", "var_coarse"]
+        names = ["phi", "phi_c", "phi_c_window", "vx", "shear_rate", "var_fine", "var_coarse",
+                 "weight_fine", "weight_coarse"]
         self.avg = {k: s[k][()] for k in names}
         self.h = float(s.attrs["flow_height"])
         self.samples = int(s.attrs["samples"])
@@ -120,6 +159,15 @@ class Run:
                                                "peak_energy", "delta_flow_height"]}
         if "rdf" in s:
             self.rdf = {k: s[f"rdf/{k}"][()] for k in ["r", "r_normalized", "g_cc"]}
+        if "steady" in s.attrs:
+            a = s.attrs
+            self.steady = {"steady": bool(a["steady"]), "span": float(a["steady_span"])}
+            for series in ("kinetic_energy", "flow_height"):
+                self.steady[series] = {k: float(a[f"steady_{series}_{k}"])
+                                       for k in ("slope", "mean", "change")}
+                self.steady[series]["tolerance"] = float(a[f"steady_{series}_tolerance"])
+        else:
+            self._steady_here()
 
     def _recompute(self, p):
         """Mirror of experiments::ProfileAccumulator and fit_bagnold for a running file."""
@@ -130,16 +178,18 @@ class Run:
         with np.errstate(invalid="ignore", divide="ignore"):
             phi_c = p["phi_coarse"][keep].sum(axis=0) / sum_phi
             vx = np.nansum(phi * np.where(phi > 0, p["vx"][keep], 0.0), axis=0) / sum_phi
-            var = {}
+            var, weight = {}, {}
             for s in ["fine", "coarse"]:
                 w = p[f"weight_{s}"][keep]
                 v = np.where(w > 0, p[f"var_{s}"][keep], 0.0)
                 var[s] = (w * v).sum(axis=0) / w.sum(axis=0)
+                weight[s] = w.mean(axis=0)
         vx[sum_phi == 0] = np.nan
         phi_c[sum_phi == 0] = np.nan
         self.avg = {"phi": phi.mean(axis=0), "phi_c": phi_c, "vx": vx,
                     "shear_rate": np.gradient(vx, self.z), "var_fine": var["fine"],
-                    "var_coarse": var["coarse"]}
+                    "var_coarse": var["coarse"], "weight_fine": weight["fine"],
+                    "weight_coarse": weight["coarse"]}
         self.rolling = 2.0 * (1.0 + self.alpha)
         half = int(math.floor(0.5 * self.rolling / (self.z[1] - self.z[0]) + 1e-9))
         roll = np.full_like(phi_c, np.nan)
@@ -157,6 +207,33 @@ class Run:
         resid = vx[use] - self.amplitude * basis[use]
         self.r2 = 1.0 - float(np.sum(resid ** 2) / np.sum((vx[use] - vx[use].mean()) ** 2))
         self.vx_fit = np.where((self.z >= 0) & (self.z <= self.h), self.amplitude * basis, np.nan)
+        self._steady_here()
+
+    def _steady_here(self):
+        """The summary's steady-state test (experiments/observables_steady), recomputed for
+        a file written before it was stored or a run still in progress."""
+        end = self.t[-1]
+        tol = 0.5 * self.dt
+        span = self.span[1] - self.span[0]
+
+        def inside(t):
+            return (t <= end + tol) & ((t > end - self.window + tol) if self.window > 0 else True)
+
+        et = self.ke["time"]
+        ke = trend(et[inside(et)], self.ke["total"][inside(et)], span)
+        fh = trend(self.t[inside(self.t)], self.series["flow_height"][inside(self.t)], span)
+        ke["tolerance"], fh["tolerance"] = 0.05, 0.01
+        steady = abs(ke["change"]) <= 0.05 and abs(fh["change"]) <= 0.01
+        self.steady = {"steady": bool(steady), "span": span, "kinetic_energy": ke,
+                       "flow_height": fh}
+
+    def steady_text(self):
+        s = self.steady
+        ke, fh = s["kinetic_energy"], s["flow_height"]
+        verdict = "steady" if s["steady"] else "NOT steady"
+        return (f"window {verdict}: fitted change across it KE {100 * ke['change']:+.1f} % "
+                f"(tolerance {100 * ke['tolerance']:g} %), H {100 * fh['change']:+.2f} % "
+                f"({100 * fh['tolerance']:g} %)")
 
     def title(self):
         rid = self.run_id if len(self.run_id) <= 16 else self.run_id[:12] + "..."
@@ -168,8 +245,11 @@ class Run:
 
     def average_label(self):
         first = "$\\leq$" if self.span_closed else "<"
-        return (f"average of {self.samples} samples, "
-                f"{self.span[0]:g} {first} t $\\leq$ {self.span[1]:g}")
+        label = (f"average of {self.samples} samples, "
+                 f"{self.span[0]:g} {first} t $\\leq$ {self.span[1]:g}")
+        if not self.steady["steady"]:
+            label += ": NOT steady"
+        return label
 
 
 def profile_axes(run, xlabel, z_max_fraction=1.05):
@@ -226,26 +306,55 @@ def plot_vx(run, outdir, written):
     save(fig, outdir, "vx.png", written)
 
 
+def mark_base(ax, run, base):
+    """Grey band over the base layer left out of a profile."""
+    if base > run.z[0]:
+        ax.axhspan(0.0, base / run.h, color="0.85", zorder=0,
+                   label=f"base layer, $\\phi$ < 0.35 (z < {base:.2f}$d$): not shown")
+
+
 def plot_shear_rate(run, outdir, written):
     fig, ax = profile_axes(run, "$\\dot\\gamma = dv_x/dz$ [$\\sqrt{g/d}$]", 0.9)
     zh = run.z / run.h
-    bulk = zh <= 0.9  # the paper omits the top 10 % to show the bulk
+    base = base_top(run.avg["phi"], run.z)
+    # The paper omits the top 10 % to show the bulk; the base layer is noise (see above).
+    bulk = (zh <= 0.9) & (run.z >= base)
     ax.plot(run.avg["shear_rate"][bulk], zh[bulk], color="k", lw=0.6, label="$dv_x/dz$")
     scale = run.amplitude * math.sqrt(run.phi0 * run.h * math.sin(math.radians(run.angle)))
-    ax.plot(scale * np.sqrt(np.clip(1.0 - zh[bulk], 0.0, 1.0)), zh[bulk], color="tab:green",
+    model = scale * np.sqrt(np.clip(1.0 - zh[bulk], 0.0, 1.0))
+    ax.plot(model, zh[bulk], color="tab:green",
             ls=":", lw=1.8, label="Bagnold $A\\sqrt{\\phi_0 g H \\sin\\theta}(1-z/H)^{1/2}$")
-    ax.legend(loc="upper right", fontsize=8)
+    mark_base(ax, run, base)
+    limits = robust_limits(np.concatenate([run.avg["shear_rate"][bulk], model]))
+    if limits:
+        ax.set_xlim(*limits)
+    ax.legend(loc="best", fontsize=8)
     save(fig, outdir, "shear_rate.png", written)
 
 
 def plot_variance(run, outdir, written):
     fig, ax = profile_axes(run, "$\\langle \\delta v^2 \\rangle$ [$gd$], x + y + z", 0.8)
     zh = run.zv / run.h
-    low = zh <= 0.8  # the paper's Fig. 11 range, away from the surface
-    ax.plot(run.avg["var_fine"][low], zh[low], color=FINE, marker=".", lw=1.0, label="fine")
-    ax.plot(run.avg["var_coarse"][low], zh[low], color=COARSE, marker=".", lw=1.0, label="coarse")
-    ax.set_xscale("log")
-    ax.legend(loc="upper right", fontsize=8)
+    base = base_top(run.avg["phi"], run.z)
+    low = (zh <= 0.8) & (run.zv >= base)  # the paper's Fig. 11 range, away from the surface
+    shown = []
+    for species, colour in (("fine", FINE), ("coarse", COARSE)):
+        w = run.avg[f"weight_{species}"]
+        # A bin where the species holds under 5 % of its largest share is a handful of
+        # particle slices: its variance is not a property of the flow.
+        present = low & (w >= 0.05 * np.nanmax(w)) if np.nanmax(w) > 0 else low & False
+        v = np.where(present, run.avg[f"var_{species}"], np.nan)
+        ax.plot(v[low], zh[low], color=colour, marker=".", lw=1.0, label=species)
+        shown.append(v[low])
+    mark_base(ax, run, base)
+    values = np.concatenate(shown)
+    values = values[np.isfinite(values) & (values > 0)]
+    # Linear where the data allow (the paper's Fig. 11), log only over a wide range.
+    if len(values) and values.max() / values.min() > 30:
+        ax.set_xscale("log")
+    elif len(values):
+        ax.set_xlim(0.0, 1.08 * values.max())
+    ax.legend(loc="best", fontsize=8)
     save(fig, outdir, "velocity_variance.png", written)
 
 
@@ -286,10 +395,28 @@ def plot_energy(run, outdir, written):
         ax.annotate(f"$\\Delta H$ = {b['delta_flow_height'][i]:+.2f}",
                     (b["peak_time"][i], b["peak_energy"][i]), textcoords="offset points",
                     xytext=(4, 4), fontsize=7)
-    ax.set_ylabel("kinetic energy [$mgd$]")
-    ax.set_yscale("log")
-    ax.set_title(run.title() + (f": {n} bursts" if run.bursts is not None
-                                else ": bursts not yet detected"), fontsize=9)
+    # The averaging window and the steady-state fits over it: what "time-averaged" means.
+    lo, hi = run.span
+    st = run.steady
+    for a, series in ((ax, "kinetic_energy"), (axh, "flow_height")):
+        a.axvspan(lo, hi, color="tab:green", alpha=0.12,
+                  label="averaging window" if a is ax else None)
+        f = st[series]
+        if math.isfinite(f["slope"]):
+            centre = 0.5 * (lo + hi)
+            tt = np.array([lo, hi])
+            a.plot(tt, f["mean"] + f["slope"] * (tt - centre), color="tab:green", lw=2.0,
+                   label=(f"fit over the window: {100 * f['change']:+.1f} % across it"
+                          if a is ax else None))
+    ax.set_ylabel("kinetic energy [$\\rho g d^4$]")
+    # Linear, so a drift of a few per cent (an accelerating flow) shows; the start of flow
+    # from rest is cut at 1.3 x the largest value.
+    finite = ke["total"][np.isfinite(ke["total"])]
+    if len(finite):
+        ax.set_ylim(0.0, 1.3 * finite.max())
+    bursts = f": {n} bursts" if run.bursts is not None else ": bursts not yet detected"
+    ax.set_title(run.title() + bursts + "\n" + run.steady_text(), fontsize=9,
+                 color="k" if st["steady"] else "tab:red")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     axh.plot(run.t, run.series["flow_height"], color="k", marker=".", lw=1.0)

@@ -1,12 +1,16 @@
 // chute ls: the runs in the store, each with its status, how far its flow has gone, the
-// parameters that tell runs of a study apart (alpha, f_c, angle) and its lineage.
+// parameters that tell runs of a study apart (alpha, f_c, angle), whether the flow was
+// steady over its averaging window (the summary's test) and its lineage.
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 #include <optional>
 
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/run_driver.hpp"
+#include "storage/profiles_h5.hpp"
 
 namespace chute::cli {
 
@@ -26,6 +30,22 @@ std::optional<std::uint64_t> flow_start(const storage::RunStore& store, const st
   return first;
 }
 
+// "yes" / "no" from a finished run's summary (experiments/observables_steady.hpp), "-" while
+// there is none, "?" if its profiles cannot be read: one unreadable file does not hide the
+// other runs.
+std::string steady_column(const storage::RunStore& store, const storage::RunStatus& s) {
+  if (!s.finished) return "-";
+  try {
+    storage::ReadOptions series_only;
+    series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
+    const auto data = storage::read_profiles(store.profiles_path(s.run_id), series_only);
+    if (!data.summary || !std::isfinite(data.summary->steady.kinetic_energy_tolerance)) return "-";
+    return data.summary->steady.steady ? "yes" : "no";
+  } catch (const std::exception&) {
+    return "?";
+  }
+}
+
 }  // namespace
 
 void register_ls(CLI::App& app) {
@@ -34,8 +54,8 @@ void register_ls(CLI::App& app) {
   add_store_option(cmd, *store_flag);
   cmd->callback([store_flag] {
     storage::RunStore store = open_store(*store_flag);
-    std::printf("%-14s %-10s %12s %17s %6s %6s %6s  %s\n", "run", "status", "step",
-                "flow time / end", "alpha", "f_c", "angle", "lineage");
+    std::printf("%-14s %-10s %12s %17s %6s %6s %6s %6s  %s\n", "run", "status", "step",
+                "flow time / end", "alpha", "f_c", "angle", "steady", "lineage");
     for (const auto& id : store.list_runs()) {
       const auto s = store.status(id);
       const char* state = s.finished ? "finished" : s.failure ? "failed" : "unfinished";
@@ -48,9 +68,10 @@ void register_ls(CLI::App& app) {
       if (const auto start = flow_start(store, s); start && s.last_step >= *start)
         std::snprintf(flow, sizeof flow, "%.6g / %.6g",
                       static_cast<double>(s.last_step - *start) * m.run.dt, m.run.duration);
-      std::printf("%-14s %-10s %12llu %17s %6.3g %6.3g %6.3g  %s\n", id.substr(0, 12).c_str(),
+      std::printf("%-14s %-10s %12llu %17s %6.3g %6.3g %6.3g %6s  %s\n", id.substr(0, 12).c_str(),
                   state, static_cast<unsigned long long>(s.last_step), flow, m.particles.alpha,
-                  m.particles.coarse_mass_fraction, m.run.angle_deg, lineage.c_str());
+                  m.particles.coarse_mass_fraction, m.run.angle_deg,
+                  steady_column(store, s).c_str(), lineage.c_str());
     }
     set_exit_code(0);
   });

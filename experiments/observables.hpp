@@ -3,7 +3,8 @@
 // Header-only on purpose: storage/ writes and reads these values (HDF5) without linking
 // the code in experiments/ that computes them, so every function here is inline and
 // none does physics. Units are the project's: length d (mean fine diameter), time
-// sqrt(d/g), velocity sqrt(g d), energy m g d with m the mass of a sphere of diameter d.
+// sqrt(d/g), velocity sqrt(g d), mass rho d^3 (density 1: a fine sphere's mass is pi/6),
+// energy rho g d^4 (that mass times g d).
 #pragma once
 
 #include <algorithm>
@@ -129,7 +130,7 @@ struct TimedProfile {
   SegregationSample segregation;
 };
 
-// Kinetic energy of the mobile particles at one instant (m g d).
+// Kinetic energy of the mobile particles at one instant (rho g d^4).
 struct KineticEnergySample {
   std::uint64_t step = 0;
   double time = 0.0;
@@ -173,6 +174,27 @@ struct Rdf {
   std::size_t particles = 0;
 };
 
+// A least-squares line y = a + slope * t through samples of one series in a window.
+struct LinearTrend {
+  double slope = kNaN;   // per unit time
+  double mean = kNaN;    // mean of y over the samples
+  double change = kNaN;  // slope * span / mean: the fitted relative change across the window
+  std::size_t samples = 0;
+};
+
+// Whether the flow is steady over the averaging window (observables_steady.hpp): the
+// fitted relative change of the kinetic energy and of H across the window, each within
+// its tolerance. The paper's profiles are averages of steady flows; an average over an
+// accelerating or thinning flow is not one, and the summary says so.
+struct SteadyState {
+  LinearTrend kinetic_energy;
+  LinearTrend flow_height;
+  double span = kNaN;  // the window's width in time, what `change` is across
+  double kinetic_energy_tolerance = kNaN;
+  double flow_height_tolerance = kNaN;
+  bool steady = false;
+};
+
 // The end-of-run products, computed from the stored samples (observables_summary.hpp).
 struct RunSummary {
   double window_start_time = 0.0;  // samples with window_start < t <= window_end averaged
@@ -184,6 +206,7 @@ struct RunSummary {
   double flow_height = kNaN;         // H of average.phi
   BagnoldFit bagnold;
   std::vector<Burst> bursts;
+  SteadyState steady;
   std::optional<Rdf> rdf;
 };
 

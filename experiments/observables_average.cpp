@@ -7,17 +7,29 @@
 
 namespace chute::experiments {
 
-AveragingWindow AveragingWindow::from_time(std::uint64_t end_step, double width, double dt) {
+AveragingWindow AveragingWindow::from_time(double end_time, double width, double dt) {
   AveragingWindow w;
-  w.end_step = end_step;
-  w.width_steps = width > 0.0 ? static_cast<std::uint64_t>(std::llround(width / dt)) : 0;
+  w.end_time = end_time;
+  w.width = width > 0.0 ? width : 0.0;
+  w.tolerance = 0.5 * dt;
   return w;
 }
 
-bool AveragingWindow::contains(std::uint64_t step) const {
-  if (step > end_step) return false;
-  if (width_steps == 0 || width_steps > end_step) return true;
-  return step > end_step - width_steps;
+bool AveragingWindow::unlimited(double first_time) const {
+  return width == 0.0 || end_time - width < first_time - tolerance;
+}
+
+bool AveragingWindow::contains(double time) const {
+  if (time > end_time + tolerance) return false;
+  return width == 0.0 || time > end_time - width + tolerance;
+}
+
+std::uint64_t AveragingWindow::first_step(std::uint64_t end_step, double dt) const {
+  if (width == 0.0) return 0;
+  // A sample in the window is at most width / dt + 1/2 steps before the last (each step is
+  // its nominal time rounded); one more step of margin costs one profile read.
+  const double back = std::floor(width / dt + 0.5) + 1.0;
+  return back >= static_cast<double>(end_step) ? 0 : end_step - static_cast<std::uint64_t>(back);
 }
 
 namespace {

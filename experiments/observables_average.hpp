@@ -9,17 +9,25 @@
 
 namespace chute::experiments {
 
-// The samples that belong to "the final `width` of the run ending at end_step": those
-// with end_step - width_steps < step <= end_step. The start is exclusive so a window of
-// 2000 tau sampled every 200 tau holds 10 samples, each standing for its own 200 tau.
-// Kept in steps, not times, so the boundary test is exact. width_steps == 0 means no
-// limit (every sample up to end_step).
+// The samples that belong to "the final `width` of the run whose last sample is at
+// end_time": those with end_time - width < t <= end_time. The start is exclusive so a
+// window of 2000 tau sampled every 200 tau holds 10 samples, each standing for its own
+// 200 tau. Decided on the samples' nominal times (provenance/run_schedule.hpp), with half a
+// step of tolerance so rounding can neither add nor drop the sample at the window's start:
+// deciding it on rounded step counts let a 50 tau window sampled every 5 tau hold 11.
+// width == 0 means no limit (every sample up to end_time).
 struct AveragingWindow {
-  std::uint64_t end_step = 0;
-  std::uint64_t width_steps = 0;
+  double end_time = 0.0;
+  double width = 0.0;
+  double tolerance = 0.0;  // dt / 2
 
-  static AveragingWindow from_time(std::uint64_t end_step, double width, double dt);
-  bool contains(std::uint64_t step) const;
+  static AveragingWindow from_time(double end_time, double width, double dt);
+  // The window does not reach back before `first_time` (the first sample): all are in it.
+  bool unlimited(double first_time) const;
+  bool contains(double time) const;
+  // The first step whose sample can lie in the window of a run whose last sample is at
+  // end_step, for reading only the profiles needed (storage::ReadOptions).
+  std::uint64_t first_step(std::uint64_t end_step, double dt) const;
 };
 
 // Averages profiles as ratios of sums over the samples, i.e. the area-weighted definitions

@@ -9,9 +9,7 @@
 namespace chute::experiments {
 
 std::uint64_t summary_first_step(std::uint64_t end_step, const SummaryOptions& o) {
-  const AveragingWindow w = AveragingWindow::from_time(end_step, o.average_window, o.dt);
-  if (w.width_steps == 0 || w.width_steps > w.end_step) return 0;
-  return w.end_step - w.width_steps + 1;
+  return AveragingWindow::from_time(0.0, o.average_window, o.dt).first_step(end_step, o.dt);
 }
 
 RunSummary summarize(const std::vector<TimedProfile>& samples,
@@ -19,17 +17,18 @@ RunSummary summarize(const std::vector<TimedProfile>& samples,
                      std::optional<Rdf> rdf) {
   if (samples.empty()) throw std::invalid_argument("summarize: no profile samples");
   const AveragingWindow window =
-      AveragingWindow::from_time(samples.back().step, o.average_window, o.dt);
+      AveragingWindow::from_time(samples.back().time, o.average_window, o.dt);
 
   RunSummary s;
   ProfileAccumulator acc;
   for (const auto& sample : samples) {
-    if (window.contains(sample.step)) acc.add(sample.profile);
+    if (window.contains(sample.time)) acc.add(sample.profile);
   }
   s.window_end_time = samples.back().time;
   // With no effective limit every sample is averaged; report the span they cover.
-  const bool limited = window.width_steps > 0 && window.width_steps <= window.end_step;
-  s.window_start_time = limited ? s.window_end_time - o.average_window : samples.front().time;
+  s.window_start_time = window.unlimited(samples.front().time)
+                            ? samples.front().time
+                            : s.window_end_time - o.average_window;
   s.samples = acc.count();
   s.average = acc.mean();
   s.rolling_width = 2.0 * (1.0 + o.alpha);
@@ -49,6 +48,8 @@ RunSummary summarize(const std::vector<TimedProfile>& samples,
     h.push_back(sample.segregation.flow_height);
   }
   s.bursts = detect_bursts(energy, ht, h, o.bursts);
+  s.steady = steady_state(samples, energy, window, s.window_end_time - s.window_start_time,
+                          o.steady);
   s.rdf = std::move(rdf);
   return s;
 }

@@ -1,5 +1,5 @@
 // The end-of-run products from the stored samples: the time-averaged profile, its rolling
-// mean of phi_c, H, the Bagnold fit and the bursts.
+// mean of phi_c, H, the Bagnold fit, the bursts and whether the window was steady.
 //
 // Compute them from what the HDF5 file holds (storage::read_profiles) rather than from
 // in-memory accumulators: a resumed run's file holds exactly the samples of an
@@ -13,6 +13,7 @@
 #include "experiments/bagnold.hpp"
 #include "experiments/bursts.hpp"
 #include "experiments/observables.hpp"
+#include "experiments/observables_steady.hpp"
 
 namespace chute::experiments {
 
@@ -22,6 +23,7 @@ struct SummaryOptions {
   double alpha = 2.0;              // rolling-mean width 2 d (1 + alpha)
   BagnoldOptions bagnold;
   BurstOptions bursts;
+  SteadyOptions steady;
 };
 
 // The first step whose profile the summary of a run ending at end_step averages: pass it

@@ -100,8 +100,8 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
       chosen[k] = series.profiles[k].time >= window->from && series.profiles[k].time <= window->to;
   } else {
     const auto w = experiments::AveragingWindow::from_time(
-        series.profiles.back().step, series.meta.average_window, series.meta.dt);
-    for (std::size_t k = 0; k < chosen.size(); ++k) chosen[k] = w.contains(series.profiles[k].step);
+        series.profiles.back().time, series.meta.average_window, series.meta.dt);
+    for (std::size_t k = 0; k < chosen.size(); ++k) chosen[k] = w.contains(series.profiles[k].time);
   }
   std::uint64_t first_step = std::numeric_limits<std::uint64_t>::max();
   for (std::size_t k = 0; k < chosen.size(); ++k)

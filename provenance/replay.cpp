@@ -42,12 +42,11 @@ std::string time_text(double t) {
   return buf;
 }
 
-// The default sampling interval: the largest divisor of the run's kinetic-energy interval
-// not above a tenth of it, so every sample of the run is also a sample of the slice.
-std::uint64_t default_every(std::uint64_t run_every) {
-  for (std::uint64_t d = std::max<std::uint64_t>(1, run_every / 10); d > 1; --d)
-    if (run_every % d == 0) return d;
-  return 1;
+// The default sampling interval: a tenth of the run's kinetic-energy interval, so every
+// sample of the run (at the nominal times k * every, run_schedule.hpp) is also one of the
+// slice, at the same step and with the same time label.
+double default_every(double run_every, double dt) {
+  return run_every > 0.0 ? run_every / 10.0 : dt;
 }
 
 // Removes the temporaries of an unfinished replay unless it was published.
@@ -119,9 +118,13 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
         time_text(static_cast<double>(stored.front().step - flow_start) * dt) +
         (status.fork ? "; a fork starts at its parent's checkpoint: replay the parent" : "") + ")");
   r.start_checkpoint_step = start->step;
-  r.every_steps = request.every ? steps_of(*request.every, dt)
-                                : default_every(steps_of(m.output.kinetic_energy_every, dt));
-  if (r.every_steps == 0) throw std::invalid_argument("--every must be > 0");
+  if (request.every && !(*request.every > 0.0))
+    throw std::invalid_argument("--every must be > 0");
+  const double every =
+      request.every ? *request.every : default_every(m.output.kinetic_energy_every, dt);
+  // The slice's samples: the run's nominal-time series at `every`, inside the window.
+  const SampleSeries lattice(every, dt, flow_start, r.to_step);
+  r.every_steps = steps_of(lattice.every, dt);
   const std::string name = std::to_string(r.from_step) + "-" + std::to_string(r.to_step);
   r.file = "slices/" + name + ".h5";
 
@@ -143,7 +146,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   if (!recorded.profiles.empty())
     normalizer.reference = recorded.profiles.front().segregation.index;
   storage::ProfilesMeta meta = recorded.meta;
-  meta.profile_every = static_cast<double>(r.every_steps) * dt;
+  meta.profile_every = lattice.every;
   meta.kinetic_energy_every = meta.profile_every;
 
   // We hold the run's lock, so any temporary here is an interrupted replay's.
@@ -174,12 +177,10 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
          " to " + time_text(request.to_time));
 
-  auto on_lattice = [&](std::uint64_t s) {
-    return s >= r.from_step && (s - flow_start) % r.every_steps == 0;
-  };
+  auto on_lattice = [&](std::uint64_t s) { return s >= r.from_step && lattice.on(s); };
   auto sample = [&](std::uint64_t step) {
     const core::State st = sim.state();
-    const double t = static_cast<double>(step - flow_start) * dt;
+    const double t = lattice.time_at(step);
     experiments::TimedProfile p;
     p.step = step;
     p.time = t;
@@ -205,8 +206,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
 
   // The first sampling step after `now` (checkpoints are flowing states: now >= flow_start).
   auto next_sample = [&](std::uint64_t now) {
-    const std::uint64_t base = std::max(now + 1, r.from_step) - flow_start;
-    return flow_start + (base + r.every_steps - 1) / r.every_steps * r.every_steps;
+    return lattice.next_after(std::max(now + 1, r.from_step) - 1);
   };
 
   std::uint64_t now = start->step;

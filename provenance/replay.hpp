@@ -5,9 +5,9 @@
 // file, runs/<id>/slices/<from_step>-<to_step>.h5 (the run's profile layout, the run's
 // grid), recorded by a Sliced event; the run's own records are not touched.
 //
-// Samples fall on the steps flow_start + k * every_steps, the run's own sampling lattice
-// when `every` divides the run's intervals, so at the shared steps a slice's samples are
-// bit for bit the run's (same state, same code). The slice file is written under a
+// Samples fall at the nominal times k * every (provenance/run_schedule.hpp), which include
+// the run's own sample times when `every` divides the run's intervals, so at the shared
+// steps a slice's samples are bit for bit the run's (same state, same code, same time). The slice file is written under a
 // temporary name and renamed when complete, before the Sliced event: an interrupted
 // replay leaves no slice, and repeating it does the work again. A window already sliced
 // is reported, not redone.
@@ -30,8 +30,7 @@ struct ReplayRequest {
   std::string run_id;
   double from_time = 0.0;  // flow times
   double to_time = 0.0;
-  // Sample interval (time units); default: the largest whole fraction of the run's
-  // kinetic-energy interval (in steps) at most a tenth of it.
+  // Sample interval (time units); default: a tenth of the run's kinetic-energy interval.
   std::optional<double> every;
   bool snapshots = false;  // an OVITO snapshot at every sample, in the manifest's format
 };
@@ -39,7 +38,7 @@ struct ReplayRequest {
 struct ReplayResult {
   std::uint64_t from_step = 0, to_step = 0;
   std::uint64_t start_checkpoint_step = 0;
-  std::uint64_t every_steps = 0;
+  std::uint64_t every_steps = 0;  // the interval, rounded to steps (for messages)
   std::string file;  // the slice, relative to the run directory
   std::size_t verified_digests = 0;
   std::size_t profile_samples = 0, energy_samples = 0, snapshots = 0;

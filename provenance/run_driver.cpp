@@ -19,6 +19,7 @@
 #include "provenance/canonical.hpp"
 #include "provenance/fork.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/profiles_identity.hpp"
 #include "provenance/run_schedule.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_h5.hpp"
@@ -30,11 +31,12 @@ namespace {
 
 constexpr const char* kFlowStartCounter = "flow_start_step";
 
-storage::ProfilesMeta profiles_meta(const Manifest& m, const std::string& run_id,
+storage::ProfilesMeta profiles_meta(const Manifest& m, const storage::ActiveRun& run,
                                     const core::Box& box, std::uint64_t flow_start_step) {
   storage::ProfilesMeta meta;
   meta.flow_start_step = flow_start_step;
-  meta.run_id = run_id;
+  meta.run_id = run.id();
+  set_run_identity(meta, run.status().manifest);
   meta.alpha = m.particles.alpha;
   meta.coarse_mass_fraction = m.particles.coarse_mass_fraction;
   meta.angle_deg = m.run.angle_deg;
@@ -142,7 +144,7 @@ class Execution {
     const std::string digest = core::to_hex(core::state_digest(state));
     verify_fork_start(store_, f, digest);
     const storage::ProfilesMeta meta =
-        profiles_meta(m_, run_.id(), state.box, counters.at(kFlowStartCounter));
+        profiles_meta(m_, run_, state.box, counters.at(kFlowStartCounter));
     seed_fork_profiles(store_, f, run_.profiles_path(), meta);
     run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint});
     notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
@@ -192,7 +194,7 @@ class Execution {
     schedule_.emplace(m_, sim_->step_count());
     const auto path = run_.profiles_path();
     writer_.emplace(storage::ProfilesWriter::create(
-        path, profiles_meta(m_, run_.id(), sim_->box(), sim_->step_count())));
+        path, profiles_meta(m_, run_, sim_->box(), sim_->step_count())));
     record(sim_->step_count());
     last_checkpoint_step_ = sim_->step_count();
     checkpoint(sim_->step_count());
@@ -249,7 +251,7 @@ class Execution {
       throw std::runtime_error("checkpoint " + first.address +
                                " does not hold the state the log recorded");
     const std::uint64_t flow_start = counters.at(kFlowStartCounter);
-    const storage::ProfilesMeta meta = profiles_meta(m_, run_.id(), state.box, flow_start);
+    const storage::ProfilesMeta meta = profiles_meta(m_, run_, state.box, flow_start);
     sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, flow_start);
     normalizer_ = {};
@@ -330,23 +332,25 @@ class Execution {
                snapshot = sch.is_snapshot_step(step);
     if (!profile && !energy && !snapshot) return;
     const core::State st = sim_->state();
-    const double t = sch.flow_time(step, m_.run.dt);
+    // Each sample is labelled with the nominal time of its series (run_schedule.hpp).
     if (profile) {
       experiments::TimedProfile sample;
       sample.step = step;
-      sample.time = t;
+      sample.time = sch.profiles.time_at(step);
       sample.profile = experiments::compute_profile(st.particles, st.box, writer_->meta().grid);
       const double h = experiments::flow_height(sample.profile);
       sample.segregation = normalizer_.apply(experiments::segregation(st.particles, h));
       writer_->append_profile(sample);
     }
-    if (energy) writer_->append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
+    if (energy)
+      writer_->append_kinetic_energy(
+          experiments::kinetic_energy(st.particles, step, sch.kinetic_energy.time_at(step)));
     if (snapshot) {
       const auto opts = snapshot_options(m_);
       const auto dir = run_.directory() / "snapshots";
       std::filesystem::create_directories(dir);
       storage::write_snapshot(dir / storage::snapshot_file_name(step, opts), st.particles, st.box,
-                              step, t, opts);
+                              step, sch.snapshots.time_at(step), opts);
     }
   }
 

@@ -12,5 +12,5 @@ capnp_generate_cpp(STORAGE_CAPNP_SOURCES STORAGE_CAPNP_HEADERS ${STORAGE_SCHEMAS
 
 add_library(chute_storage STATIC ${STORAGE_SOURCES} ${STORAGE_CAPNP_SOURCES})
 target_include_directories(chute_storage PUBLIC ${HDF5_INCLUDE_DIRS} ${CAPNPC_OUTPUT_DIR})
-target_link_libraries(chute_storage PUBLIC chute_core ${HDF5_C_LIBRARIES} CapnProto::capnp
+target_link_libraries(chute_storage PUBLIC chute_core ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} CapnProto::capnp
                       zstd::libzstd_shared OpenSSL::Crypto)

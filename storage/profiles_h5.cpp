@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <hdf5_hl.h>
 
 #include <algorithm>
 #include <array>
@@ -19,7 +20,10 @@ namespace ex = chute::experiments;
 namespace {
 
 constexpr const char* kFormat = "chute-profiles";
-constexpr std::uint64_t kFormatVersion = 1;
+// 2: the manifest, code version and parent as root attributes, nominal sample times,
+// dimension scales, variable-length strings, the steady-state test. Version 1 files read.
+constexpr std::uint64_t kFormatVersion = 2;
+constexpr const char* kEnergyUnit = "rho g d^4";
 constexpr hsize_t kSeriesChunk = 1024;  // elements per chunk of a 1-D dataset
 
 // ---------------------------------------------------------------------------------------
@@ -144,13 +148,14 @@ void set_attr_u64(hid_t obj, const char* name, std::uint64_t v) {
   set_attr(obj, name, &v, H5T_NATIVE_UINT64);
 }
 
+// Variable-length UTF-8, what h5py reads as str (fixed-length strings come back as bytes)
+// and netCDF-4 writes. The manifest text goes in whole: it may hold newlines and quotes.
 void set_attr(hid_t obj, const char* name, const std::string& v) {
   Hid type(H5Tcopy(H5T_C_S1), H5Tclose, "H5Tcopy");
-  check(H5Tset_size(type, std::max<std::size_t>(v.size(), 1)), "H5Tset_size");
-  check(H5Tset_strpad(type, H5T_STR_NULLPAD), "H5Tset_strpad");
+  check(H5Tset_size(type, H5T_VARIABLE), "H5Tset_size");
   check(H5Tset_cset(type, H5T_CSET_UTF8), "H5Tset_cset");
-  std::string padded = v.empty() ? std::string(1, '\0') : v;
-  set_attr(obj, name, padded.data(), type);
+  const char* text = v.c_str();
+  set_attr(obj, name, &text, type);
 }
 
 void set_attr(hid_t obj, const char* name, const char* v) {
@@ -178,9 +183,8 @@ std::string get_attr_string(hid_t obj, const char* name) {
   Hid type(H5Aget_type(attr), H5Tclose, "H5Aget_type");
   if (H5Tis_variable_str(type) > 0) {
     char* s = nullptr;
-    Hid mem(H5Tcopy(H5T_C_S1), H5Tclose, "H5Tcopy");
-    check(H5Tset_size(mem, H5T_VARIABLE), "H5Tset_size");
-    check(H5Aread(attr, mem, &s), std::string("H5Aread ") + name);
+    // Read in the file's own string type: no character-set conversion to refuse.
+    check(H5Aread(attr, type, &s), std::string("H5Aread ") + name);
     std::string out = s != nullptr ? s : "";
     H5free_memory(s);
     return out;
@@ -276,6 +280,45 @@ void write_array_u64(hid_t loc, const char* name, const std::vector<std::uint64_
 }
 
 // ---------------------------------------------------------------------------------------
+// Dimension scales (HDF5's, as netCDF-4 uses them): a coordinate dataset marked as the
+// scale of a dimension, attached to each axis it labels, so h5netcdf and xarray give every
+// dataset named dimensions with coordinates. A group's datasets reference scales in that
+// group or, for subgroups, in a parent group: netCDF-4 scoping, which h5netcdf follows.
+
+void make_scale(hid_t ds, const char* name) {
+  check(H5DSset_scale(ds, name), std::string("H5DSset_scale ") + name);
+}
+
+void attach(hid_t ds, hid_t scale, unsigned axis) {
+  check(H5DSattach_scale(ds, scale, axis), "H5DSattach_scale");
+}
+
+// A fixed-size coordinate (bin centres) as a new dataset, made the scale `name`.
+Hid write_coordinate(hid_t loc, const char* name, const std::vector<double>& v, const char* units,
+                     const char* description) {
+  const hsize_t dims[1] = {v.size()};
+  Hid space(H5Screate_simple(1, dims, nullptr), H5Sclose, "H5Screate_simple");
+  Hid dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "H5Pcreate(dataset)");
+  check(H5Pset_obj_track_times(dcpl, 0), "H5Pset_obj_track_times");
+  Hid ds(H5Dcreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose,
+         std::string("H5Dcreate ") + name);
+  if (!v.empty())
+    check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+          std::string("H5Dwrite ") + name);
+  set_attr(ds, "units", units);
+  set_attr(ds, "description", description);
+  make_scale(ds, name);
+  return ds;
+}
+
+// Makes the existing 1-D dataset `name` of `loc` the scale of its own dimension.
+Hid scale_of_itself(hid_t loc, const char* name) {
+  Hid ds = open_dataset(loc, name);
+  make_scale(ds, name);
+  return ds;
+}
+
+// ---------------------------------------------------------------------------------------
 // The fields of a profile sample, in the order they are created and written.
 
 using VecRef = std::vector<double>& (*)(ex::Profile&);
@@ -329,7 +372,8 @@ struct ScalarField {
 };
 
 const ScalarField kSampleScalars[] = {
-    {"profiles/time", "sqrt(d/g)", "time since the start of flow",
+    {"profiles/time", "sqrt(d/g)",
+     "nominal flow time of the sample, k * profile_every (the step is the nearest to it)",
      [](ex::TimedProfile& s) -> double& { return s.time; }},
     {"profiles/clipped_volume", "d^3", "solid volume outside the z grid",
      [](ex::TimedProfile& s) -> double& { return s.profile.clipped_volume; }},
@@ -351,7 +395,7 @@ struct EnergyField {
   double (*get)(const ex::KineticEnergySample&);
 };
 const EnergyField kEnergyFields[] = {
-    {"time", "time since the start of flow",
+    {"time", "nominal flow time of the sample, k * kinetic_energy_every",
      [](const ex::KineticEnergySample& e) { return e.time; }},
     {"translational", "sum of m |v|^2 / 2 over mobile particles",
      [](const ex::KineticEnergySample& e) { return e.translational; }},
@@ -368,6 +412,12 @@ void write_meta(hid_t file, const ProfilesMeta& m) {
   set_attr(file, "format", kFormat);
   set_attr_u64(file, "format_version", kFormatVersion);
   set_attr(file, "run_id", m.run_id);
+  set_attr(file, "manifest", m.manifest);
+  set_attr(file, "code_version", m.code_version);
+  if (!m.parent_run.empty()) {
+    set_attr(file, "parent_run", m.parent_run);
+    set_attr_u64(file, "parent_step", m.parent_step);
+  }
   set_attr(file, "alpha", m.alpha);
   set_attr(file, "coarse_mass_fraction", m.coarse_mass_fraction);
   set_attr(file, "angle_deg", m.angle_deg);
@@ -387,7 +437,8 @@ void write_meta(hid_t file, const ProfilesMeta& m) {
   set_attr(file, "length_unit", "d (mean fine-particle diameter)");
   set_attr(file, "time_unit", "sqrt(d/g)");
   set_attr(file, "velocity_unit", "sqrt(g d)");
-  set_attr(file, "energy_unit", "m g d, m = pi d^3 / 6 (density 1)");
+  set_attr(file, "mass_unit", "rho d^3 (density rho = 1; a fine sphere of diameter d has mass pi/6)");
+  set_attr(file, "energy_unit", "rho g d^4 (the mass unit rho d^3 times g d)");
   set_attr(file, "angle_unit", "degree");
   set_attr(file, "binning",
            "each particle adds the exact volume of its slab within a bin, divided by bin "
@@ -402,11 +453,20 @@ ProfilesMeta read_meta(hid_t file) {
   if (get_attr_string(file, "format") != kFormat) {
     throw ProfilesError("not a chute profiles file (format attribute)");
   }
-  if (get_attr_u64(file, "format_version") != kFormatVersion) {
+  const std::uint64_t version = get_attr_u64(file, "format_version");
+  if (version < 1 || version > kFormatVersion) {
     throw ProfilesError("unsupported chute profiles format_version");
   }
   ProfilesMeta m;
   m.run_id = get_attr_string(file, "run_id");
+  if (version >= 2) {
+    m.manifest = get_attr_string(file, "manifest");
+    m.code_version = get_attr_string(file, "code_version");
+    if (H5Aexists(file, "parent_run") > 0) {
+      m.parent_run = get_attr_string(file, "parent_run");
+      m.parent_step = get_attr_u64(file, "parent_step");
+    }
+  }
   m.alpha = get_attr_double(file, "alpha");
   m.coarse_mass_fraction = get_attr_double(file, "coarse_mass_fraction");
   m.angle_deg = get_attr_double(file, "angle_deg");
@@ -432,10 +492,56 @@ ProfilesMeta read_meta(hid_t file) {
 // ---------------------------------------------------------------------------------------
 // Summary group.
 
-void write_profile_arrays(hid_t g, const ex::Profile& avg) {
+void write_profile_arrays(hid_t g, const ex::Profile& avg, hid_t z, hid_t zv) {
   ex::Profile p = avg;
-  for (const auto& f : kProfileFields) write_array(g, f.name, f.ref(p), f.units, f.description);
+  for (const auto& f : kProfileFields) {
+    write_array(g, f.name, f.ref(p), f.units, f.description);
+    attach(open_dataset(g, f.name), f.on_variance_grid ? zv : z, 0);
+  }
   set_attr(g, "clipped_volume", p.clipped_volume);
+}
+
+// The steady-state test (experiments/observables_steady.hpp) as attributes of /summary.
+struct TrendAttr {
+  const char* name;
+  double ex::LinearTrend::*member;
+};
+constexpr TrendAttr kTrendAttrs[] = {{"slope", &ex::LinearTrend::slope},
+                                     {"mean", &ex::LinearTrend::mean},
+                                     {"change", &ex::LinearTrend::change}};
+
+void write_steady(hid_t g, const ex::SteadyState& st) {
+  set_attr_u64(g, "steady", st.steady ? 1 : 0);
+  set_attr(g, "steady_span", st.span);
+  set_attr(g, "steady_kinetic_energy_tolerance", st.kinetic_energy_tolerance);
+  set_attr(g, "steady_flow_height_tolerance", st.flow_height_tolerance);
+  for (const auto& [series, trend] : {std::pair{"kinetic_energy", &st.kinetic_energy},
+                                      std::pair{"flow_height", &st.flow_height}}) {
+    for (const auto& a : kTrendAttrs)
+      set_attr(g, ("steady_" + std::string(series) + "_" + a.name).c_str(), trend->*a.member);
+    set_attr_u64(g, ("steady_" + std::string(series) + "_samples").c_str(), trend->samples);
+  }
+  set_attr(g, "steady_definition",
+           "steady = 1 when a least-squares line through the total kinetic energy, and one "
+           "through H, over the samples of the averaging window each change by at most their "
+           "tolerance across it: |slope * steady_span / mean| <= tolerance "
+           "(steady_*_change is slope * steady_span / mean; slopes per sqrt(d/g))");
+}
+
+ex::SteadyState read_steady(hid_t g) {
+  ex::SteadyState st;
+  if (H5Aexists(g, "steady") <= 0) return st;  // format_version 1: not computed
+  st.steady = get_attr_u64(g, "steady") != 0;
+  st.span = get_attr_double(g, "steady_span");
+  st.kinetic_energy_tolerance = get_attr_double(g, "steady_kinetic_energy_tolerance");
+  st.flow_height_tolerance = get_attr_double(g, "steady_flow_height_tolerance");
+  for (const auto& [series, trend] : {std::pair{"kinetic_energy", &st.kinetic_energy},
+                                      std::pair{"flow_height", &st.flow_height}}) {
+    for (const auto& a : kTrendAttrs)
+      trend->*a.member = get_attr_double(g, ("steady_" + std::string(series) + "_" + a.name).c_str());
+    trend->samples = get_attr_u64(g, ("steady_" + std::string(series) + "_samples").c_str());
+  }
+  return st;
 }
 
 void write_summary_group(hid_t file, const ex::RunSummary& s) {
@@ -449,9 +555,14 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
            "time average over samples with window_start_time < t <= window_end_time: phi "
            "plain mean; phi_c, v as ratios of sums weighted by phi; variances weighted by "
            "each species' weight");
-  write_profile_arrays(g, s.average);
+  write_steady(g, s.steady);
+  Hid z = write_coordinate(g, "z", s.average.grid.centres(), "d", "profile bin centres");
+  Hid zv = write_coordinate(g, "z_variance", s.average.variance_grid.centres(), "d",
+                            "variance bin centres");
+  write_profile_arrays(g, s.average, z, zv);
   write_array(g, "phi_c_window", s.phi_c_window, "1",
               "rolling mean of phi_c over a window of width rolling_width = 2 d (1 + alpha)");
+  attach(open_dataset(g, "phi_c_window"), z, 0);
 
   Hid b = make_group(g, "bagnold");
   const ex::BagnoldFit& f = s.bagnold;
@@ -464,7 +575,8 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
   set_attr_u64(b, "points", f.points);
   set_attr(b, "model",
            "vx = A (2/3) sqrt(phi0 g H^3 sin theta) [1 - (1 - z/H)^(3/2)], A least squares");
-  write_array(b, "vx_fit", f.fitted, "sqrt(g d)", "fitted Bagnold profile on /grid/z");
+  write_array(b, "vx_fit", f.fitted, "sqrt(g d)", "fitted Bagnold profile on /summary/z");
+  attach(open_dataset(b, "vx_fit"), z, 0);
 
   Hid bu = make_group(g, "bursts");
   auto column = [&](auto get) {
@@ -477,6 +589,10 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
     for (const auto& x : s.bursts) v.push_back(get(x));
     return v;
   };
+  std::vector<std::uint64_t> number(s.bursts.size());
+  for (std::size_t k = 0; k < number.size(); ++k) number[k] = k;
+  write_array_u64(bu, "burst", number, "1", "burst number, in time order");
+  Hid burst = scale_of_itself(bu, "burst");
   write_array_u64(bu, "start_step", steps([](const ex::Burst& x) { return x.start_step; }), "1",
                   "first step above the release threshold");
   write_array_u64(bu, "peak_step", steps([](const ex::Burst& x) { return x.peak_step; }), "1",
@@ -489,10 +605,10 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
               "burst peak");
   write_array(bu, "end_time", column([](const ex::Burst& x) { return x.end_time; }), "sqrt(d/g)",
               "burst end");
-  write_array(bu, "peak_energy", column([](const ex::Burst& x) { return x.peak_energy; }), "m g d",
-              "kinetic energy at the peak");
+  write_array(bu, "peak_energy", column([](const ex::Burst& x) { return x.peak_energy; }),
+              kEnergyUnit, "kinetic energy at the peak");
   write_array(bu, "baseline_energy", column([](const ex::Burst& x) { return x.baseline_energy; }),
-              "m g d", "running-median baseline at the peak");
+              kEnergyUnit, "running-median baseline at the peak");
   write_array(bu, "flow_height_start",
               column([](const ex::Burst& x) { return x.flow_height_start; }), "d",
               "H interpolated at the start");
@@ -503,6 +619,10 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
   write_array(bu, "delta_flow_height",
               column([](const ex::Burst& x) { return x.delta_flow_height(); }), "d",
               "flow_height_end - flow_height_start");
+  for (const char* name : {"start_step", "peak_step", "end_step", "start_time", "peak_time",
+                           "end_time", "peak_energy", "baseline_energy", "flow_height_start",
+                           "flow_height_end", "flow_height_max", "delta_flow_height"})
+    attach(open_dataset(bu, name), burst, 0);
 
   if (s.rdf) {
     const ex::Rdf& r = *s.rdf;
@@ -519,6 +639,9 @@ void write_summary_group(hid_t file, const ex::RunSummary& s) {
     write_array(rg, "g_cc", r.g, "1", "coarse-coarse radial distribution function");
     write_array(rg, "pair_count", r.pair_count, "1", "unordered pairs in the shell");
     write_array(rg, "ideal_count", r.ideal_count, "1", "expected pairs, uniform slab");
+    Hid rs = scale_of_itself(rg, "r");
+    for (const char* name : {"r_normalized", "g_cc", "pair_count", "ideal_count"})
+      attach(open_dataset(rg, name), rs, 0);
   }
 }
 
@@ -538,6 +661,7 @@ ex::RunSummary read_summary_group(hid_t file, const ProfilesMeta& m) {
   s.flow_height = get_attr_double(g, "flow_height");
   s.rolling_width = get_attr_double(g, "rolling_width");
   s.average = read_profile_arrays(g, m);
+  s.steady = read_steady(g);
   s.phi_c_window = read_doubles(g, "phi_c_window");
 
   Hid b(H5Gopen2(g, "bagnold", H5P_DEFAULT), H5Gclose, "H5Gopen bagnold");
@@ -655,7 +779,7 @@ std::vector<Column> energy_columns() {
   for (const auto& f : kEnergyFields) {
     const bool is_time = std::strcmp(f.name, "time") == 0;
     c.push_back({std::string("kinetic_energy/") + f.name, Kind::f64, 0,
-                 is_time ? "sqrt(d/g)" : "m g d", f.description, ""});
+                 is_time ? "sqrt(d/g)" : kEnergyUnit, f.description, ""});
   }
   return c;
 }
@@ -768,6 +892,7 @@ struct Layout {
     write_array(g, "z_edges", grid.edges(), "d", "profile bin edges");
     write_array(g, "zv", variance_grid.centres(), "d", "variance bin centres");
     write_array(g, "zv_edges", variance_grid.edges(), "d", "variance bin edges");
+    for (const char* name : {"z", "z_edges", "zv", "zv_edges"}) scale_of_itself(g, name);
 
     Hid pg = make_group(file, "profiles");
     Hid sg = make_group(file, "series");
@@ -786,6 +911,32 @@ struct Layout {
       eds.push_back(create_dataset(file, c.path.c_str(), file_type(c.kind), c.cols, c.units.c_str(),
                                    c.description.c_str()));
     }
+    attach_scales(pg);
+  }
+
+  // The profiles' time and z axes, and the kinetic energy's own time axis, as dimension
+  // scales attached to every sample dataset (the series through their hard links).
+  void attach_scales(hid_t pg) {
+    Hid z = write_coordinate(pg, "z", grid.centres(), "d", "profile bin centres");
+    Hid zv = write_coordinate(pg, "z_variance", variance_grid.centres(), "d",
+                              "variance bin centres");
+    const std::size_t time = column_index(pcols, "profiles/time");
+    make_scale(pds[time], "time");
+    for (std::size_t c = 0; c < pcols.size(); ++c) {
+      if (c == time) continue;
+      attach(pds[c], pds[time], 0);
+      if (pcols[c].cols > 0) attach(pds[c], pcols[c].z == "/grid/zv" ? zv : z, 1);
+    }
+    const std::size_t etime = column_index(ecols, "kinetic_energy/time");
+    make_scale(eds[etime], "time");
+    for (std::size_t c = 0; c < ecols.size(); ++c)
+      if (c != etime) attach(eds[c], eds[etime], 0);
+  }
+
+  static std::size_t column_index(const std::vector<Column>& cols, const std::string& path) {
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      if (cols[c].path == path) return c;
+    throw ProfilesError("no column " + path);
   }
 
   void open_layout() {

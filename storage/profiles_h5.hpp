@@ -1,14 +1,19 @@
 // One HDF5 file per run holding its profiles, time series and end-of-run summary.
 //
-// Layout (every dataset carries "units" and "description" attributes):
-//   /                      attributes: format, format_version, run_id, alpha,
+// Layout (every dataset carries "units" and "description" attributes; README.md has the
+// table of every dataset with its unit):
+//   /                      attributes: format, format_version, run_id, manifest (the
+//                          canonical text whose SHA-256 is run_id), code_version,
+//                          parent_run and parent_step (forks only), alpha,
 //                          coarse_mass_fraction, angle_deg, phi0, box_lx, box_ly, dt,
 //                          profile_every, kinetic_energy_every, average_window,
 //                          flow_start_step, z_min, z_max, bin_width, variance_bin_width,
-//                          include_frozen, units
+//                          include_frozen, *_unit
 //   /grid/z, z_edges       bin centres and edges of the profile grid (n, n + 1)
 //   /grid/zv, zv_edges     the same for the coarser velocity-variance grid (nv, nv + 1)
-//   /profiles/step, time   (t)     one entry per profile sample
+//   /profiles/time         (t)     nominal flow time of each sample: dimension scale "time"
+//   /profiles/z, z_variance (n), (nv)  bin centres again: dimension scales "z", "z_variance"
+//   /profiles/step         (t)     engine step of each sample
 //   /profiles/phi ...      (t, n)  phi, phi_fine, phi_coarse, phi_c, vx, vy, vz, shear_rate
 //   /profiles/var_fine ... (t, nv) weight_fine, weight_coarse, var_fine, var_fine_{x,y,z},
 //                                  var_coarse, var_coarse_{x,y,z}
@@ -16,10 +21,16 @@
 //   /series/step, time     hard links to /profiles/step, time
 //   /series/flow_height, com_fine, com_coarse, segregation_index,
 //           segregation_index_normalized  (t)
-//   /kinetic_energy/step, time, translational, rotational, total  (k)
-//   /summary/...           only once written: the averaged profile (same names, 1-D),
-//                          phi_c_window; bagnold/ (attributes + vx_fit); bursts/ (parallel
-//                          datasets, one row per burst); rdf/ (if given)
+//   /kinetic_energy/time   (k) its own dimension scale "time"; step, translational,
+//                          rotational, total (k)
+//   /summary/...           only once written: z, z_variance (scales), the averaged profile
+//                          (same names, 1-D), phi_c_window, the steady-state test
+//                          (attributes steady, steady_*); bagnold/ (attributes + vx_fit);
+//                          bursts/ (parallel datasets on the scale "burst", one row per
+//                          burst); rdf/ (if given, on the scale "r")
+// Every dataset has HDF5 dimension scales attached (netCDF-4 conventions), so
+// xarray.open_dataset(path, group="profiles", engine="h5netcdf") gives phi etc. as
+// (time, z) arrays with their coordinates and units. Strings are variable-length UTF-8.
 // Sample datasets are chunked (one row per chunk for profiles) and extendible in time.
 //
 // Reproducibility: object timestamps are off, so the same calls give the same bytes.
@@ -52,6 +63,14 @@ class ProfilesError : public StorageError {
 // as root attributes and read back exactly.
 struct ProfilesMeta {
   std::string run_id;
+  // The run's identity in full, so the file alone says what run it is: the canonical
+  // manifest text (exactly the bytes whose SHA-256 is run_id), the code version that text
+  // records, and for a fork its parent run and step (empty and 0 otherwise). Empty in
+  // files of format_version 1, which did not store them.
+  std::string manifest;
+  std::string code_version;
+  std::string parent_run;
+  std::uint64_t parent_step = 0;
   double alpha = 2.0;
   double coarse_mass_fraction = 0.5;
   double angle_deg = 22.0;

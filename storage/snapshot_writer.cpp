@@ -68,11 +68,15 @@ void put_vec(std::string& out, const core::Vec3& v) {
 }
 
 std::string lammps_dump(const core::Particles& p, const core::Box& box, std::uint64_t step,
-                        const std::vector<std::size_t>& o) {
+                        double time, const std::vector<std::size_t>& o) {
   const auto [zlo, zhi] = z_bounds(p, o);
   std::string s;
   s.reserve(o.size() * 300 + 512);
-  s += "ITEM: TIMESTEP\n";
+  // The flow time first, as LAMMPS writes it with `dump_modify time yes` and OVITO reads it
+  // (the step alone counts settling too and says nothing in time units).
+  s += "ITEM: TIME\n";
+  put(s, time);
+  s += "\nITEM: TIMESTEP\n";
   put(s, step);
   s += "\nITEM: NUMBER OF ATOMS\n";
   put(s, static_cast<std::uint64_t>(o.size()));
@@ -165,7 +169,7 @@ SnapshotFormat parse_snapshot_format(const std::string& name) {
 std::string format_snapshot(const core::Particles& p, const core::Box& box, std::uint64_t step,
                             double time, const SnapshotOptions& options) {
   const auto order = written(p, options.include_frozen);
-  return options.format == SnapshotFormat::lammps_dump ? lammps_dump(p, box, step, order)
+  return options.format == SnapshotFormat::lammps_dump ? lammps_dump(p, box, step, time, order)
                                                        : extended_xyz(p, box, step, time, order);
 }
 

@@ -2,7 +2,8 @@
 // full precision (17 significant digits, so every double reads back to the same bits),
 // optionally zstd-compressed.
 //
-// LAMMPS dump columns: id type species frozen radius mass x y z vx vy vz omegax omegay
+// LAMMPS dump: ITEM: TIME (the sample's flow time, as `dump_modify time yes` writes it),
+// ITEM: TIMESTEP (the engine step), then columns: id type species frozen radius mass x y z vx vy vz omegax omegay
 // omegaz ix iy, with BOX BOUNDS pp pp ff (periodic x, y; z from the lowest to the highest
 // particle surface). type = 1 + species + 2 * frozen: 1 mobile fine, 2 mobile coarse,
 // 3 frozen fine, 4 frozen coarse (the colouring of the paper's Fig. 1).

@@ -17,7 +17,8 @@ ROOT_ATTRS = [
     "format", "format_version", "run_id", "alpha", "coarse_mass_fraction", "angle_deg",
     "phi0", "box_lx", "box_ly", "dt", "profile_every", "kinetic_energy_every",
     "average_window", "z_min", "z_max", "bin_width", "variance_bin_width", "include_frozen",
-    "length_unit", "time_unit", "binning", "frozen_base",
+    "length_unit", "time_unit", "binning", "frozen_base", "manifest", "code_version",
+    "mass_unit", "energy_unit",
 ]
 FINE_GRID = ["phi", "phi_fine", "phi_coarse", "phi_c", "vx", "vy", "vz", "shear_rate"]
 VARIANCE_GRID = ["weight_fine", "weight_coarse", "var_fine", "var_fine_x", "var_fine_y",
@@ -31,8 +32,8 @@ BURSTS = ["start_step", "peak_step", "end_step", "start_time", "peak_time", "end
 
 
 def text(value):
-    """Fixed-length string attributes come back as bytes."""
-    return value.decode() if isinstance(value, (bytes, np.bytes_)) else str(value)
+    """Strings are variable-length UTF-8: h5py gives str (bytes would be a regression)."""
+    return value if isinstance(value, str) else None
 
 
 class Checker:
@@ -62,7 +63,7 @@ def check(path, require_summary):
         if c.failures:
             return c.failures
         c.that(text(f.attrs["format"]) == "chute-profiles", "format is not chute-profiles")
-        c.that(len(text(f.attrs["run_id"])) > 0, "empty run_id")
+        c.that(text(f.attrs["run_id"]) and len(f.attrs["run_id"]) > 0, "run_id not a str")
         width = float(f.attrs["bin_width"])
         z = c.dataset(f, "grid/z")
         edges = c.dataset(f, "grid/z_edges")
@@ -79,16 +80,14 @@ def check(path, require_summary):
         t = len(steps)
         time = c.dataset(f, "profiles/time", (t,))
         c.that(np.all(np.diff(steps.astype(np.int64)) > 0), "profile steps not increasing")
-        # time is flow time (since the tilt), step the engine's (settling included): only
-        # their increments must agree, and the offset where the file records it.
+        # time is the nominal flow time (since the tilt), step the engine's nearest step
+        # (settling included): they agree to half a step where the file records the offset.
         dt = float(f.attrs["dt"])
-        c.that(np.allclose(np.diff(time), np.diff(steps.astype(np.int64)) * dt),
-               "time increments != step increments * dt")
         c.that(t == 0 or time[0] >= -1e-9, "negative sample time")
         start = int(f.attrs.get("flow_start_step", 0))
         if start > 0 and t > 0:
-            c.that(np.allclose(time, (steps.astype(np.int64) - start) * dt),
-                   "time != (step - flow_start_step) * dt")
+            c.that(np.all(np.abs(time - (steps.astype(np.int64) - start) * dt) <= 0.5 * dt + 1e-12),
+                   "time is more than half a step from (step - flow_start_step) * dt")
         for name in FINE_GRID:
             c.dataset(f, f"profiles/{name}", (t, n))
         for name in VARIANCE_GRID:

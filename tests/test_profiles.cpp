@@ -396,14 +396,25 @@ TEST_CASE("time averages are ratios of sums over the window", "[observables][pro
 
   // The paper's window: snapshots every 200 tau, the final 2000 tau -> 10 samples.
   const double dt = 5e-5;
-  const auto per = static_cast<std::uint64_t>(std::llround(200.0 / dt));
-  const AveragingWindow w = AveragingWindow::from_time(100 * per, 2000.0, dt);
+  const AveragingWindow w = AveragingWindow::from_time(100 * 200.0, 2000.0, dt);
   int inside = 0;
-  for (std::uint64_t s = 0; s <= 100; ++s) inside += w.contains(s * per) ? 1 : 0;
+  for (int s = 0; s <= 100; ++s) inside += w.contains(s * 200.0) ? 1 : 0;
   CHECK(inside == 10);
-  CHECK_FALSE(w.contains(90 * per));
-  CHECK(w.contains(91 * per));
-  CHECK(AveragingWindow::from_time(10, 0.0, dt).contains(0));
+  CHECK_FALSE(w.contains(90 * 200.0));
+  CHECK(w.contains(91 * 200.0));
+  CHECK(AveragingWindow::from_time(10.0, 0.0, dt).contains(0.0));
+  // The demo's window (every 5, the final 50, dt 1.5e-4): 10 samples, not 11. In steps,
+  // 40 rounded intervals of 33333 ended 13 steps early and let t = 150 in.
+  const AveragingWindow demo = AveragingWindow::from_time(200.0, 50.0, 1.5e-4);
+  int demo_inside = 0;
+  for (int k = 0; k <= 40; ++k) demo_inside += demo.contains(k * 5.0) ? 1 : 0;
+  CHECK(demo_inside == 10);
+  CHECK_FALSE(demo.contains(150.0));
+  // Half a step of rounding either way does not move a sample across the start.
+  CHECK_FALSE(demo.contains(150.0 + 0.4 * 1.5e-4));
+  CHECK(demo.contains(155.0 - 0.4 * 1.5e-4));
+  CHECK_FALSE(demo.unlimited(0.0));
+  CHECK(AveragingWindow::from_time(1.0, 5.0, 1.5e-4).unlimited(0.0));
 }
 
 TEST_CASE("kinetic energy splits into translation and rotation", "[observables][profiles]") {

@@ -68,8 +68,12 @@ std::size_t index_of(const core::Particles& p, std::uint64_t id) {
 TEST_CASE("a LAMMPS dump parses back to the exact particles", "[observables][snapshot_writer]") {
   const core::Particles p = particles();
   const std::string text = storage::format_snapshot(p, kBox, 123456, 6.17, {});
-  const auto l = lines(text);
-  REQUIRE(l.size() == 9 + 3);
+  const auto all = lines(text);
+  REQUIRE(all.size() == 2 + 9 + 3);
+  // The flow time heads the dump, as LAMMPS writes it with `dump_modify time yes`.
+  CHECK(all[0] == "ITEM: TIME");
+  CHECK(number(all[1]) == 6.17);  // full precision: the same bits back
+  const std::vector<std::string> l(all.begin() + 2, all.end());
   CHECK(l[0] == "ITEM: TIMESTEP");
   CHECK(l[1] == "123456");
   CHECK(l[2] == "ITEM: NUMBER OF ATOMS");
@@ -111,8 +115,8 @@ TEST_CASE("a LAMMPS dump parses back to the exact particles", "[observables][sna
   storage::SnapshotOptions mobile;
   mobile.include_frozen = false;
   const auto lm = lines(storage::format_snapshot(p, kBox, 1, 0.0, mobile));
-  CHECK(lm[3] == "2");
-  CHECK(lm.size() == 9 + 2);
+  CHECK(lm[5] == "2");
+  CHECK(lm.size() == 2 + 9 + 2);
 }
 
 TEST_CASE("an extended XYZ snapshot parses back to the exact particles",
