@@ -47,22 +47,31 @@ std::vector<PresetEntry> paper(double alpha) {
   return e;
 }
 
-// Segregation to watch on a 2-core machine in about six minutes: alpha 2, f_c 0.5, 16 x 10
-// base, resting height 20 -> about 1800 fine + 230 coarse mobile particles at packing 0.6.
-// Where it departs from the paper, and why:
+// A steady segregating flow to watch on a 2-core machine in under ten minutes: alpha 2,
+// f_c 0.5, 12 x 8 base, resting height 20 -> 1104 fine + 138 coarse mobile particles.
+// Where it departs from the paper, and why (each choice measured; issue 14):
 //   - A homogeneous mixture, not the paper's coarse-on-fine stack: at alpha 2 the stack is
 //     already what the flow produces (usual segregation), so its index barely moves. From
-//     a mixture the coarse rise and the index climbs from ~0 (0.015 -> 0.31 in 200 tau,
-//     measured), with a coarse-rich top and a fine-rich base forming in phi_c(z).
-//   - 25 degrees, not 22 (manifests/demo_22deg.toml is the check): a 20 d deep mixture at
-//     22 degrees barely creeps (surface speed ~0.5 d/tau, phi ~0.62, measured), so
-//     segregation takes thousands of tau. The paper's
-//     100 d piles flow at 22 degrees; at 25 degrees this thin one reaches ~5 d/tau and
-//     its kinetic energy levels off within the 200 tau.
+//     a mixture the coarse rise: the index climbs from 0.03 to 0.48 in 350 tau and phi_c(z)
+//     grows a coarse-rich top and a fine-rich base.
+//   - 25 degrees, not 22, for 350 tau, averaged over the last 100: the paper averages
+//     steady flows, and this 20 d mixture has no steady flow that segregates at a lower
+//     angle. Measured (8 x 6 base unless said): at 22 degrees it barely creeps
+//     (manifests/demo_22deg.toml, surface speed ~0.5 d/tau); at 23 it stops within
+//     20 tau; at 23.5 and 24 it creeps for ~30 tau, then accelerates as it segregates and
+//     still does at 200 tau; a 12 d pile stops at 23 and 24 and accelerates at 25. At 25
+//     degrees the 20 d pile accelerates for ~250 tau, then flows steadily: over
+//     250 < t <= 350 the fitted kinetic energy changes by +1.3 % (this base) and +2.6 %
+//     (8 x 6), H by +0.7 % and -0.3 % (the summary's test allows 5 % and 1 %). The old
+//     demo (16 x 10 base, 200 tau) was averaged inside the acceleration, +4 % per 20 tau.
+//     Past 350 tau the flow speeds up again as the segregation goes on (+5 % and +20 %
+//     across 300 < t <= 400): a longer run would not be steady over its last 100 tau.
+//   - A 12 x 8 base instead of 16 x 10: 60 % of the particles pay for the longer flow
+//     within the budget (3.1e9 particle-steps); 8 d across is four coarse diameters, and
+//     the 8 x 6 base behaved alike.
 //   - Contacts 10x softer than the paper's (k_n 2e4) so that dt can be 3x larger (1.5e-4;
-//     the t_c/50 limit is then 1.9e-4): 200 time units is 1.3e6 steps, about 3e9
-//     particle-steps. The overlaps stay below 1e-3 d at this depth, so the granular
-//     behaviour is that of hard spheres.
+//     the t_c/50 limit is then 1.9e-4). The overlaps stay below 1e-3 d at this depth, so
+//     the granular behaviour is that of hard spheres.
 // The paper's values stay in `paper`.
 std::vector<PresetEntry> demo() {
   std::vector<PresetEntry> e;
@@ -71,16 +80,16 @@ std::vector<PresetEntry> demo() {
   e.push_back({"particles.coarse_mass_fraction", 0.5});
   e.push_back({"initial.layout", std::string("mixed")});
   e.push_back({"contact.k_n", 2.0e4});
-  e.push_back({"geometry.length", 16.0});
-  e.push_back({"geometry.width", 10.0});
+  e.push_back({"geometry.length", 12.0});
+  e.push_back({"geometry.width", 8.0});
   e.push_back({"geometry.resting_height", 20.0});
   e.push_back({"run.angle_deg", 25.0});
   e.push_back({"run.dt", 1.5e-4});
-  e.push_back({"run.duration", 200.0});
+  e.push_back({"run.duration", 350.0});
   e.push_back({"run.checkpoint_every", 50.0});
   e.push_back({"run.settle_max_time", 40.0});
   e.push_back({"output.profile_every", 5.0});
-  e.push_back({"output.average_window", 50.0});
+  e.push_back({"output.average_window", 100.0});
   e.push_back({"output.bin_width", 0.01});
   e.push_back({"output.kinetic_energy_every", 0.1});
   e.push_back({"output.snapshot_every", 20.0});
@@ -117,7 +126,7 @@ struct Preset {
 
 // Sorted by name.
 constexpr Preset kPresets[] = {
-    {"demo", "alpha 2, f_c 0.5 mixed, ~2000 particles, 25 deg, soft contacts: ~6 min on 2 cores"},
+    {"demo", "alpha 2, f_c 0.5 mixed, ~1300 particles, 25 deg, 350 tau, steady over the last 100"},
     {"paper", "the paper's system: 50d x 50d base (100d x 50d for alpha >= 5), 100d deep"},
     {"tiny", "a few hundred particles, one time unit: for tests"},
 };

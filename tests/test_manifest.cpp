@@ -72,7 +72,7 @@ TEST_CASE("the example manifest reads with its values over the preset's", "[mani
   CHECK(m.run.dt == 5.0e-5);
   CHECK(m.run.checkpoint_every == 2.0);
   CHECK(m.output.profile_every == 1.0);
-  CHECK(m.output.average_window == 50.0);  // not in the file: the demo preset's
+  CHECK(m.output.average_window == 100.0);  // not in the file: the demo preset's
   CHECK(m.contact.k_t_ratio == 2.0 / 7.0);
 }
 

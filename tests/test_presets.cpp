@@ -114,13 +114,14 @@ TEST_CASE("demo and tiny have the sizes they promise", "[presets]") {
   CHECK(demo.particles.coarse_mass_fraction == 0.5);
   CHECK(demo.initial.layout == "mixed");
   CHECK(demo.output.profile_every == 5.0);
-  CHECK(demo.output.average_window == 50.0);
-  // Long enough for the mixture to segregate visibly, short enough for 10 minutes on two
-  // cores at ~1e7 particle-steps/s: steps x particles <= 6e9.
-  CHECK(demo.run.duration >= 150.0);
+  CHECK(demo.output.average_window == 100.0);
+  // Long enough for the 25-degree flow to become steady (~250 tau, measured) before the
+  // window opens, short enough for 10 minutes on two cores at ~1e7 particle-steps/s:
+  // steps x particles <= 6e9.
+  CHECK(demo.run.duration - demo.output.average_window >= 250.0);
   CHECK(demo.run.duration / demo.run.dt * estimated_mobile_particles(demo) <= 6e9);
   const double n_demo = estimated_mobile_particles(demo);
-  CHECK(n_demo > 1500);
+  CHECK(n_demo > 1000);
   CHECK(n_demo < 3000);
   CHECK(demo.run.dt <= provenance::stability_limit(demo).dt_max);
 
