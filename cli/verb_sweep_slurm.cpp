@@ -90,7 +90,7 @@ int print_batch_status(const storage::RunStore& store,
                        const std::vector<provenance::Batch>& batches) {
   if (batches.empty()) std::printf("no Slurm batch in store %s\n", store.root().c_str());
   for (const auto& b : batches) {
-    const auto points = provenance::batch_status(store, b);
+    const auto points = provenance::batch_status(store, b, /*need_scheduler=*/false);
     std::size_t finished = 0;
     for (const auto& p : points) finished += p.state == "finished" ? 1 : 0;
     std::printf("batch %s: %zu of %zu finished (%s)\n", b.name.c_str(), finished, points.size(),

@@ -6,7 +6,8 @@
 
 namespace chute::provenance {
 
-std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batch& batch) {
+std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batch& batch,
+                                      bool need_scheduler) {
   // The latest submission of each point.
   std::map<std::size_t, std::string> latest_job;
   const auto submissions = read_submissions(batch);
@@ -24,8 +25,15 @@ std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batc
     if (!seen) ask.push_back(it->second);
   }
   std::map<std::pair<std::string, std::size_t>, TaskState> tasks;
-  if (!ask.empty())
-    for (auto& t : query_tasks(ask)) tasks[{t.job_id, t.task}] = t;
+  std::string unknown;  // why the scheduler could not be asked
+  if (!ask.empty()) {
+    try {
+      for (auto& t : query_tasks(ask)) tasks[{t.job_id, t.task}] = t;
+    } catch (const std::runtime_error& e) {
+      if (need_scheduler) throw;
+      unknown = e.what();
+    }
+  }
 
   std::vector<PointStatus> out;
   for (const auto& p : batch.points) {
@@ -34,6 +42,7 @@ std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batc
     const TaskState* task = nullptr;
     if (const auto it = latest_job.find(p.index); it != latest_job.end()) {
       s.task = it->second + "_" + std::to_string(p.index);
+      if (!unknown.empty()) s.scheduler = "unknown: " + unknown;
       if (const auto t = tasks.find({it->second, p.index}); t != tasks.end()) {
         task = &t->second;
         s.scheduler = task->state + (task->reason.empty() ? "" : " (" + task->reason + ")");
@@ -47,6 +56,7 @@ std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batc
     if (run && run->finished) {
       s.state = "finished";
       s.active = false;
+      if (!unknown.empty()) s.scheduler.clear();  // not asked: the store's word is final
     } else if (s.active) {
       s.state = task->state == "RUNNING" || task->state == "COMPLETING" ? "running" : "pending";
     } else if (run && run->stop) {

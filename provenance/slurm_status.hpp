@@ -21,8 +21,11 @@ struct PointStatus {
   bool active = false;    // queued or running now: not to be submitted again
 };
 
-// std::runtime_error if the scheduler cannot be asked while some point has been submitted
-// and is not finished (its state would be a guess).
-std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batch& batch);
+// If the scheduler cannot be asked while some point has been submitted and is not
+// finished: std::runtime_error when `need_scheduler` (submitting on a guess could send a
+// queued point twice), else those points show the store's state and the scheduler column
+// says why it is unknown (`--status` from a machine without Slurm).
+std::vector<PointStatus> batch_status(const storage::RunStore& store, const Batch& batch,
+                                      bool need_scheduler = true);
 
 }  // namespace chute::provenance
