@@ -87,13 +87,14 @@ def trend(t, y, span):
     return {"slope": slope, "mean": float(ym), "change": slope * span / ym, "samples": len(t)}
 
 
-def robust_limits(values, margin=0.08):
-    """x-limits from the 1st to the 99th percentile of the finite values, with a margin."""
+def data_limits(values, margin=0.08):
+    """x-limits spanning the finite values shown (the base layer already left out, so
+    what remains is the flow's, the basal shear layer included), and 0, with a margin."""
     v = np.asarray(values, float)
     v = v[np.isfinite(v)]
     if not len(v):
         return None
-    lo, hi = np.percentile(v, [1, 99])
+    lo, hi = v.min(), v.max()
     lo, hi = min(lo, 0.0), max(hi, 0.0)
     pad = margin * (hi - lo) if hi > lo else 1.0
     return lo - pad, hi + pad
@@ -301,7 +302,11 @@ def plot_vx(run, outdir, written):
     ax.plot(run.avg["vx"], zh, color="k", lw=1.0, label="$v_x(z)$")
     ax.plot(run.vx_fit, zh, color="tab:green", ls="--", lw=1.5,
             label=f"Bagnold, $A_{{Bag}}$ = {run.amplitude:.4g} $d^{{-1}}$, $R^2$ = {run.r2:.4f}")
-    ax.set_xlim(left=min(0.0, np.nanmin(run.avg["vx"])))
+    # The x range of what is drawn (z <= 1.05 H): the few fast particles in the dilute
+    # bins above it would otherwise stretch the axis.
+    limits = data_limits(run.avg["vx"][zh <= 1.05], margin=0.04)
+    if limits:
+        ax.set_xlim(*limits)
     ax.legend(loc="upper left", fontsize=8)
     save(fig, outdir, "vx.png", written)
 
@@ -325,7 +330,7 @@ def plot_shear_rate(run, outdir, written):
     ax.plot(model, zh[bulk], color="tab:green",
             ls=":", lw=1.8, label="Bagnold $A\\sqrt{\\phi_0 g H \\sin\\theta}(1-z/H)^{1/2}$")
     mark_base(ax, run, base)
-    limits = robust_limits(np.concatenate([run.avg["shear_rate"][bulk], model]))
+    limits = data_limits(np.concatenate([run.avg["shear_rate"][bulk], model]))
     if limits:
         ax.set_xlim(*limits)
     ax.legend(loc="best", fontsize=8)
