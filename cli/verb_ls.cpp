@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <string>
 #include <optional>
+#include <string>
 
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"

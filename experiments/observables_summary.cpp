@@ -48,8 +48,8 @@ RunSummary summarize(const std::vector<TimedProfile>& samples,
     h.push_back(sample.segregation.flow_height);
   }
   s.bursts = detect_bursts(energy, ht, h, o.bursts);
-  s.steady = steady_state(samples, energy, window, s.window_end_time - s.window_start_time,
-                          o.steady);
+  s.steady =
+      steady_state(samples, energy, window, s.window_end_time - s.window_start_time, o.steady);
   s.rdf = std::move(rdf);
   return s;
 }

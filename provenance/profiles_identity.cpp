@@ -5,9 +5,9 @@
 namespace chute::provenance {
 
 std::string code_version_text(const BuildInfo& c) {
-  return c.commit + (c.dirty ? "-dirty" : "") + " (engine " + c.engine_version + "; " +
-         c.compiler + "; flags " + c.flags + "; capnp " + c.capnp_version + ", hdf5 " +
-         c.hdf5_version + ", zstd " + c.zstd_version + ")";
+  return c.commit + (c.dirty ? "-dirty" : "") + " (engine " + c.engine_version + "; " + c.compiler +
+         "; flags " + c.flags + "; capnp " + c.capnp_version + ", hdf5 " + c.hdf5_version +
+         ", zstd " + c.zstd_version + ")";
 }
 
 void set_run_identity(storage::ProfilesMeta& meta, const std::string& canonical) {

@@ -118,8 +118,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
         time_text(static_cast<double>(stored.front().step - flow_start) * dt) +
         (status.fork ? "; a fork starts at its parent's checkpoint: replay the parent" : "") + ")");
   r.start_checkpoint_step = start->step;
-  if (request.every && !(*request.every > 0.0))
-    throw std::invalid_argument("--every must be > 0");
+  if (request.every && !(*request.every > 0.0)) throw std::invalid_argument("--every must be > 0");
   const double every =
       request.every ? *request.every : default_every(m.output.kinetic_energy_every, dt);
   // The slice's samples: the run's nominal-time series at `every`, inside the window.

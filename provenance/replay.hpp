@@ -7,9 +7,9 @@
 //
 // Samples fall at the nominal times k * every (provenance/run_schedule.hpp), which include
 // the run's own sample times when `every` divides the run's intervals, so at the shared
-// steps a slice's samples are bit for bit the run's (same state, same code, same time). The slice file is written under a
-// temporary name and renamed when complete, before the Sliced event: an interrupted
-// replay leaves no slice, and repeating it does the work again. A window already sliced
+// steps a slice's samples are bit for bit the run's (same state, same code, same time). The slice
+// file is written under a temporary name and renamed when complete, before the Sliced event: an
+// interrupted replay leaves no slice, and repeating it does the work again. A window already sliced
 // is reported, not redone.
 #pragma once
 
@@ -39,7 +39,7 @@ struct ReplayResult {
   std::uint64_t from_step = 0, to_step = 0;
   std::uint64_t start_checkpoint_step = 0;
   std::uint64_t every_steps = 0;  // the interval, rounded to steps (for messages)
-  std::string file;  // the slice, relative to the run directory
+  std::string file;               // the slice, relative to the run directory
   std::size_t verified_digests = 0;
   std::size_t profile_samples = 0, energy_samples = 0, snapshots = 0;
   bool already_recorded = false;

@@ -437,7 +437,8 @@ void write_meta(hid_t file, const ProfilesMeta& m) {
   set_attr(file, "length_unit", "d (mean fine-particle diameter)");
   set_attr(file, "time_unit", "sqrt(d/g)");
   set_attr(file, "velocity_unit", "sqrt(g d)");
-  set_attr(file, "mass_unit", "rho d^3 (density rho = 1; a fine sphere of diameter d has mass pi/6)");
+  set_attr(file, "mass_unit",
+           "rho d^3 (density rho = 1; a fine sphere of diameter d has mass pi/6)");
   set_attr(file, "energy_unit", "rho g d^4 (the mass unit rho d^3 times g d)");
   set_attr(file, "angle_unit", "degree");
   set_attr(file, "binning",
@@ -538,7 +539,8 @@ ex::SteadyState read_steady(hid_t g) {
   for (const auto& [series, trend] : {std::pair{"kinetic_energy", &st.kinetic_energy},
                                       std::pair{"flow_height", &st.flow_height}}) {
     for (const auto& a : kTrendAttrs)
-      trend->*a.member = get_attr_double(g, ("steady_" + std::string(series) + "_" + a.name).c_str());
+      trend->*a.member =
+          get_attr_double(g, ("steady_" + std::string(series) + "_" + a.name).c_str());
     trend->samples = get_attr_u64(g, ("steady_" + std::string(series) + "_samples").c_str());
   }
   return st;
@@ -918,8 +920,8 @@ struct Layout {
   // scales attached to every sample dataset (the series through their hard links).
   void attach_scales(hid_t pg) {
     Hid z = write_coordinate(pg, "z", grid.centres(), "d", "profile bin centres");
-    Hid zv = write_coordinate(pg, "z_variance", variance_grid.centres(), "d",
-                              "variance bin centres");
+    Hid zv =
+        write_coordinate(pg, "z_variance", variance_grid.centres(), "d", "variance bin centres");
     const std::size_t time = column_index(pcols, "profiles/time");
     make_scale(pds[time], "time");
     for (std::size_t c = 0; c < pcols.size(); ++c) {

@@ -3,10 +3,10 @@
 // optionally zstd-compressed.
 //
 // LAMMPS dump: ITEM: TIME (the sample's flow time, as `dump_modify time yes` writes it),
-// ITEM: TIMESTEP (the engine step), then columns: id type species frozen radius mass x y z vx vy vz omegax omegay
-// omegaz ix iy, with BOX BOUNDS pp pp ff (periodic x, y; z from the lowest to the highest
-// particle surface). type = 1 + species + 2 * frozen: 1 mobile fine, 2 mobile coarse,
-// 3 frozen fine, 4 frozen coarse (the colouring of the paper's Fig. 1).
+// ITEM: TIMESTEP (the engine step), then columns id type species frozen radius mass x y z
+// vx vy vz omegax omegay omegaz ix iy, with BOX BOUNDS pp pp ff (periodic x, y; z from the
+// lowest to the highest particle surface). type = 1 + species + 2 * frozen: 1 mobile fine,
+// 2 mobile coarse, 3 frozen fine, 4 frozen coarse (the colouring of the paper's Fig. 1).
 // Extended XYZ: Lattice/Origin of the same box, pbc="T T F", Time and Timestep in the
 // comment line and Properties=id:I:1:species:I:1:radius:R:1:pos:R:3:velo:R:3:
 // omega:R:3:mass:R:1:frozen:I:1 (OVITO reads species as the particle type).

@@ -693,7 +693,8 @@ TEST_CASE(
     "and profiles.h5, and never a partial object under an address",
     "[e2e]") {
   const StoredRun& ref = reference("e2e_kill.toml");
-  REQUIRE(ref.status.checkpoints.size() == 31);  // settled start, 30 on schedule (the 30th is the end)
+  REQUIRE(ref.status.checkpoints.size() ==
+          31);  // settled start, 30 on schedule (the 30th is the end)
   // Phase durations of the uninterrupted run, from its events' wall-clock times, to spread
   // the delays over a phase: building and settling until the first checkpoint, then the
   // flow with a checkpoint write every 133 steps.
@@ -820,7 +821,8 @@ TEST_CASE(
   }
 
   SECTION("digest at every checkpointed step, and the latest") {
-    REQUIRE(ref.status.checkpoints.size() == 7);  // settled start, 6 on schedule (the 6th is the end)
+    REQUIRE(ref.status.checkpoints.size() ==
+            7);  // settled start, 6 on schedule (the 6th is the end)
     for (const auto& c : ref.status.checkpoints) {
       const auto r = run_chute({"digest", ref.id + "@" + std::to_string(c.step), "--store", s});
       INFO(r.describe());

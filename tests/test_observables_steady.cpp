@@ -57,7 +57,8 @@ TEST_CASE("a linear trend recovers slope, mean and relative change", "[observabl
   CHECK(std::isnan(two.change));
 }
 
-TEST_CASE("a steady window passes; a rising energy or a drifting H fails", "[observables][steady]") {
+TEST_CASE("a steady window passes; a rising energy or a drifting H fails",
+          "[observables][steady]") {
   const AveragingWindow window = AveragingWindow::from_time(200.0, 50.0, 1.5e-4);
   const SteadyOptions o;
   auto flat = [](double) { return 1000.0; };
@@ -95,8 +96,7 @@ TEST_CASE("a steady window passes; a rising energy or a drifting H fails", "[obs
   CHECK(std::isnan(blind.kinetic_energy.change));
 }
 
-TEST_CASE("the run summary carries the steady-state test of its window",
-          "[observables][steady]") {
+TEST_CASE("the run summary carries the steady-state test of its window", "[observables][steady]") {
   std::vector<TimedProfile> samples = heights(200.0, [](double) { return 20.0; });
   for (auto& s : samples) {
     s.profile = Profile::empty(ZGrid{0.0, 1.0, 30}, ZGrid{0.0, 5.0, 6});

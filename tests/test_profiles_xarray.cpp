@@ -40,9 +40,9 @@ std::string id_after(const std::string& out, const std::string& word) {
 }
 
 test::CommandResult check_with_xarray(const fs::path& file, const std::string& parent = {}) {
-  std::vector<std::string> args = {"/usr/bin/python3",
-                                   std::string(CHUTE_SOURCE_DIR) + "/tests/check_profiles_xarray.py",
-                                   file.string()};
+  std::vector<std::string> args = {
+      "/usr/bin/python3", std::string(CHUTE_SOURCE_DIR) + "/tests/check_profiles_xarray.py",
+      file.string()};
   if (!parent.empty()) {
     args.push_back("--parent");
     args.push_back(parent);
@@ -55,8 +55,9 @@ test::CommandResult check_with_xarray(const fs::path& file, const std::string& p
 TEST_CASE("a fresh run's profiles.h5 opens in xarray with coordinates, units and its manifest",
           "[e2e][xarray]") {
   if (std::system("/usr/bin/python3 -c 'import xarray, h5netcdf' > /dev/null 2>&1") != 0) {
-    FAIL("/usr/bin/python3 lacks xarray or h5netcdf (install python3-xarray python3-h5netcdf, "
-         ".ci/packages.txt)");
+    FAIL(
+        "/usr/bin/python3 lacks xarray or h5netcdf (install python3-xarray python3-h5netcdf, "
+        ".ci/packages.txt)");
   }
   test::ScratchDir dir;
   const fs::path store = dir.path() / "store";
@@ -74,8 +75,9 @@ TEST_CASE("a fresh run's profiles.h5 opens in xarray with coordinates, units and
   // A fork's file names its parent, and its manifest (with the [fork] part) is its id.
   const auto status = s.status(id);
   REQUIRE(status.checkpoints.size() >= 3);
-  const auto fork = run_chute({"fork", id.substr(0, 12) + "@" + std::to_string(status.checkpoints[1].step),
-                           "--set", "contact.friction=0.3", "--store", store.string()});
+  const auto fork =
+      run_chute({"fork", id.substr(0, 12) + "@" + std::to_string(status.checkpoints[1].step),
+                 "--set", "contact.friction=0.3", "--store", store.string()});
   INFO(fork.describe());
   REQUIRE(fork.exit_code == 0);
   const std::string child = id_after(fork.out, "fork");

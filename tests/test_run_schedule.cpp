@@ -18,8 +18,7 @@ namespace {
 std::vector<std::uint64_t> walk(const SampleSeries& s) {
   std::vector<std::uint64_t> steps;
   if (s.on(s.flow_start_step)) steps.push_back(s.flow_start_step);
-  for (std::uint64_t at = s.next_after(s.flow_start_step); at <= s.end_step;
-       at = s.next_after(at))
+  for (std::uint64_t at = s.next_after(s.flow_start_step); at <= s.end_step; at = s.next_after(at))
     steps.push_back(at);
   return steps;
 }
@@ -34,8 +33,7 @@ TEST_CASE("nominal times read as the decimal numbers the manifest names", "[sche
   CHECK(provenance::nominal_time(0, 0.25) == 0.0);
 }
 
-TEST_CASE("the tiny preset's last profile sample is taken at the end of the run",
-          "[schedule]") {
+TEST_CASE("the tiny preset's last profile sample is taken at the end of the run", "[schedule]") {
   const provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny.toml");
   const std::uint64_t start = 1234;
   const RunSchedule sch(m, start);
