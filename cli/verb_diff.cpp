@@ -43,13 +43,14 @@ int diff(const DiffOptions& o) {
   const std::string a = store.resolve_run(o.run_a), b = store.resolve_run(o.run_b);
   const auto r = provenance::diff_runs(store, a, b, fields, window);
 
-  std::printf("%-4s %-14s %8s %12s %12s %10s  %s\n", "", "run", "samples", "H", "S (last)",
-              "S (mean)", "window");
+  std::printf("%-4s %-14s %8s %12s %12s %10s  %-17s %s\n", "", "run", "samples", "H", "S (last)",
+              "S (mean)", "window", "steady");
   for (const auto* run : {&r.a, &r.b})
-    std::printf("%-4s %-14s %8zu %12s %12s %10s  %s:%s\n", run == &r.a ? "A" : "B",
+    std::printf("%-4s %-14s %8zu %12s %12s %10s  %-17s %s\n", run == &r.a ? "A" : "B",
                 run->run_id.substr(0, 12).c_str(), run->samples, num(run->flow_height).c_str(),
                 num(run->segregation_last).c_str(), num(run->segregation_mean).c_str(),
-                num(run->first_time).c_str(), num(run->last_time).c_str());
+                (num(run->first_time) + ":" + num(run->last_time)).c_str(),
+                run->steady.steady ? "yes" : "NOT steady");
   std::printf("\n%-12s %12s %12s %8s %12s %12s %8s\n", "field", "L2 (z)", "max (z)", "points",
               "L2 (z/H)", "max (z/H)", "points");
   for (const auto& f : r.fields)

@@ -95,13 +95,18 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
     throw std::runtime_error("run " + run_id + " has no profile samples yet");
 
   std::vector<bool> chosen(series.profiles.size());
+  // The steady-state test's window: the summary's, or the given one (closed at its start).
+  experiments::AveragingWindow steady_window;
   if (window) {
+    steady_window = experiments::AveragingWindow::from_time(
+        window->to, window->to - window->from + series.meta.dt, series.meta.dt);
     for (std::size_t k = 0; k < chosen.size(); ++k)
       chosen[k] = series.profiles[k].time >= window->from && series.profiles[k].time <= window->to;
   } else {
     const auto w = experiments::AveragingWindow::from_time(
         series.profiles.back().time, series.meta.average_window, series.meta.dt);
     for (std::size_t k = 0; k < chosen.size(); ++k) chosen[k] = w.contains(series.profiles[k].time);
+    steady_window = w;
   }
   std::uint64_t first_step = std::numeric_limits<std::uint64_t>::max();
   for (std::size_t k = 0; k < chosen.size(); ++k)
@@ -137,6 +142,11 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
   r.average = acc.mean();
   r.flow_height = experiments::flow_height(r.average);
   if (index_count > 0) r.segregation_mean = index_sum / static_cast<double>(index_count);
+  const double span = window || steady_window.unlimited(series.profiles.front().time)
+                          ? r.last_time - r.first_time
+                          : steady_window.width;
+  r.steady = experiments::steady_state(series.profiles, series.kinetic_energy, steady_window, span,
+                                       experiments::SteadyOptions{});
   return r;
 }
 

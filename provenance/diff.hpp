@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "experiments/observables_steady.hpp"
 #include "experiments/profile_diff.hpp"
 #include "storage/run_store.hpp"
 
@@ -37,6 +38,9 @@ struct RunAverage {
   double segregation_mean = experiments::kNaN;  // mean raw index over the window
   std::size_t samples = 0;
   double first_time = 0.0, last_time = 0.0;  // of the averaged samples
+  // The steady-state test over the same samples (experiments/observables_steady.hpp): an
+  // average of a flow that is not steady says so wherever it is shown.
+  experiments::SteadyState steady;
 };
 
 // The average of run `run_id` (see above). Throws if the run has no profile samples in

@@ -541,6 +541,10 @@ TEST_CASE("workflows: a run diffed with itself is exactly zero, with its fork it
   const auto self = chute_ok({"diff", p.id.substr(0, 12), p.id.substr(0, 12), "-o", png.string(),
                               "--store", store_dir.string()});
   REQUIRE(fs::file_size(png) > 1000);
+  // Each run's line says whether its averaged window was steady, as its summary does.
+  const auto summary = storage::read_profiles(storage::RunStore(store_dir).profiles_path(p.id));
+  REQUIRE(summary.summary);
+  REQUIRE_THAT(self.out, Contains(summary.summary->steady.steady ? " yes" : " NOT steady"));
   const auto self_rows = rows(self);
   REQUIRE(self_rows.size() == 3);
   for (const auto& [field, cells] : self_rows) {
