@@ -70,12 +70,6 @@ struct Simulation::Impl {
   std::vector<ContactResult> slots;
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
-  // The touching flag again, per gather entry (in gather order), so that the gather streams
-  // through bytes and reads an entry and its slot only for the contacts that touch; the
-  // pair kernel writes it only when a contact opens or closes, at the two positions
-  // side_of[2k], side_of[2k + 1] of pair k's sides.
-  std::vector<std::uint8_t> side_touching;
-  std::vector<std::uint32_t> side_of;
   std::vector<Vec3> position_at_build;
   bool list_valid = false;
 
@@ -242,12 +236,6 @@ struct Simulation::Impl {
           gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
           [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
     }
-    side_touching.resize(gather.size());
-    side_of.resize(gather.size());
-    for (std::uint32_t q = 0; q < gather.size(); ++q) {
-      side_of[2 * gather[q].slot + gather[q].is_j] = q;
-      side_touching[q] = touching[gather[q].slot];
-    }
   }
 
   // Relative costs measured on the chute benchmark: a touching pair costs about five
@@ -327,15 +315,11 @@ struct Simulation::Impl {
           // the contact is open: its spring is forgotten (an open pair's is already zero)
           if (touching[k]) {
             touching[k] = 0;
-            side_touching[side_of[2 * k]] = side_touching[side_of[2 * k + 1]] = 0;
             h[0] = h[1] = h[2] = 0.0;
           }
           continue;
         }
-        if (!touching[k]) {
-          touching[k] = 1;
-          side_touching[side_of[2 * k]] = side_touching[side_of[2 * k + 1]] = 1;
-        }
+        touching[k] = 1;
         ++touching_count;
         const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
         const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
@@ -398,8 +382,8 @@ struct Simulation::Impl {
       double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
       const double rk = p.radius[k];
       for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q) {
-        if (!side_touching[q]) continue;
         const GatherEntry e = gather[q];
+        if (!touching[e.slot]) continue;
         const ContactResult& c = slots[e.slot];
         if (e.is_j) {
           f0 -= c.f[0];
