@@ -3,13 +3,11 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 
 #include "core/contact_kernel.hpp"
-#include "core/contact_lanes.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/work_split.hpp"
 
@@ -65,8 +63,8 @@ struct Simulation::Impl {
   // Verlet list and the contact state that lives on it
   NeighborList neighbors;
   std::vector<PairRecord> pairs;
-  std::vector<double> history;         // 3 per pair, as seen by pairs[k].i
-  std::vector<std::uint8_t> touching;  // per pair: in contact at the last evaluation
+  std::vector<double> history;  // 3 per pair, as seen by pairs[k].i
+  std::vector<std::uint8_t> touching;
   std::vector<ContactResult> slots;
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
@@ -172,6 +170,7 @@ struct Simulation::Impl {
     pairs.resize(cand.size());
     history.assign(3 * cand.size(), 0.0);
     touching.assign(cand.size(), 0);
+    slots.resize(cand.size());
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const std::uint32_t i = cand[k].i, j = cand[k].j;
       pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
@@ -203,7 +202,6 @@ struct Simulation::Impl {
     }
     pending_wall.clear();
 
-    slots.resize(pairs.size());
     build_gather_lists();
     split_work();
     position_at_build = p.position;
@@ -294,16 +292,9 @@ struct Simulation::Impl {
     const Vec3* w = p.angular_velocity.data();
     const double* rad = p.radius.data();
     std::size_t touching_count = 0;
-    const bool lanes = contact_lanes_enabled();
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
     {
       const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
-      // Touching pairs are queued into the lanes of a batch and evaluated four at a time
-      // (core/contact_lanes.hpp: bit for bit the scalar kernel); the last partial batch of
-      // the range runs through the scalar kernel.
-      ContactLanes batch;
-      std::uint32_t queued[kContactLanes];
-      int filled = 0;
       for (std::size_t k = first; k < last; ++k) {
         const PairRecord& pr = pairs[k];
         const std::uint32_t i = pr.i, j = pr.j;
@@ -312,11 +303,9 @@ struct Simulation::Impl {
         const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double* h = &history[3 * k];
         if (rsq >= pr.radsum * pr.radsum) {
-          // the contact is open: its spring is forgotten (an open pair's is already zero)
-          if (touching[k]) {
-            touching[k] = 0;
-            h[0] = h[1] = h[2] = 0.0;
-          }
+          // the contact is open: its spring is forgotten
+          touching[k] = 0;
+          h[0] = h[1] = h[2] = 0.0;
           continue;
         }
         touching[k] = 1;
@@ -325,51 +314,14 @@ struct Simulation::Impl {
         const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
                               rad[i] * w[i].y() + rad[j] * w[j].y(),
                               rad[i] * w[i].z() + rad[j] * w[j].z()};
-        if (!lanes) {
-          evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
-          continue;
-        }
-        for (int a = 0; a < 3; ++a) {
-          batch.d[a][filled] = d[a];
-          batch.vr[a][filled] = vr[a];
-          batch.wr[a][filled] = wr[a];
-          batch.h[a][filled] = h[a];
-        }
-        batch.rsq[filled] = rsq;
-        batch.radsum[filled] = pr.radsum;
-        batch.eta_n[filled] = pr.eta_n;
-        queued[filled++] = static_cast<std::uint32_t>(k);
-        if (filled < kContactLanes) continue;
-        evaluate_contacts_lanes(coef, batch, setup);
-        for (int l = 0; l < kContactLanes; ++l) {
-          const std::uint32_t q = queued[l];
-          double* hq = &history[3 * q];
-          ContactResult& out = slots[q];
-          for (int a = 0; a < 3; ++a) {
-            hq[a] = batch.h[a][l];
-            out.f[a] = batch.f[a][l];
-            out.tor[a] = batch.tor[a][l];
-          }
-          out.half_overlap = batch.half_overlap[l];
-        }
-        filled = 0;
-      }
-      for (int l = 0; l < filled; ++l) {
-        const std::uint32_t q = queued[l];
-        const double d[3] = {batch.d[0][l], batch.d[1][l], batch.d[2][l]};
-        const double vr[3] = {batch.vr[0][l], batch.vr[1][l], batch.vr[2][l]};
-        const double wr[3] = {batch.wr[0][l], batch.wr[1][l], batch.wr[2][l]};
-        evaluate_contact(coef, d, batch.rsq[l], batch.radsum[l], vr, wr, batch.eta_n[l],
-                         &history[3 * q], setup, slots[q]);
+        evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
       }
     }
     stats.touching_pairs = touching_count;
   }
 
-  // Sums each particle's contacts in partner-id order, then the wall, then gravity; with
-  // `kick`, also applies the step's closing half kick to the particle (fused here so the
-  // particle's data is read once per step, not once more in a loop of its own).
-  void gather_forces(bool setup, bool kick) {
+  // Sums each particle's contacts in partner-id order, then the wall, then gravity.
+  void gather_forces(bool setup) {
     const Vec3 g = params.gravity;
     const bool has_wall = params.wall_z.has_value();
     const double wall_z = has_wall ? *params.wall_z : 0.0;
@@ -419,8 +371,7 @@ struct Simulation::Impl {
           t0 -= arm * c.tor[0];
           t1 -= arm * c.tor[1];
           t2 -= arm * c.tor[2];
-        } else if (wall_touching[k]) {
-          // the wall contact opened: its spring is forgotten (a free particle's is zero)
+        } else {
           wall_touching[k] = 0;
           h[0] = h[1] = h[2] = 0.0;
         }
@@ -428,83 +379,51 @@ struct Simulation::Impl {
       const double m = p.mass[k];
       p.force[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
       p.torque[k] = Vec3(t0, t1, t2);
-      if (kick) half_kick(k);
     });
   }
 
-  // The closing half kick of a mobile particle (LAMMPS final_integrate).
-  void half_kick(std::size_t k) {
-    const double a = dtf_over_m[k];
-    Vec3& v = p.velocity[k];
-    const Vec3& f = p.force[k];
-    v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
-    const double b = dtf_rot_over_i[k];
-    Vec3& w = p.angular_velocity[k];
-    const Vec3& t = p.torque[k];
-    w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+  void compute_forces(bool setup) {
+    if (list_needs_rebuild()) rebuild();
+    evaluate_pairs(setup);
+    gather_forces(setup);
+  }
+
+  void half_kick() {
+    for_each_item(kick_split, [&](std::size_t k) {
+      if (p.frozen[k]) return;
+      const double a = dtf_over_m[k];
+      Vec3& v = p.velocity[k];
+      const Vec3& f = p.force[k];
+      v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
+      const double b = dtf_rot_over_i[k];
+      Vec3& w = p.angular_velocity[k];
+      const Vec3& t = p.torque[k];
+      w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+    });
   }
 
   // Half kick and drift together (LAMMPS initial_integrate), then the periodic wrap, which
-  // happens every step so that positions are always in their canonical image. Returns
-  // whether some particle has now moved more than skin/2 since the last build (checked
-  // here, on the position just written, instead of in a pass of its own).
-  bool kick_drift_wrap() {
+  // happens every step so that positions are always in their canonical image.
+  void kick_drift_wrap() {
     const double dt = params.dt;
     const double lx = box.lx, ly = box.ly;
-    const double limit = 0.25 * params.skin * params.skin;  // (skin/2)^2
-    const double half_lx = 0.5 * lx, half_ly = 0.5 * ly;
-    int moved = 0;
-#pragma omp parallel reduction(| : moved) if (kick_split.size() > kParallelMin)
-    {
-      const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t k = first; k < last; ++k) {
-        if (p.frozen[k]) continue;
-        const double a = dtf_over_m[k];
-        Vec3& v = p.velocity[k];
-        const Vec3& f = p.force[k];
-        v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
-        Vec3& x = p.position[k];
-        double px = x.x() + dt * v.x(), py = x.y() + dt * v.y();
-        const double pz = x.z() + dt * v.z();
-        wrap_once(px, lx, p.image_x[k]);
-        wrap_once(py, ly, p.image_y[k]);
-        x = Vec3(px, py, pz);
-        const double b = dtf_rot_over_i[k];
-        Vec3& w = p.angular_velocity[k];
-        const Vec3& t = p.torque[k];
-        w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
-        const Vec3& b0 = position_at_build[k];
-        const double dx = minimum_image(px - b0.x(), lx, half_lx);
-        const double dy = minimum_image(py - b0.y(), ly, half_ly);
-        const double dz = pz - b0.z();
-        if (dx * dx + dy * dy + dz * dz > limit) moved |= 1;
-      }
-    }
-    return moved != 0 || !list_valid;
-  }
-
-  // Wall-clock seconds per phase, when asked for (benchmarks only).
-  bool timing = false;
-  using Clock = std::chrono::steady_clock;
-  void lap(Clock::time_point& t, double& into) const {
-    if (!timing) return;
-    const Clock::time_point now = Clock::now();
-    into += std::chrono::duration<double>(now - t).count();
-    t = now;
-  }
-
-  void advance_one() {
-    Clock::time_point t = timing ? Clock::now() : Clock::time_point{};
-    auto& ph = stats.phase_seconds;
-    const bool rebuild_due = kick_drift_wrap();
-    lap(t, ph.integrate);
-    if (rebuild_due) rebuild();
-    lap(t, ph.neighbor);
-    evaluate_pairs(/*setup=*/false);
-    lap(t, ph.pairs);
-    gather_forces(/*setup=*/false, /*kick=*/true);
-    lap(t, ph.gather);
-    ++step;
+    for_each_item(kick_split, [&](std::size_t k) {
+      if (p.frozen[k]) return;
+      const double a = dtf_over_m[k];
+      Vec3& v = p.velocity[k];
+      const Vec3& f = p.force[k];
+      v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
+      Vec3& x = p.position[k];
+      double px = x.x() + dt * v.x(), py = x.y() + dt * v.y();
+      const double pz = x.z() + dt * v.z();
+      wrap_once(px, lx, p.image_x[k]);
+      wrap_once(py, ly, p.image_y[k]);
+      x = Vec3(px, py, pz);
+      const double b = dtf_rot_over_i[k];
+      Vec3& w = p.angular_velocity[k];
+      const Vec3& t = p.torque[k];
+      w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+    });
   }
 };
 
@@ -532,22 +451,19 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 void Simulation::evaluate_forces() {
-  Impl& s = *impl_;
-  if (s.list_needs_rebuild()) s.rebuild();
-  s.evaluate_pairs(/*setup=*/true);
-  s.gather_forces(/*setup=*/true, /*kick=*/false);
+  impl_->compute_forces(/*setup=*/true);
 }
 
 void Simulation::step() {
-  impl_->advance_one();
+  Impl& s = *impl_;
+  s.kick_drift_wrap();
+  s.compute_forces(/*setup=*/false);
+  s.half_kick();
+  ++s.step;
 }
 
 void Simulation::advance(std::uint64_t steps) {
-  for (std::uint64_t k = 0; k < steps; ++k) impl_->advance_one();
-}
-
-void Simulation::time_phases(bool on) {
-  impl_->timing = on;
+  for (std::uint64_t k = 0; k < steps; ++k) step();
 }
 
 std::uint64_t Simulation::step_count() const {

@@ -4,8 +4,6 @@
 #include <hdf5.h>
 #include <zstd.h>
 
-#include "core/contact_lanes.hpp"
-
 // Generated: build_config.hpp at configure time, git_state.hpp by every build.
 #include "build_config.hpp"
 #include "git_state.hpp"
@@ -34,10 +32,7 @@ const BuildInfo& build_info() {
     b.dirty = CHUTE_GIT_DIRTY != 0;
     b.engine_version = CHUTE_ENGINE_VERSION;
     b.compiler = CHUTE_COMPILER;
-    // The contact kernel's instruction set (core/contact_lanes.hpp) travels with the
-    // flags: both paths give the same bits (the golden tests check it), but a run records
-    // which one produced it.
-    b.flags = std::string(CHUTE_CXX_FLAGS) + " kernel=" + core::contact_kernel_isa();
+    b.flags = CHUTE_CXX_FLAGS;
     b.capnp_version = capnp_version();
     b.hdf5_version = hdf5_version();
     b.zstd_version = ZSTD_versionString();

@@ -11,8 +11,7 @@ struct BuildInfo {
   bool dirty = true;           // the tree differed from `commit` (or there was no commit)
   std::string engine_version;  // the CMake project version
   std::string compiler;        // "GNU 12.2.0"
-  std::string flags;           // CMAKE_CXX_FLAGS + build-type flags + determinism flags,
-                               // then "kernel=avx" or "kernel=portable" (the contact kernel's ISA)
+  std::string flags;           // CMAKE_CXX_FLAGS + build-type flags + determinism flags
   std::string capnp_version;   // compiled against (Cap'n Proto has no runtime query)
   std::string hdf5_version;    // the library loaded at run time
   std::string zstd_version;    // the library loaded at run time
