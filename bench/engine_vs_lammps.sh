@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# Engine throughput, Chute against LAMMPS, on flowing chutes of alpha = 1, 2, 4, 8.
+# Engine throughput, Chute against LAMMPS at its best setting, on flowing chutes of
+# alpha = 1, 2, 4, 8.
 #
 # For each alpha (f_c = 0.5; alpha = 1 is monodisperse, f_c = 0, no coarse base) Chute
 # builds a 40 x 40 pile of resting height 22 (one tile settled with softer, more dissipative
 # contacts to save time, then copied 4x4, or 2x2 for alpha 8 whose box must span two
 # interaction ranges), tilts it to 22 degrees and lets it flow 2000 steps with the paper's
 # contacts; the state is written as state.data + in.chute. Then the same STEPS steps from that
-# file are timed in Chute (1 and 2 OpenMP threads) and in LAMMPS (1 rank, and 2 MPI ranks
-# when mpirun exists). Results go to bench/results/engine_vs_lammps.md.
+# file are timed, REPS times, interleaved (one repetition runs every code and setting once, so
+# the ratios within a repetition share the machine's state of that moment):
+#   Chute 1 thread, Chute 2 threads (and BASELINE's 1 thread, when given);
+#   LAMMPS 1 rank with each of `neighbor 0.15 bin` and `multi`, `newton on` and `off`;
+#   LAMMPS 2 ranks (when mpirun exists) with the setting that was best on 1 rank.
+# Ratios are Chute over the best LAMMPS setting of the same repetition; the summary gives
+# their range and median. On a shared machine each process gets only part of a core, so
+# every rate is also divided by the CPU share the run got ("per CPU-second"); the best
+# LAMMPS setting is the one best per CPU-second. Results go to bench/results/engine_vs_lammps.md.
 #
 # usage: bench/engine_vs_lammps.sh [BUILD_DIR]     (default: ./build; needs bench_engine)
 #   STEPS=2000     timed steps per run
+#   REPS=3         interleaved repetitions
 #   WORK=DIR       keep the prepared states here (default: a temporary folder)
 #   REUSE=1        reuse WORK/alpha*/state.data from an earlier run (skips preparation)
 #   ALPHAS="1 2"   a subset of the cases
 #   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8")
+#   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B)
+#   SETTINGS="bin_on bin_off multi_on multi_off"  the LAMMPS settings to try
 # Timings on a shared machine drift by tens of percent; the table records the CPU share
 # each run got (Chute: process CPU time / wall time / threads; LAMMPS: its own "% CPU use").
 set -euo pipefail
@@ -23,7 +34,10 @@ here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "${1:-$here/../build}" && pwd)
 bench=$build/bench/bench_engine
 steps=${STEPS:-2000}
+reps=${REPS:-3}
 alphas=${ALPHAS:-"1 2 4 8"}
+settings=${SETTINGS:-"bin_on bin_off multi_on multi_off"}
+baseline=${BASELINE:-}
 read -r length width height <<< "${SIZE:-40 40 22}"
 work=${WORK:-$(mktemp -d -t chute-engine-vs-lammps-XXXXXX)}
 results=$here/results/engine_vs_lammps.md
@@ -45,6 +59,19 @@ case_args() {
   esac
 }
 
+# The written in.chute (bin, newton on) turned into one LAMMPS setting. Newton on or off
+# changes who computes ghost pairs (once across ranks, or on both); `multi` bins each type
+# by its own cutoff, which matters at large alpha. With multi, `comm_modify mode multi` (after the
+# neighbor command, which it needs) sizes the ghost exchange per type as well.
+lammps_input() {
+  local setting=$1 src=$2
+  local neigh=${setting%_*} newton=${setting#*_}
+  sed -e "s/^newton on$/newton $newton/" \
+    -e "s/^neighbor \([0-9.e+-]*\) bin$/neighbor \1 $neigh/" \
+    -e "$([ "$neigh" = multi ] && echo '/^neighbor /a comm_modify mode multi' || echo '')" \
+    "$src"
+}
+
 # "RESULT threads=1 ... rate=5.1e+06 cpu=97% ..." -> the value of one field
 field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" | head -1; }
 
@@ -54,7 +81,14 @@ lammps_rate() {
        END {if (t > 0) printf "%.4g %s\n", m*n/t, c; else print "nan nan"}' "$1"
 }
 
-rows=()
+median() { sort -g | awk '{v[NR]=$1} END {if (NR == 0) print "nan"; else if (NR % 2) print v[(NR+1)/2]; else print (v[NR/2]+v[NR/2+1])/2}'; }
+m() { awk -v x="$1" 'BEGIN { if (x == "nan") print "n/a"; else printf "%.2f M", x / 1e6 }'; }
+q() { awk -v x="$1" -v y="$2" 'BEGIN { if (x == "nan" || y == "nan" || x == "n/a" || y == "n/a") print "n/a"; else printf "%.2f", x / y }'; }
+# rate / CPU share ("97%" or "97.0%"): the rate per second the process actually ran
+per_cpu() { awk -v x="$1" -v c="${2%\%}" 'BEGIN { if (x == "nan" || c == "nan" || c + 0 <= 0) print "nan"; else printf "%.6g", x / (c / 100) }'; }
+
+rep_rows=()
+summary_rows=()
 contended=0
 start_load=$(cut -d' ' -f1-3 /proc/loadavg)
 t_start=$(date +%s)
@@ -70,63 +104,93 @@ for a in $alphas; do
       --tile "$tile" --coverage "$coverage" --settle 12 --flow 2000 --steps "$steps" -o "$dir" \
       --prepare-only 2> "$dir/prepare.txt"
   fi
-  echo "== alpha $a: Chute, 1 and 2 threads" >&2
-  "$bench" --data "$dir/state.data" --steps "$steps" --threads 1,2 > "$dir/chute.txt"
-  # Where another process holds a core, a spinning OpenMP barrier waits a whole time slice
-  # for the descheduled thread; passive waiting yields instead.
-  OMP_WAIT_POLICY=PASSIVE "$bench" --data "$dir/state.data" --steps "$steps" --threads 2 \
-    > "$dir/chute_passive.txt"
-  c1=$(grep "threads=1 " "$dir/chute.txt")
-  c2=$(grep "threads=2 " "$dir/chute.txt")
-  c2p=$(grep "threads=2 " "$dir/chute_passive.txt")
-  n=$(echo "$c1" | field particles)
-  echo "== alpha $a: LAMMPS, 1 rank" >&2
-  (cd "$dir" && lmp -in in.chute -var steps "$steps" -log lammps1.log -screen none)
-  read -r l1 l1cpu <<< "$(lammps_rate "$dir/lammps1.log")"
-  l2=nan l2cpu=nan l2y=nan l2ycpu=nan
-  if [ $have_mpi = 1 ]; then
-    echo "== alpha $a: LAMMPS, 2 ranks" >&2
-    (cd "$dir" && mpirun -np 2 --allow-run-as-root --oversubscribe \
-      lmp -in in.chute -var steps "$steps" -log lammps2.log -screen none > /dev/null)
-    read -r l2 l2cpu <<< "$(lammps_rate "$dir/lammps2.log")"
-    # the MPI counterpart of passive waiting: ranks yield while they wait for messages
-    (cd "$dir" && mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
-      lmp -in in.chute -var steps "$steps" -log lammps2y.log -screen none > /dev/null)
-    read -r l2y l2ycpu <<< "$(lammps_rate "$dir/lammps2y.log")"
-  fi
-  r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate) r2p=$(echo "$c2p" | field rate)
-  touching=$(echo "$c1" | field touching)
-  for share in "$(echo "$c2" | field cpu)" "$(echo "$c2p" | field cpu)" "$l2cpu"; do
-    if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
+  for s in $settings; do lammps_input "$s" "$dir/in.chute" > "$dir/in.$s"; done
+  r1s=() r2s=() rbs=() ratios=() ratios_cpu=() ratios_base=() scal=() best_names=() l2s=()
+  for rep in $(seq 1 "$reps"); do
+    echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
+    c1=$(OMP_NUM_THREADS=1 "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
+    # Where another process holds a core, a spinning OpenMP barrier waits a whole time slice
+    # for the descheduled thread; passive waiting yields instead.
+    c2=$(OMP_WAIT_POLICY=PASSIVE "$bench" --data "$dir/state.data" --steps "$steps" --threads 2)
+    r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate)
+    n=$(echo "$c1" | field particles) touching=$(echo "$c1" | field touching)
+    rb=nan rbcpu=nan
+    if [ -n "$baseline" ]; then
+      cb=$(OMP_NUM_THREADS=1 "$baseline" --data "$dir/state.data" --steps "$steps" --threads 1)
+      rb=$(echo "$cb" | field rate) rbcpu=$(echo "$cb" | field cpu)
+    fi
+    c1cpu=$(echo "$c1" | field cpu) c2cpu=$(echo "$c2" | field cpu)
+    line="| $a | $rep | $n | $touching | $(m "$r1") ($c1cpu) | $(m "$r2") ($c2cpu) |"
+    [ -n "$baseline" ] && line="$line $(m "$rb") ($rbcpu) |"
+    best=nan best_name=none best_cpu=nan
+    for s in $settings; do
+      echo "== alpha $a, repetition $rep: LAMMPS 1 rank, $s" >&2
+      (cd "$dir" && lmp -in "in.$s" -var steps "$steps" -log "lammps1_$s.log" -screen none) ||
+        echo "LAMMPS failed with $s" >&2
+      read -r l lcpu <<< "$(lammps_rate "$dir/lammps1_$s.log")"
+      line="$line $(m "$l") ($lcpu) |"
+      lc=$(per_cpu "$l" "$lcpu")
+      if [ "$lc" != nan ] && awk -v x="$lc" -v y="$best_cpu" 'BEGIN { exit !(y == "nan" || x > y) }'; then
+        best=$l best_name=$s best_cpu=$lc
+      fi
+    done
+    l2=nan l2cpu=nan
+    if [ $have_mpi = 1 ] && [ "$best_name" != none ]; then
+      echo "== alpha $a, repetition $rep: LAMMPS 2 ranks, $best_name" >&2
+      (cd "$dir" && mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
+        lmp -in "in.$best_name" -var steps "$steps" -log lammps2.log -screen none > /dev/null) || true
+      read -r l2 l2cpu <<< "$(lammps_rate "$dir/lammps2.log")"
+    fi
+    for share in "$(echo "$c2" | field cpu)" "$l2cpu"; do
+      if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
+    done
+    r1c=$(per_cpu "$r1" "$c1cpu") rbc=$(per_cpu "$rb" "$rbcpu")
+    line="$line $(m "$l2") ($l2cpu) | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") |"
+    [ -n "$baseline" ] && line="$line $(q "$r1c" "$rbc") |"
+    rep_rows+=("$line")
+    echo "$line" >&2
+    r1s+=("$r1") r2s+=("$r2") l2s+=("$l2") best_names+=("$best_name")
+    ratios+=("$(q "$r1" "$best")") ratios_cpu+=("$(q "$r1c" "$best_cpu")") scal+=("$(q "$r2" "$r1")")
+    [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")")
   done
-  rows+=("$(awk -v a="$a" -v fc="$fc" -v n="$n" -v r1="$r1" -v r2="$r2" -v l1="$l1" -v l2="$l2" \
-    -v tp="$touching" -v r2p="$r2p" -v c2p="$(echo "$c2p" | field cpu)" -v l2y="$l2y" \
-    -v p2y="$l2ycpu" \
-    -v c1="$(echo "$c1" | field cpu)" -v c2="$(echo "$c2" | field cpu)" -v p1="$l1cpu" -v p2="$l2cpu" \
-    'function m(x) { return x == "nan" ? "n/a" : sprintf("%.2f M", x / 1e6) }
-     function q(x, y) { return (x == "nan" || y == "nan") ? "n/a" : sprintf("%.2f", x / y) }
-     function best(x, y) { return (y != "nan" && y + 0 > x + 0) ? y : x }
-     BEGIN { printf "| %s | %s | %s | %s | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s (%s) | %s | %s |\n",
-             a, fc, n, tp, m(r1), c1, m(r2), c2, m(r2p), c2p, m(l1), p1, m(l2), p2, m(l2y), p2y,
-             q(r1, l1), q(best(r2, r2p), best(l2, l2y)) }')")
-  echo "${rows[-1]}" >&2
+  med() { printf '%s\n' "$@" | grep -v '^n/a$' | median; }
+  range() { printf '%s\n' "$@" | grep -v '^n/a$' | sort -g | awk 'NR==1{lo=$1} {hi=$1} END {printf "%s–%s", lo, hi}'; }
+  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
+  [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) |"
+  summary_rows+=("$srow")
 done
 t_end=$(date +%s)
 
+base_head="" base_sep="" base_sum_head="" base_sum_sep=""
+if [ -n "$baseline" ]; then
+  base_head=" baseline 1 thread |" base_sep="---|"
+  base_sum_head=" Chute 1 thread / baseline, per CPU-second |" base_sum_sep="---|"
+fi
+lmp_heads="" lmp_seps=""
+for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_seps---|"; done
 {
-  echo "# Engine throughput: Chute vs LAMMPS"
+  echo "# Engine throughput: Chute vs LAMMPS at its best setting"
   echo
   echo "Particle-steps per second (M = 10^6) over $steps steps of a flowing chute at 22 degrees,"
   echo "from the same data file in both codes (fresh contacts). Model: k_n 2e5, e 0.9, mu 0.5,"
-  echo "k_t = 2/7 k_n, dt 5e-5; $length x $width base, resting height $height; LAMMPS \`neighbor 0.15 bin\`."
-  echo "In brackets: the CPU share each run got (low values: the cores were shared)."
-  echo "Touching pairs: contacts at the end of Chute's run (the neighbour lists hold ~4 per particle)."
-  echo "\"passive wait\": OMP_WAIT_POLICY=PASSIVE; \"yield\": mpirun --mca mpi_yield_when_idle 1. Both"
-  echo "matter only when another process holds a core: a spinning barrier then waits out a time slice."
+  echo "k_t = 2/7 k_n, dt 5e-5, flat floor; $length x $width base, resting height $height."
+  echo "LAMMPS settings: \`neighbor 0.15 bin|multi\` (multi with \`comm_modify mode multi\`), \`newton on|off\`."
+  echo "$reps interleaved repetitions; each ratio is within one repetition; LAMMPS 2 ranks use the"
+  echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=PASSIVE."
+  echo "In brackets: the CPU share each run got (low values: the cores were shared); \"per CPU-second\""
+  echo "divides each rate by it, which removes time slicing by other processes but not their cache traffic."
   echo
-  echo "| alpha | f_c | particles | touching pairs | Chute 1 thread | Chute 2 threads | Chute 2 threads, passive wait | LAMMPS 1 rank | LAMMPS 2 ranks | LAMMPS 2 ranks, yield | Chute/LAMMPS 1 | Chute/LAMMPS 2 (best of each) |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
-  printf '%s\n' "${rows[@]}"
+  echo "## Summary (ranges over repetitions)"
+  echo
+  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | best LAMMPS setting |$base_sum_head"
+  echo "|---|---|---|---|---|---|$base_sum_sep"
+  printf '%s\n' "${summary_rows[@]}"
+  echo
+  echo "## Every repetition"
+  echo
+  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 |${base_sum_head}"
+  echo "|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|$base_sum_sep"
+  printf '%s\n' "${rep_rows[@]}"
   echo
   echo "Machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1);"
   echo "load average $start_load at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end;"

@@ -64,7 +64,7 @@ TEST_CASE("kernel: the dashpot is -eta_n v_n, resisting approach and separation 
   const ContactCoefficients c = coefficients();
   Pair approach;
   approach.eta_n = 4.0;
-  approach.vr[0] = -0.5;  // i moves towards j
+  approach.vr[0] = -0.5;                  // i moves towards j
   CHECK(run(c, approach).f[0] == 252.0);  // 250 + 4 * 0.5
   Pair separate;
   separate.eta_n = 4.0;
@@ -130,7 +130,7 @@ TEST_CASE("kernel: the Coulomb cap limits f_t to mu |F_n| and shortens the sprin
           "[core][contact][kernel]") {
   ContactCoefficients c = coefficients();
   Pair p;
-  p.h[1] = 2.0;  // k_t h = 200 > mu F_n = 125
+  p.h[1] = 2.0;   // k_t h = 200 > mu F_n = 125
   p.h[2] = -1.5;  // |h| = 2.5, k_t |h| = 250
   const ContactResult r = run(c, p);
   // f_t = -k_t h scaled by 125 / 250; the spring becomes -f_t / k_t
