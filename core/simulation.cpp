@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -83,6 +84,7 @@ struct Simulation::Impl {
   std::vector<PairHistory> pending_pairs;
   std::vector<WallHistory> pending_wall;
 
+  bool time_phases = false;  // benchmarks: accumulate stats.phase_seconds in step()
   SimulationStats stats;
 
   void set_params(const SimulationParams& sp) {
@@ -456,10 +458,39 @@ void Simulation::evaluate_forces() {
 
 void Simulation::step() {
   Impl& s = *impl_;
+  if (!s.time_phases) {
+    s.kick_drift_wrap();
+    s.compute_forces(/*setup=*/false);
+    s.half_kick();
+    ++s.step;
+    return;
+  }
+  // The same calls as compute_forces, with a clock read between them.
+  using Clock = std::chrono::steady_clock;
+  auto& ph = s.stats.phase_seconds;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  const auto t0 = Clock::now();
   s.kick_drift_wrap();
-  s.compute_forces(/*setup=*/false);
+  const auto t1 = Clock::now();
+  if (s.list_needs_rebuild()) s.rebuild();
+  const auto t2 = Clock::now();
+  s.evaluate_pairs(/*setup=*/false);
+  const auto t3 = Clock::now();
+  s.gather_forces(/*setup=*/false);
+  const auto t4 = Clock::now();
   s.half_kick();
+  const auto t5 = Clock::now();
+  ph.integrate += seconds(t0, t1) + seconds(t4, t5);
+  ph.neighbor += seconds(t1, t2);
+  ph.pairs += seconds(t2, t3);
+  ph.gather += seconds(t3, t4);
   ++s.step;
+}
+
+void Simulation::time_phases(bool on) {
+  impl_->time_phases = on;
 }
 
 void Simulation::advance(std::uint64_t steps) {

@@ -34,6 +34,11 @@ struct SimulationStats {
   std::uint64_t neighbor_builds = 0;
   std::size_t candidate_pairs = 0;  // pairs in the current Verlet list
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
+  // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
+  // drift and both half kicks, neighbour rebuilds (with their check), pair kernel, gather.
+  struct PhaseSeconds {
+    double integrate = 0, neighbor = 0, pairs = 0, gather = 0;
+  } phase_seconds;
 };
 
 class Simulation {
@@ -52,6 +57,9 @@ class Simulation {
 
   void step();
   void advance(std::uint64_t steps);
+  // Benchmarks: accumulate stats().phase_seconds (a clock read per phase and step; the
+  // arithmetic is the same either way).
+  void time_phases(bool on);
 
   std::uint64_t step_count() const;
   double time() const;  // step_count() * dt
