@@ -10,6 +10,27 @@ namespace chute::core {
 
 namespace {
 
+// The cell of coordinate ratio q in [0, n): clamped in double before the conversion, so a
+// NaN or infinite coordinate (a state the driver's guard is about to refuse) lands in a
+// border cell instead of being converted to int, which is undefined behaviour. For finite q
+// this is exactly std::clamp(static_cast<int>(q), 0, n - 1).
+int cell_of_ratio(double q, int n) {
+  if (!(q > 0.0)) return 0;
+  if (q >= static_cast<double>(n - 1)) return n - 1;
+  return static_cast<int>(q);
+}
+
+// Cells along z for an extent of `cells` cell heights, capped so that one particle thrown
+// far from the pile cannot make the grid allocate without bound: with fewer, clamped z
+// cells every pair within reach is still found (clamping never separates neighbours), the
+// candidates only grow. Normal piles stay far below the cap.
+int z_cell_count(double cells, std::size_t plane_cells, std::size_t particles) {
+  const std::size_t cap =
+      std::max<std::size_t>(1, (8 * particles + 65536) / std::max<std::size_t>(1, plane_cells));
+  if (!(cells < static_cast<double>(cap))) return static_cast<int>(cap);
+  return std::max(1, static_cast<int>(cells) + 1);
+}
+
 // A cell grid over the particles of one species. Periodic in x and y, clamped in z.
 struct Grid {
   double cell_x = 1, cell_y = 1, cell_z = 1;
@@ -18,9 +39,9 @@ struct Grid {
   std::vector<std::uint32_t> start;  // size nx*ny*nz + 1
   std::vector<std::uint32_t> items;  // particle indices, grouped by cell
 
-  int cx(double x) const { return std::clamp(static_cast<int>(x / cell_x), 0, nx - 1); }
-  int cy(double y) const { return std::clamp(static_cast<int>(y / cell_y), 0, ny - 1); }
-  int cz(double z) const { return std::clamp(static_cast<int>((z - z_min) / cell_z), 0, nz - 1); }
+  int cx(double x) const { return cell_of_ratio(x / cell_x, nx); }
+  int cy(double y) const { return cell_of_ratio(y / cell_y, ny); }
+  int cz(double z) const { return cell_of_ratio((z - z_min) / cell_z, nz); }
   int index(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
 };
 
@@ -44,7 +65,7 @@ Grid make_grid(const Particles& p, const Box& box, Species s, double min_cell) {
   g.cell_y = box.ly / g.ny;
   g.cell_z = min_cell;
   g.z_min = zlo;
-  g.nz = std::max(1, static_cast<int>((zhi - zlo) / min_cell) + 1);
+  g.nz = z_cell_count((zhi - zlo) / min_cell, static_cast<std::size_t>(g.nx) * g.ny, count);
   const std::size_t ncell = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
   g.start.assign(ncell + 1, 0);
   std::vector<std::uint32_t> cell_of(p.size());
@@ -166,15 +187,16 @@ std::vector<std::size_t> NeighborList::spatial_order(const Particles& p, const B
     zlo = std::min(zlo, x.z());
     zhi = std::max(zhi, x.z());
   }
-  const int nz = p.size() ? std::max(1, static_cast<int>((zhi - zlo) / cell) + 1) : 1;
+  const int nz =
+      p.size() ? z_cell_count((zhi - zlo) / cell, static_cast<std::size_t>(nx) * ny, p.size()) : 1;
   const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
   std::vector<std::uint32_t> cell_of(p.size());
   std::vector<std::size_t> start(ncell + 1, 0);
   for (std::size_t k = 0; k < p.size(); ++k) {
     const auto& x = p.position[k];
-    const int ix = std::clamp(static_cast<int>(x.x() / box.lx * nx), 0, nx - 1);
-    const int iy = std::clamp(static_cast<int>(x.y() / box.ly * ny), 0, ny - 1);
-    const int iz = std::clamp(static_cast<int>((x.z() - zlo) / cell), 0, nz - 1);
+    const int ix = cell_of_ratio(x.x() / box.lx * nx, nx);
+    const int iy = cell_of_ratio(x.y() / box.ly * ny, ny);
+    const int iz = cell_of_ratio((x.z() - zlo) / cell, nz);
     cell_of[k] = static_cast<std::uint32_t>((iz * ny + iy) * nx + ix);
     ++start[cell_of[k] + 1];
   }
