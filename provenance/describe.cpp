@@ -37,6 +37,15 @@ std::string describe(const Manifest& m) {
     }
     out += std::string(k.key.substr(dot + 1)) + " = " + toml_literal(get_value(m, k.key)) + "\n";
   }
+  // Raised limits travel with the text (a sweep's point manifests are written from it);
+  // the defaults are left out, so ordinary manifests describe as before.
+  const LimitsSection d;
+  const LimitsSection& l = m.limits;
+  if (l.max_particles != d.max_particles || l.max_steps != d.max_steps ||
+      l.max_memory_gib != d.max_memory_gib)
+    out += "\n[limits]\nmax_particles = " + std::to_string(l.max_particles) +
+           "\nmax_steps = " + std::to_string(l.max_steps) +
+           "\nmax_memory_gib = " + toml_literal(l.max_memory_gib) + "\n";
   return out;
 }
 

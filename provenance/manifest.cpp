@@ -96,15 +96,18 @@ void read_limits(const toml::table& table, const std::string& source_name, Limit
     }
     auto v = value_of(node, integer ? ValueKind::Integer : ValueKind::Float);
     const Value* value = std::get_if<Value>(&v);
-    bool ok = value != nullptr;
-    if (ok && integer) {
-      const auto n = std::get<std::uint64_t>(*value);
-      ok = n > 0;
-      (name == "max_particles" ? out.max_particles : out.max_steps) = n;
-    } else if (ok) {
-      const double g = std::get<double>(*value);
-      ok = g > 0.0 && std::isfinite(g);
-      out.max_memory_gib = g;
+    // value_of may hand back another kind than asked (an integer key given 1e300 reads
+    // as a float): only the kind asked for is taken. (Found by fuzz_manifest.)
+    bool ok = false;
+    if (const auto* n = value ? std::get_if<std::uint64_t>(value) : nullptr; n && integer) {
+      ok = *n > 0;
+      (name == "max_particles" ? out.max_particles : out.max_steps) = *n;
+    } else if (const auto* g = value ? std::get_if<double>(value) : nullptr; g && !integer) {
+      ok = *g > 0.0 && std::isfinite(*g);
+      out.max_memory_gib = *g;
+    } else if (n && !integer) {  // max_memory_gib = 64
+      ok = *n > 0;
+      out.max_memory_gib = static_cast<double>(*n);
     }
     if (!ok)
       problems.add(key.source(),

@@ -78,10 +78,25 @@ TEST_CASE("[limits] lets a user who means a big run have it, without changing it
   CHECK(canonical_text(plain, build_info()) == canonical_text(limited, build_info()));
   CHECK_THAT(error_of("[limits]\nmax_particles = 0\n"), Contains("limits.max_particles"));
   CHECK_THAT(error_of("[limits]\nmax_cores = 3\n"), Contains("unknown key limits.max_cores"));
+  // A float for an integer limit (fuzz_manifest's first finding: it threw bad_variant_access).
+  CHECK_THAT(error_of("[limits]\nmax_particles = 1e300\n"), Contains("limits.max_particles"));
+  CHECK_THAT(error_of("[limits]\nmax_memory_gib = \"big\"\n"), Contains("limits.max_memory_gib"));
 }
 
 TEST_CASE("the shipped manifests fit the default limits", "[manifest][size_limits][hardening]") {
   for (const char* name : {"demo.toml", "demo_22deg.toml", "paper_alpha6_fc0.7.toml", "tiny.toml"})
     CHECK_NOTHROW(load_manifest(std::string(CHUTE_SOURCE_DIR) + "/experiments/manifests/" + name));
   CHECK_NOTHROW(parse_manifest("preset = \"paper\"\n[particles]\nalpha = 8.0\n", "paper8"));
+}
+
+TEST_CASE("raised limits survive describe(), as a sweep's point manifests need",
+          "[manifest][size_limits][hardening]") {
+  const Manifest m = parse_manifest(
+      "preset = \"tiny\"\n[limits]\nmax_particles = 123456789\nmax_memory_gib = 64.5\n", "m.toml");
+  const Manifest back = parse_manifest(describe(m), "described");
+  CHECK(back.limits.max_particles == 123456789u);
+  CHECK(back.limits.max_memory_gib == 64.5);
+  CHECK(back.limits.max_steps == LimitsSection{}.max_steps);
+  // Default limits add nothing to the description.
+  CHECK(describe(parse_manifest("preset = \"tiny\"\n", "t")).find("[limits]") == std::string::npos);
 }
