@@ -85,10 +85,10 @@ class Reader {
 void check_final_hash(Reader& in, const fs::path& file) {
   if (in.size() < kMagic.size() + 4 + 4 + kHashBytes) in.fail("too short to be a bundle");
   core::Sha256 hash;
-  std::vector<char> buf(1 << 20);
+  constexpr std::uint64_t kChunk = std::uint64_t{1} << 20;
   std::uint64_t left = in.size() - kHashBytes;
   while (left > 0) {
-    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(left, buf.size()));
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(left, kChunk));
     hash.update(in.take(n, "content").data(), n);
     left -= n;
   }

@@ -66,7 +66,9 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
   std::unique_ptr<ZSTD_DCtx, DCtxDeleter> dctx(ZSTD_createDCtx());
   if (!dctx) throw StorageError(std::string(label) + ": out of memory for zstd");
 
-  std::vector<char> in_buffer(kIoChunk);
+  // A small object needs no 4 MiB read buffer (file_size only sizes it; reading goes on to
+  // the end of the file whatever it says).
+  std::vector<char> in_buffer(std::min<std::uint64_t>(kIoChunk, file_size + 1));
   ZSTD_inBuffer in{in_buffer.data(), read_up_to(fd, in_buffer.data(), in_buffer.size(), file), 0};
   if (in.size == 0) throw corrupt("empty file, expected a zstd frame");
 
