@@ -14,10 +14,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli/option_checks.hpp"
+#include "cli/output_path.hpp"
 #include "cli/progress.hpp"
 #include "cli/run_checkpoint.hpp"
-#include "cli/output_path.hpp"
-#include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"

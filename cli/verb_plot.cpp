@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "cli/python_script.hpp"
 #include "cli/output_path.hpp"
+#include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "storage/profiles_integrity.hpp"

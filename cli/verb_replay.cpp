@@ -84,9 +84,9 @@ void register_replay(CLI::App& app) {
   cmd->add_option("--margin", o->margin,
                   "With --burst: time added on both sides (default: half the burst, at least 1)")
       ->check(finite_non_negative());
-  cmd->add_option(
-      "--every", o->every,
-      "Sample interval (default: about a tenth of the run's kinetic-energy interval, dividing it)")
+  cmd->add_option("--every", o->every,
+                  "Sample interval (default: about a tenth of the run's kinetic-energy interval, "
+                  "dividing it)")
       ->check(finite_non_negative());
   cmd->add_flag("--snapshots", o->snapshots, "Write an OVITO snapshot at every sample");
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")

@@ -51,10 +51,11 @@ int reproduce(const ReproduceOptions& o) {
     return 1;
   }
   if (r.profiles_mismatch) {
-    std::printf("run %s: identical digests, but its finished profiles.h5 differs\n"
-                "  recorded   sha256 %s\n  reproduced sha256 %s\n",
-                r.run_id.c_str(), r.profiles_mismatch->recorded.c_str(),
-                r.profiles_mismatch->reproduced.c_str());
+    std::printf(
+        "run %s: identical digests, but its finished profiles.h5 differs\n"
+        "  recorded   sha256 %s\n  reproduced sha256 %s\n",
+        r.run_id.c_str(), r.profiles_mismatch->recorded.c_str(),
+        r.profiles_mismatch->reproduced.c_str());
     return 1;
   }
   if (!r.identical()) {

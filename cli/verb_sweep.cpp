@@ -7,9 +7,9 @@
 #include <string>
 #include <thread>
 
-#include "cli/python_script.hpp"
-#include "cli/output_path.hpp"
 #include "cli/option_checks.hpp"
+#include "cli/output_path.hpp"
+#include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/sha256.hpp"

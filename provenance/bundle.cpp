@@ -61,8 +61,8 @@ std::string read_recorded_file(const fs::path& path, const std::string& sha256,
   const std::string actual = core::sha256_hex(bytes);
   if (!sha256.empty() && actual != sha256)
     throw storage::CorruptDataError(path.string() + ": damaged or altered: its SHA-256 is " +
-                                    actual + " but the event log of run " + run_id +
-                                    " records " + sha256);
+                                    actual + " but the event log of run " + run_id + " records " +
+                                    sha256);
   return bytes;
 }
 

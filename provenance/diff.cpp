@@ -9,8 +9,8 @@
 #include "experiments/observables_average.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "provenance/keys.hpp"
-#include "storage/profiles_integrity.hpp"
 #include "storage/profiles_h5.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "provenance/keys.hpp"
 #include "provenance/run_schedule.hpp"
-#include "storage/profiles_integrity.hpp"
 #include "storage/checkpoint.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 namespace {

@@ -110,10 +110,10 @@ void read_limits(const toml::table& table, const std::string& source_name, Limit
       out.max_memory_gib = static_cast<double>(*n);
     }
     if (!ok)
-      problems.add(key.source(),
-                   at + ": limits." + name + ": expected " +
-                       (integer ? "an integer > 0" : "a finite float > 0 (GiB)") + ", got " +
-                       (value ? describe_value(*value) : std::get<std::string>(v)));
+      problems.add(key.source(), at + ": limits." + name + ": expected " +
+                                     (integer ? "an integer > 0" : "a finite float > 0 (GiB)") +
+                                     ", got " +
+                                     (value ? describe_value(*value) : std::get<std::string>(v)));
   }
 }
 

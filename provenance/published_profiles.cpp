@@ -91,7 +91,8 @@ PublishedProfiles resume_profiles(const fs::path& path, const storage::Checkpoin
   // it, and resume() drops its summary.
   if (!actual.empty() && actual == status.profiles_sha256)
     return PublishedProfiles(path, storage::ProfilesWriter::resume(path, ref.step));
-  throw storage::ProfilesError(path.string() + (actual.empty() ? " is missing" : " has SHA-256 " + actual) +
+  throw storage::ProfilesError(path.string() +
+                               (actual.empty() ? " is missing" : " has SHA-256 " + actual) +
                                " but the checkpoint at step " + std::to_string(ref.step) +
                                " recorded " + ref.profiles_sha256);
 }

@@ -16,11 +16,11 @@
 #include "experiments/profiles.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/run_schedule.hpp"
-#include "storage/profiles_integrity.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/posix_io.hpp"
 #include "storage/profiles_h5.hpp"
+#include "storage/profiles_integrity.hpp"
 #include "storage/snapshot_writer.hpp"
 
 namespace chute::provenance {

@@ -83,12 +83,12 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
   // files hold the same samples, so they must be the same bytes. Not for a fork: its file
   // starts with its parent's samples, which the scratch store does not have.
   const storage::RunStatus again = scratch_store.status(run_id);
-  if (!report.mismatch && !record.fork && status.finished && again.finished && !status.profiles.empty() &&
-      !again.profiles.empty() && !status.profiles.back().sha256.empty() &&
+  if (!report.mismatch && !record.fork && status.finished && again.finished &&
+      !status.profiles.empty() && !again.profiles.empty() &&
+      !status.profiles.back().sha256.empty() &&
       status.profiles.back().sha256 != again.profiles.back().sha256)
-    report.profiles_mismatch =
-        DigestMismatch{again.profiles.back().to_step, status.profiles.back().sha256,
-                       again.profiles.back().sha256};
+    report.profiles_mismatch = DigestMismatch{
+        again.profiles.back().to_step, status.profiles.back().sha256, again.profiles.back().sha256};
   return report;
 }
 

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <limits>
-#include <optional>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -26,8 +26,8 @@ std::string g(double v) {
   return buf;
 }
 
-// The pair with a mobile member overlapping by more than kMaxStartOverlap of the smaller diameter, as
-// (index a, index b, fraction), found through a cell grid (periodic in x and y).
+// The pair with a mobile member overlapping by more than kMaxStartOverlap of the smaller diameter,
+// as (index a, index b, fraction), found through a cell grid (periodic in x and y).
 struct Overlap {
   std::size_t a = 0, b = 0;
   double fraction = 0.0;
@@ -106,11 +106,11 @@ void check_start_state(const core::State& s, const Manifest& m,
              ")");
     const double density = p.mass[k] / core::sphere_mass(p.radius[k]);
     if (!(density >= kMinStartDensity && density <= kMaxStartDensity))
-      refuse(atom(k) + " has density " + g(density) + ", expected " + g(kMinStartDensity) +
-             " to " + g(kMaxStartDensity) + " (Chute's units take the material density as 1)");
+      refuse(atom(k) + " has density " + g(density) + ", expected " + g(kMinStartDensity) + " to " +
+             g(kMaxStartDensity) + " (Chute's units take the material density as 1)");
     if (!(p.position[k].z() <= kMaxSide))
-      refuse(atom(k) + " has its centre at z = " + g(p.position[k].z()) + ", above " +
-             g(kMaxSide) + " fine diameters");
+      refuse(atom(k) + " has its centre at z = " + g(p.position[k].z()) + ", above " + g(kMaxSide) +
+             " fine diameters");
     if (!(p.position[k].z() >= 0.0))
       refuse(atom(k) + " has its centre at z = " + g(p.position[k].z()) +
              ", below the floor z = 0");
@@ -125,8 +125,8 @@ void check_start_state(const core::State& s, const Manifest& m,
   }
   if (mobile == 0) refuse("no atom is mobile (every type is in initial.frozen_types)");
   if (auto bad = core::first_unsound_particle(p, m.run.dt, 0.0)) {
-    const auto k = static_cast<std::size_t>(
-        std::find(p.id.begin(), p.id.end(), bad->id) - p.id.begin());
+    const auto k =
+        static_cast<std::size_t>(std::find(p.id.begin(), p.id.end(), bad->id) - p.id.begin());
     refuse(atom(k) + ": " + bad->what);
   }
   if (auto o = worst_overlap(p, s.box))

@@ -13,8 +13,8 @@
 #include "provenance/child_processes.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/scratch_dir.hpp"
-#include "storage/profiles_integrity.hpp"
 #include "storage/profiles_h5.hpp"
+#include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 namespace {

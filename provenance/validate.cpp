@@ -115,8 +115,8 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
                         " (t_c = " + sci(limit.collision_time) + ", smallest fine-fine collision)");
   if (!(m.run.dt <= limit.dt_max))
     throw ManifestError(source_name + ": run.dt = " + format_float(m.run.dt) +
-                        " exceeds the stability limit t/50 = " + sci(limit.dt_max) + " (t = " +
-                        sci(limit.shortest_time) + ", the " + limit.shortest_by +
+                        " exceeds the stability limit t/50 = " + sci(limit.dt_max) +
+                        " (t = " + sci(limit.shortest_time) + ", the " + limit.shortest_by +
                         " time of the smallest fine-fine pair, from contact.k_n, " +
                         "contact.k_t_ratio, contact.restitution and contact.tangential_damping;" +
                         " collision time t_c = " + sci(limit.collision_time) + ")");

@@ -79,8 +79,8 @@ std::string format_event(const Event& event) {
           },
           [](const Advanced& e) { return steps(e.from_step, e.to_step) + "  digest " + e.digest; },
           [](const Checkpointed& e) {
-            std::string t = "step " + std::to_string(e.step) + "  digest " + e.digest +
-                            "  object " + e.address;
+            std::string t =
+                "step " + std::to_string(e.step) + "  digest " + e.digest + "  object " + e.address;
             if (!e.profiles_sha256.empty()) t += "  profiles " + e.profiles_sha256;
             return t;
           },

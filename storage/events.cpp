@@ -101,8 +101,8 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     }
     case W::PROFILES_WRITTEN: {
       auto r = e.getProfilesWritten();
-      return ProfilesWritten{r.getFromStep(), r.getToStep(), r.getFromTime(), r.getToTime(),
-                             text(r.getFile()), text(r.getSha256())};
+      return ProfilesWritten{r.getFromStep(), r.getToStep(),     r.getFromTime(),
+                             r.getToTime(),   text(r.getFile()), text(r.getSha256())};
     }
     case W::FINISHED: {
       auto r = e.getFinished();
@@ -119,8 +119,7 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     }
     case W::SLICED: {
       auto r = e.getSliced();
-      return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile()),
-                    text(r.getSha256())};
+      return Sliced{r.getFromStep(), r.getToStep(), text(r.getOutputFile()), text(r.getSha256())};
     }
   }
   throw CorruptDataError(std::string(source) + ": unknown record kind " +

@@ -13,8 +13,8 @@ namespace chute::storage {
 
 struct CheckpointRef {
   std::uint64_t step = 0;
-  std::string address;  // object in the store
-  std::string digest;   // state digest at step
+  std::string address;          // object in the store
+  std::string digest;           // state digest at step
   std::string profiles_sha256;  // profiles.h5 as published with it; empty in older logs
   bool operator==(const CheckpointRef&) const = default;
 };

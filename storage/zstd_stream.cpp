@@ -99,8 +99,8 @@ ByteBuffer zstd_decompress_fd(int fd, const fs::path& file, std::uint64_t file_s
       if (produced > limit)
         throw corrupt("zstd content exceeds " + std::to_string(limit) + " bytes (" +
                       (known ? "the size its frame declares" : "the decompression limit") + ")");
-      content.resize(static_cast<std::size_t>(std::min<std::uint64_t>(2 * content.size(),
-                                                                       limit + 1)));
+      content.resize(
+          static_cast<std::size_t>(std::min<std::uint64_t>(2 * content.size(), limit + 1)));
     }
     ZSTD_outBuffer out{content.data(), content.size(), produced};
     const std::size_t hint = ZSTD_decompressStream(dctx.get(), &out, &in);

@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -350,11 +350,13 @@ TEST_CASE("a read-only store can be exported from", "[e2e][hardening][store_robu
   ScratchDir dir;
   const fs::path store = copy_of(done, dir);
   for (const auto& e : fs::recursive_directory_iterator(store))
-    fs::permissions(e.path(), fs::perms::owner_write | fs::perms::group_write |
-                                  fs::perms::others_write, fs::perm_options::remove);
+    fs::permissions(e.path(),
+                    fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+                    fs::perm_options::remove);
   fs::permissions(store, fs::perms::owner_write, fs::perm_options::remove);
-  std::vector<std::string> args = {CHUTE_BINARY, "export", done.id, "-o",
-                                   (dir.path() / "b.bundle").string(), "--store", store.string()};
+  std::vector<std::string> args = {
+      CHUTE_BINARY, "export",      done.id, "-o", (dir.path() / "b.bundle").string(),
+      "--store",    store.string()};
   // Root ignores permissions: run the export as an unprivileged user, who may write the
   // bundle's folder but nothing in the store.
   if (::geteuid() == 0) {

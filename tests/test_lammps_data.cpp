@@ -442,9 +442,9 @@ TEST_CASE("a state with NaN or infinity is never written as a data file",
   core::State s = finite_state();
   REQUIRE_NOTHROW(storage::lammps_data_text(s, "fine"));
   s.particles.position[7].x() = std::nan("");
-  CHECK_THROWS_WITH(storage::lammps_data_text(s, "nan"),
-                    Contains("particle " + std::to_string(s.particles.id[7])) &&
-                        Contains("non-finite"));
+  CHECK_THROWS_WITH(
+      storage::lammps_data_text(s, "nan"),
+      Contains("particle " + std::to_string(s.particles.id[7])) && Contains("non-finite"));
   s = finite_state();
   s.particles.velocity[3].z() = INFINITY;
   CHECK_THROWS_WITH(storage::lammps_data_text(s, "inf"), Contains("non-finite"));

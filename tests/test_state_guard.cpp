@@ -31,8 +31,8 @@ storage::RunStatus only_run(const storage::RunStore& store) {
 TEST_CASE("a start with an exploding particle fails before its first checkpoint",
           "[provenance][state_guard][hardening]") {
   test::ScratchDir dir;
-  provenance::Manifest m = provenance::parse_manifest(
-      "preset = \"tiny\"\n[geometry]\nresting_height = 16.0\n", "tiny");
+  provenance::Manifest m =
+      provenance::parse_manifest("preset = \"tiny\"\n[geometry]\nresting_height = 16.0\n", "tiny");
   core::State s = experiments::build_pile(experiments::pile_spec(m)).state;
   std::size_t k = 0;
   while (s.particles.frozen[k]) ++k;
@@ -45,9 +45,8 @@ TEST_CASE("a start with an exploding particle fails before its first checkpoint"
   CHECK_THROWS_AS(provenance::start_run(store, m, {}, &bytes), provenance::UnsoundStateError);
   const storage::RunStatus status = only_run(store);
   REQUIRE(status.failure);
-  CHECK_THAT(status.failure->reason,
-             Contains("particle " + std::to_string(s.particles.id[k])) &&
-                 Contains("radii per step"));
+  CHECK_THAT(status.failure->reason, Contains("particle " + std::to_string(s.particles.id[k])) &&
+                                         Contains("radii per step"));
   CHECK(status.checkpoints.empty());
   CHECK_FALSE(status.finished);
 }
