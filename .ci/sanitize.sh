@@ -17,6 +17,6 @@ built=$(date +%s)
 # [engine_nan] drives the engine into NaN on purpose, where core/neighbor_list.cpp converts
 # a NaN coordinate to int (undefined behaviour UBSan reports); skipped until the engine
 # guards that conversion (tests/test_state_guard.cpp).
-./build-san/tests/chute_tests "~[slow]~[e2e]~[engine_nan]" "[hardening]~[engine_nan]"
+./build-san/tests/chute_tests "~[slow]~[e2e]~[engine_nan],[hardening]~[engine_nan]"
 end=$(date +%s)
 echo "sanitize: build $((built - start)) s, tests $((end - built)) s"
