@@ -14,6 +14,8 @@ cmake --build build-san -j"$(nproc)" --target chute_tests chute
 built=$(date +%s)
 # Everything but the slow physics test and the end-to-end runs of the (instrumented) binary;
 # the hardening tests of the binary run too, as they exercise the readers of damaged files.
-./build-san/tests/chute_tests "~[slow]~[e2e],[hardening]"
+# The Slurm cluster test runs in the normal build's CTest entry only: it drives the binary
+# through real daemons for minutes and reads no untrusted bytes the unit tests do not.
+./build-san/tests/chute_tests "~[slow]~[e2e]~[slurm],[hardening]"
 end=$(date +%s)
 echo "sanitize: build $((built - start)) s, tests $((end - built)) s"
