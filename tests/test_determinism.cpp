@@ -11,35 +11,11 @@
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
+#include "support/agitated_pile.hpp"
 
 using namespace chute;
 
 namespace {
-
-// A bidisperse alpha = 4 pile of a few thousand particles, made dense and agitated: radii
-// swollen 12 % so neighbours overlap, random velocities and spins, tilted gravity. Contacts
-// open and close from the first step.
-core::State agitated_pile() {
-  experiments::PileSpec spec;
-  spec.alpha = 4.0;
-  spec.coarse_mass_fraction = 0.5;
-  spec.length = 24.0;
-  spec.width = 20.0;
-  spec.resting_height = 6.0;
-  spec.seed = 11;
-  core::State s = experiments::build_pile(spec).state;
-  auto& p = s.particles;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.frozen[k]) continue;
-    p.radius[k] *= 1.12;
-    p.mass[k] = core::sphere_mass(p.radius[k]);
-    for (int c = 0; c < 3; ++c) {
-      p.velocity[k][c] = core::uniform(-0.5, 0.5, 5, p.id[k], core::Purpose::test, c);
-      p.angular_velocity[k][c] = core::uniform(-2, 2, 5, p.id[k], core::Purpose::test, 3 + c);
-    }
-  }
-  return s;
-}
 
 core::SimulationParams tilted(double skin = 0.15) {
   core::SimulationParams p;
@@ -61,7 +37,7 @@ std::string run_digest(const core::State& s, int threads, int steps, double skin
 }  // namespace
 
 TEST_CASE("digests are identical for 1, 2 and 3 threads", "[core][determinism]") {
-  const core::State s = agitated_pile();
+  const core::State s = test::agitated_pile();
   REQUIRE(s.particles.size() > 2000);
   const std::string d1 = run_digest(s, 1, 300);
   CHECK(run_digest(s, 2, 300) == d1);
@@ -69,7 +45,7 @@ TEST_CASE("digests are identical for 1, 2 and 3 threads", "[core][determinism]")
 }
 
 TEST_CASE("contacts open and close in the determinism pile", "[core][determinism]") {
-  core::Simulation sim(agitated_pile(), tilted());
+  core::Simulation sim(test::agitated_pile(), tilted());
   sim.evaluate_forces();
   const auto before = sim.state().pair_history;
   sim.advance(300);
@@ -89,7 +65,7 @@ TEST_CASE("contacts open and close in the determinism pile", "[core][determinism
 
 TEST_CASE("re-sorting particles in memory and changing the skin leave the digest unchanged",
           "[core][determinism]") {
-  const core::State s = agitated_pile();
+  const core::State s = test::agitated_pile();
   const std::string reference = run_digest(s, 2, 300);
   core::State shuffled = s;
   std::vector<std::size_t> order(s.particles.size());
@@ -102,7 +78,7 @@ TEST_CASE("re-sorting particles in memory and changing the skin leave the digest
 }
 
 TEST_CASE("a restored mid-run state continues bit for bit", "[core][determinism]") {
-  const core::State s = agitated_pile();
+  const core::State s = test::agitated_pile();
   core::Simulation straight(s, tilted());
   straight.evaluate_forces();
   straight.advance(300);

@@ -15,6 +15,7 @@
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/manifest.hpp"
+#include "support/agitated_pile.hpp"
 
 using namespace chute;
 
@@ -24,27 +25,10 @@ namespace {
 constexpr const char* kAgitatedPileDigest = "0a88a075282f79709d16744812a65b198e16b356a306e067c28c65ed6416cea7";
 constexpr const char* kTinyChuteDigest = "a3dafcb27b21d315b2ad7adddf856aa0aec26474772026a4c088e3ffcafc3202";
 
-// The engine alone: an alpha = 4 pile with radii swollen 12 % and random velocities and
-// spins under tilted gravity, so contacts open, slide and close from the first step.
+// The engine alone: the agitated alpha = 4 pile (support/agitated_pile.hpp) under tilted
+// gravity, whose contacts open, slide and close from the first step.
 std::string agitated_pile_digest() {
-  experiments::PileSpec spec;
-  spec.alpha = 4.0;
-  spec.coarse_mass_fraction = 0.5;
-  spec.length = 24.0;
-  spec.width = 20.0;
-  spec.resting_height = 6.0;
-  spec.seed = 11;
-  core::State s = experiments::build_pile(spec).state;
-  auto& p = s.particles;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.frozen[k]) continue;
-    p.radius[k] *= 1.12;
-    p.mass[k] = core::sphere_mass(p.radius[k]);
-    for (int c = 0; c < 3; ++c) {
-      p.velocity[k][c] = core::uniform(-0.5, 0.5, 5, p.id[k], core::Purpose::test, c);
-      p.angular_velocity[k][c] = core::uniform(-2, 2, 5, p.id[k], core::Purpose::test, 3 + c);
-    }
-  }
+  core::State s = test::agitated_pile();
   core::SimulationParams params;
   params.gravity = experiments::chute_gravity(22.0);
   params.wall_z = 0.0;
