@@ -22,8 +22,10 @@ using namespace chute;
 namespace {
 
 // Recorded at commit 63526a2 (g++ 12.2, -O3 -ffp-contract=off, x86-64).
-constexpr const char* kAgitatedPileDigest = "0a88a075282f79709d16744812a65b198e16b356a306e067c28c65ed6416cea7";
-constexpr const char* kTinyChuteDigest = "a3dafcb27b21d315b2ad7adddf856aa0aec26474772026a4c088e3ffcafc3202";
+constexpr const char* kAgitatedPileDigest =
+    "0a88a075282f79709d16744812a65b198e16b356a306e067c28c65ed6416cea7";
+constexpr const char* kTinyChuteDigest =
+    "a3dafcb27b21d315b2ad7adddf856aa0aec26474772026a4c088e3ffcafc3202";
 
 // The engine alone: the agitated alpha = 4 pile (support/agitated_pile.hpp) under tilted
 // gravity, whose contacts open, slide and close from the first step.
@@ -42,7 +44,9 @@ std::string agitated_pile_digest() {
 // 2000 steps exactly as `chute run` does before its first checkpoint.
 std::string tiny_chute_digest() {
   const provenance::Manifest m = provenance::parse_manifest(
-      "preset = \"tiny\"\n[particles]\nalpha = 4.0\nseed = 3\n[geometry]\nlength = 12.0\nwidth = 10.0\n", "golden.toml");
+      "preset = \"tiny\"\n[particles]\nalpha = 4.0\nseed = 3\n[geometry]\nlength = 12.0\nwidth = "
+      "10.0\n",
+      "golden.toml");
   experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m));
   core::Simulation sim(pile.state, experiments::simulation_params(m, /*tilted=*/false));
   sim.evaluate_forces();
