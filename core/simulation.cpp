@@ -384,10 +384,29 @@ struct Simulation::Impl {
     });
   }
 
-  void compute_forces(bool setup) {
+  // The step's phases, timed into stats.phase_seconds when time_phases is set (benchmarks)
+  // and otherwise a branch per phase: one sequence of calls serves both.
+  struct PhaseClock {
+    SimulationStats::PhaseSeconds* out;  // nullptr: not timing
+    std::chrono::steady_clock::time_point last;
+    explicit PhaseClock(SimulationStats::PhaseSeconds* o) : out(o) {
+      if (out) last = std::chrono::steady_clock::now();
+    }
+    void lap(double SimulationStats::PhaseSeconds::*phase) {
+      if (!out) return;
+      const auto now = std::chrono::steady_clock::now();
+      out->*phase += std::chrono::duration<double>(now - last).count();
+      last = now;
+    }
+  };
+
+  void compute_forces(bool setup, PhaseClock& clock) {
     if (list_needs_rebuild()) rebuild();
+    clock.lap(&SimulationStats::PhaseSeconds::neighbor);
     evaluate_pairs(setup);
+    clock.lap(&SimulationStats::PhaseSeconds::pairs);
     gather_forces(setup);
+    clock.lap(&SimulationStats::PhaseSeconds::gather);
   }
 
   void half_kick() {
@@ -453,39 +472,18 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 void Simulation::evaluate_forces() {
-  impl_->compute_forces(/*setup=*/true);
+  Impl::PhaseClock untimed(nullptr);
+  impl_->compute_forces(/*setup=*/true, untimed);
 }
 
 void Simulation::step() {
   Impl& s = *impl_;
-  if (!s.time_phases) {
-    s.kick_drift_wrap();
-    s.compute_forces(/*setup=*/false);
-    s.half_kick();
-    ++s.step;
-    return;
-  }
-  // The same calls as compute_forces, with a clock read between them.
-  using Clock = std::chrono::steady_clock;
-  auto& ph = s.stats.phase_seconds;
-  auto seconds = [](Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-  };
-  const auto t0 = Clock::now();
+  Impl::PhaseClock clock(s.time_phases ? &s.stats.phase_seconds : nullptr);
   s.kick_drift_wrap();
-  const auto t1 = Clock::now();
-  if (s.list_needs_rebuild()) s.rebuild();
-  const auto t2 = Clock::now();
-  s.evaluate_pairs(/*setup=*/false);
-  const auto t3 = Clock::now();
-  s.gather_forces(/*setup=*/false);
-  const auto t4 = Clock::now();
+  clock.lap(&SimulationStats::PhaseSeconds::integrate);
+  s.compute_forces(/*setup=*/false, clock);
   s.half_kick();
-  const auto t5 = Clock::now();
-  ph.integrate += seconds(t0, t1) + seconds(t4, t5);
-  ph.neighbor += seconds(t1, t2);
-  ph.pairs += seconds(t2, t3);
-  ph.gather += seconds(t3, t4);
+  clock.lap(&SimulationStats::PhaseSeconds::integrate);
   ++s.step;
 }
 
