@@ -1,6 +1,6 @@
-// chute export RUN -o FILE [--all]: the run as one self-contained bundle file
-// (provenance/bundle.hpp): manifest, event log, checkpoints (first and last, or all) and
-// profiles.
+// chute export RUN -o FILE [--all|--latest]: the run as one self-contained bundle file
+// (provenance/bundle.hpp): manifest, event log, checkpoints (first and last, all, or the
+// latest) and profiles.
 #include <cstdio>
 #include <string>
 
@@ -17,6 +17,7 @@ struct ExportOptions {
   std::string run;
   std::string output;
   bool all = false;
+  bool latest = false;
   std::optional<std::string> store;
 };
 
@@ -25,7 +26,10 @@ int export_verb(const ExportOptions& o) {
   storage::RunStore store = open_store(o.store);
   const std::string id = store.resolve_run(o.run);
   provenance::ExportOptions options;
-  options.all_checkpoints = o.all;
+  if (o.all && o.latest) throw std::invalid_argument("--all and --latest: give one");
+  options.checkpoints = o.all      ? provenance::BundleCheckpoints::all
+                        : o.latest ? provenance::BundleCheckpoints::latest
+                                   : provenance::BundleCheckpoints::ends;
   const auto r = provenance::export_bundle(store, id, o.output, options);
   std::printf("exported run %s with %zu checkpoint%s to %s (%llu bytes)\n", id.c_str(),
               r.checkpoints, r.checkpoints == 1 ? "" : "s", o.output.c_str(),
@@ -41,6 +45,8 @@ void register_export(CLI::App& app) {
   cmd->add_option("run", o->run, "Run id or a unique prefix of at least 6 hex digits")->required();
   cmd->add_option("-o,--output", o->output, "Bundle file to write")->required();
   cmd->add_flag("--all", o->all, "Include every checkpoint (default: the first and the last)");
+  cmd->add_flag("--latest", o->latest,
+                "Include only the latest checkpoint (and a fork's start): enough to resume");
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(export_verb(*o)); });
 }

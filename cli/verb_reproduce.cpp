@@ -1,6 +1,7 @@
-// chute reproduce RUN|BUNDLE: re-execute a recorded run in a scratch store and compare
-// every recorded digest as it passes (provenance/reproduce.hpp). Exit 0 when all agree,
-// 1 at the first difference.
+// chute reproduce RUN|BUNDLE [--until T]: re-execute a recorded run in a scratch store and
+// compare every recorded digest as it passes (provenance/reproduce.hpp). Exit 0 when all
+// agree, 1 at the first difference. --until verifies the first T time units of flow only:
+// a reader can check the first hour of a day-long published run.
 #include <omp.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "cli/option_checks.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "provenance/keys.hpp"
 #include "provenance/reproduce.hpp"
 
 namespace chute::cli {
@@ -21,6 +23,7 @@ struct ReproduceOptions {
   std::string source;
   std::optional<std::string> store;
   int threads = 0;
+  std::optional<double> until;
 };
 
 int reproduce(const ReproduceOptions& o) {
@@ -29,11 +32,15 @@ int reproduce(const ReproduceOptions& o) {
   provenance::ReproduceOptions options;
   options.progress = terminal.progress;
   options.notice = terminal.notice;
+  options.until_flow_time = o.until;
   provenance::ReproduceReport r;
-  // An existing file is a bundle; anything else names a run in the store.
+  // An existing file is a bundle, a folder a published record (events.log + manifest.toml);
+  // anything else names a run in the store.
   std::error_code ec;
   if (std::filesystem::is_regular_file(o.source, ec)) {
     r = provenance::reproduce_bundle(o.source, options);
+  } else if (std::filesystem::is_directory(o.source, ec)) {
+    r = provenance::reproduce_record(o.source, options);
   } else {
     storage::RunStore store = open_store(o.store);
     r = provenance::reproduce_run(store, store.resolve_run(o.source), options);
@@ -58,10 +65,19 @@ int reproduce(const ReproduceOptions& o) {
         r.profiles_mismatch->reproduced.c_str());
     return 1;
   }
+  const std::size_t expected = r.recorded_until.value_or(r.recorded_steps);
   if (!r.identical()) {
     std::printf("run %s: compared %zu of %zu recorded steps; not reproduced\n", r.run_id.c_str(),
-                r.compared_steps, r.recorded_steps);
+                r.compared_steps, expected);
     return 1;
+  }
+  if (r.recorded_until) {
+    std::printf(
+        "run %s identical at all %zu recorded steps up to flow time %s (step %llu); "
+        "%zu later recorded steps not checked\n",
+        r.run_id.c_str(), expected, provenance::format_float(*o.until).c_str(),
+        static_cast<unsigned long long>(r.reached_step), r.recorded_steps - expected);
+    return 0;
   }
   std::printf("run %s identical at all %zu recorded steps\n", r.run_id.c_str(), r.recorded_steps);
   return 0;
@@ -73,10 +89,13 @@ void register_reproduce(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "reproduce", "Re-execute a run (or a bundle) in a scratch store and verify every digest");
   auto o = std::make_shared<ReproduceOptions>();
-  cmd->add_option("source", o->source, "Run id or unique prefix, or a bundle file")->required();
+  cmd->add_option("source", o->source, "Run id or unique prefix, a bundle file, or a published record's folder")->required();
   add_store_option(cmd, o->store);
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
       ->check(whole_number_at_least(1));
+  cmd->add_option("--until", o->until,
+                  "Verify only up to this flow time (time units after the tilt) and stop")
+      ->check(finite_non_negative());
   cmd->callback([o] { set_exit_code(reproduce(*o)); });
 }
 

@@ -31,13 +31,16 @@ constexpr std::string_view kProfiles = "profiles.h5";
 constexpr std::string_view kObjects = "objects/";
 constexpr std::string_view kSlices = "slices/";
 
-std::vector<storage::CheckpointRef> chosen_checkpoints(const storage::RunStatus& status, bool all) {
+std::vector<storage::CheckpointRef> chosen_checkpoints(const storage::RunStatus& status,
+                                                       BundleCheckpoints which) {
   std::map<std::string, storage::CheckpointRef> by_address;
   for (const auto& c : status.checkpoints) by_address.emplace(c.address, c);
   std::vector<storage::CheckpointRef> refs;
   for (auto& [address, ref] : by_address) refs.push_back(ref);
   std::sort(refs.begin(), refs.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
-  if (all || refs.size() <= 2) return refs;
+  if (which == BundleCheckpoints::all || refs.size() <= 1) return refs;
+  if (which == BundleCheckpoints::latest && !status.fork) return {refs.back()};
+  if (refs.size() == 2) return refs;
   return {refs.front(), refs.back()};
 }
 
@@ -211,7 +214,7 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
   storage::BundleWriter writer(out);
   writer.add(kManifest, status.manifest);
   writer.add(kEvents, log);
-  for (const auto& ref : chosen_checkpoints(status, options.all_checkpoints)) {
+  for (const auto& ref : chosen_checkpoints(status, options.checkpoints)) {
     store.objects().get(ref.address, "checkpoint");  // never export damaged bytes
     writer.add(std::string(kObjects) + ref.address,
                storage::read_whole_file(store.objects().path_of(ref.address)));

@@ -22,8 +22,14 @@
 
 namespace chute::provenance {
 
+// Which checkpoints a bundle carries. `ends`: the first and the last (what reproduce and
+// fork need, and the final state); `all`; `latest`: the last only (plus a fork's start,
+// which reproduce needs), the smallest bundle that `chute resume` continues from, which is
+// how an unfinished campaign point travels to another machine.
+enum class BundleCheckpoints { ends, all, latest };
+
 struct ExportOptions {
-  bool all_checkpoints = false;  // default: the first and the last checkpoint only
+  BundleCheckpoints checkpoints = BundleCheckpoints::ends;
 };
 
 struct ExportResult {

@@ -58,19 +58,32 @@ int exit_status(int status) {
 std::vector<int> run_children(const std::filesystem::path& program,
                               const std::vector<ChildCommand>& commands, std::size_t jobs,
                               const std::function<void(std::size_t)>& started,
-                              const std::function<void(std::size_t, int)>& finished) {
+                              const std::function<void(std::size_t, int)>& finished,
+                              const std::function<bool()>& stop) {
   if (jobs == 0) jobs = 1;
   std::vector<int> codes(commands.size(), 127);
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
-  while (next < commands.size() || !running.empty()) {
-    while (next < commands.size() && running.size() < jobs) {
+  bool stopping = false;
+  while ((!stopping && next < commands.size()) || !running.empty()) {
+    if (stop && !stopping && stop()) {
+      stopping = true;
+      for (const auto& [child, index] : running) ::kill(child, SIGTERM);
+      for (std::size_t k = next; k < commands.size(); ++k) codes[k] = kNotStarted;
+      if (running.empty()) break;
+    }
+    while (!stopping && next < commands.size() && running.size() < jobs) {
       running.emplace(start(program, commands[next]), next);
       if (started) started(next);
       ++next;
     }
     int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
+    // Without a stop to poll, block until a child ends; with one, look every 0.2 s.
+    const pid_t pid = ::waitpid(-1, &status, stop && !stopping ? WNOHANG : 0);
+    if (pid == 0) {
+      ::usleep(200'000);
+      continue;
+    }
     if (pid < 0) {
       if (errno == EINTR) continue;
       throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));

@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "provenance/bundle.hpp"
+#include "storage/event_log.hpp"
+#include "storage/posix_io.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
@@ -30,11 +32,14 @@ std::optional<std::string> code_difference(const BuildInfo& recorded, const Buil
          ")";
 }
 
-ReproduceReport reproduce_run(const storage::RunStore& store, const std::string& run_id,
-                              const ReproduceOptions& options) {
-  const storage::RunStatus status = store.status(run_id);
-  // The original's profiles are part of what it claims: a damaged file is reported first.
-  storage::verify_run_profiles(store.profiles_path(run_id), status);
+namespace {
+
+// Reproduces the run whose log folds to `status`. `objects` holds what a fork or a
+// data-file start needs (null for a record that carries no objects).
+ReproduceReport reproduce_status(const storage::RunStatus& status,
+                                 const storage::ObjectStore* objects, const std::string& source,
+                                 const ReproduceOptions& options) {
+  const std::string& run_id = status.run_id;
   const CanonicalRecord record =
       parse_canonical(status.manifest, "run " + run_id + " (RunCreated)");
 
@@ -52,17 +57,23 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
 
   ScratchDir scratch("reproduce", options.scratch_parent);
   storage::RunStore scratch_store(scratch.path() / "store");
+  const bool needs_object = record.fork || starts_from_lammps_data(record.manifest);
+  if (needs_object && !objects)
+    throw storage::NotFoundError(source + ": run " + run_id +
+                                 (record.fork ? " is a fork" : " starts from a data file") +
+                                 ", whose start state is not in a published record; reproduce "
+                                 "it from its bundle (chute export) or its store");
   if (record.fork) {
     // The fork's first state; get() re-hashes it, so a damaged object is reported here.
-    const auto bytes = store.objects().get(record.fork->parent_checkpoint, "fork start checkpoint");
+    const auto bytes = objects->get(record.fork->parent_checkpoint, "fork start checkpoint");
     scratch_store.objects().put(bytes.view());
   } else if (starts_from_lammps_data(record.manifest)) {
     const auto bytes =
-        store.objects().get(record.manifest.initial.lammps_data_sha256, "LAMMPS data start");
+        objects->get(record.manifest.initial.lammps_data_sha256, "LAMMPS data start");
     scratch_store.objects().put(bytes.view());
   }
-
   DriverOptions d;
+  d.until_flow_time = options.until_flow_time;
   d.progress = options.progress;
   d.notice = options.notice;
   for (const auto& [step, digest] : recorded) d.digest_steps.push_back(step);
@@ -77,8 +88,14 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
     }
     return step < last;
   };
-  start_recorded_run(scratch_store, status.manifest, d);
+  const RunResult reached = start_recorded_run(scratch_store, status.manifest, d);
   report.compared_steps = compared.size();
+  if (options.until_flow_time) {
+    std::size_t within = 0;
+    for (const auto& entry : recorded) within += entry.first <= reached.step ? 1 : 0;
+    report.recorded_until = within;
+  }
+  report.reached_step = reached.step;
   // A finished original and a reproduction that finished too: their canonical profiles
   // files hold the same samples, so they must be the same bytes. Not for a fork: its file
   // starts with its parent's samples, which the scratch store does not have.
@@ -90,6 +107,39 @@ ReproduceReport reproduce_run(const storage::RunStore& store, const std::string&
     report.profiles_mismatch = DigestMismatch{
         again.profiles.back().to_step, status.profiles.back().sha256, again.profiles.back().sha256};
   return report;
+}
+
+
+}  // namespace
+
+ReproduceReport reproduce_run(const storage::RunStore& store, const std::string& run_id,
+                              const ReproduceOptions& options) {
+  const storage::RunStatus status = store.status(run_id);
+  // The original's profiles are part of what it claims: a damaged file is reported first.
+  storage::verify_run_profiles(store.profiles_path(run_id), status);
+  return reproduce_status(status, &store.objects(), "run " + run_id, options);
+}
+
+ReproduceReport reproduce_record(const std::filesystem::path& folder,
+                                 const ReproduceOptions& options) {
+  const std::filesystem::path log_path = folder / "events.log";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(log_path, ec))
+    throw storage::NotFoundError(folder.string() +
+                                 ": no events.log (a published record is a folder holding a "
+                                 "run's manifest.toml and events.log)");
+  const std::string log = storage::read_whole_file(log_path);
+  const storage::LogContents contents = storage::parse_event_log(log, log_path);
+  const storage::RunStatus status = storage::fold(contents.events);
+  if (run_id(status.manifest) != status.run_id)
+    throw storage::CorruptDataError(log_path.string() + ": its RunCreated manifest does not hash "
+                                    "to its run id " + status.run_id);
+  const std::filesystem::path manifest = folder / "manifest.toml";
+  if (std::filesystem::is_regular_file(manifest, ec) &&
+      storage::read_whole_file(manifest) != status.manifest)
+    throw storage::CorruptDataError(manifest.string() + ": not the manifest " +
+                                    log_path.string() + " records (run " + status.run_id + ")");
+  return reproduce_status(status, nullptr, folder.string(), options);
 }
 
 ReproduceReport reproduce_bundle(const std::filesystem::path& bundle,

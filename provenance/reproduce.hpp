@@ -27,6 +27,9 @@ struct ReproduceOptions {
   std::function<void(const ProgressInfo&)> progress;
   std::function<void(const std::string&)> notice;
   std::filesystem::path scratch_parent;  // where the scratch store goes; default: $TMPDIR
+  // Verify only up to this flow time (`chute reproduce --until T`): the re-execution stops
+  // there and the report counts the recorded steps it reached; the rest is not compared.
+  std::optional<double> until_flow_time;
 };
 
 struct DigestMismatch {
@@ -38,6 +41,10 @@ struct DigestMismatch {
 struct ReproduceReport {
   std::string run_id;
   std::size_t recorded_steps = 0;          // K: distinct steps with a recorded digest
+  // With --until: the recorded steps at or before the step the re-execution stopped at
+  // (the K that "identical" then refers to), and that step.
+  std::optional<std::size_t> recorded_until;
+  std::uint64_t reached_step = 0;
   std::size_t compared_steps = 0;          // how many of them the re-execution reached and compared
   std::optional<DigestMismatch> mismatch;  // the first step whose digests differ
   // Steps where the original itself recorded more than one digest (a reproducibility
@@ -48,8 +55,8 @@ struct ReproduceReport {
   // file, when its hash differs (the recorded and the reproduced SHA-256).
   std::optional<DigestMismatch> profiles_mismatch;
   bool identical() const {
-    return !mismatch && !profiles_mismatch && compared_steps == recorded_steps &&
-           conflicting_steps.empty();
+    return !mismatch && !profiles_mismatch &&
+           compared_steps == recorded_until.value_or(recorded_steps) && conflicting_steps.empty();
   }
 };
 
@@ -60,6 +67,13 @@ std::optional<std::string> code_difference(const BuildInfo& recorded, const Buil
 // recorded digest yet, or a fork's start checkpoint is missing.
 ReproduceReport reproduce_run(const storage::RunStore& store, const std::string& run_id,
                               const ReproduceOptions& options = {});
+
+// Reproduces a published record: a folder holding a run's events.log (and its
+// manifest.toml, checked against the log when present), such as a campaign's published
+// point. Its digests are compared as for a run in a store; a fork or a data-file start
+// needs its start state, which only a bundle or a store carries (NotFoundError).
+ReproduceReport reproduce_record(const std::filesystem::path& folder,
+                                 const ReproduceOptions& options = {});
 
 // Imports a bundle into a scratch store (verifying it, provenance/bundle.hpp) and
 // reproduces the run it holds; the user's store is not involved.

@@ -1,9 +1,13 @@
 #include "provenance/sweep.hpp"
 
+#include <signal.h>
+
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -60,6 +64,10 @@ const char* outcome_name(PointOutcome o) {
       return "resumed";
     case PointOutcome::failed:
       return "failed";
+    case PointOutcome::stopped:
+      return "stopped";
+    case PointOutcome::not_started:
+      return "not started";
   }
   return "?";
 }
@@ -180,23 +188,53 @@ std::vector<SweepRow> run_sweep(const storage::RunStore& store,
     command_row.push_back(k);
   }
 
+  bool stop_sent = false;
+  std::set<std::size_t> running;
+  auto last_progress = std::chrono::steady_clock::now();
+  // Polled by run_children: the stop request, and the progress lines on their schedule.
+  auto poll = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    if (options.progress_every > 0.0 &&
+        std::chrono::duration<double>(now - last_progress).count() >= options.progress_every) {
+      last_progress = now;
+      for (std::size_t i : running) {
+        std::string line = tail_of_file(commands[i].log, 1);
+        if (!line.empty() && line.back() == '\n') line.pop_back();
+        const SweepRow& r = rows[command_row[i]];
+        notice("  " + label(r.alpha, r.coarse_mass_fraction) + ": " + line);
+      }
+    }
+    return stop_sent = stop_sent || (options.stop && options.stop());
+  };
   const auto codes = run_children(
       options.executable, commands, options.jobs,
       [&](std::size_t i) {
+        running.insert(i);
         const SweepRow& r = rows[command_row[i]];
         notice(std::string(r.outcome == PointOutcome::resumed ? "resuming " : "running ") +
                label(r.alpha, r.coarse_mass_fraction) + " as run " + r.run_id.substr(0, 12));
       },
       [&](std::size_t i, int code) {
+        running.erase(i);
         SweepRow& r = rows[command_row[i]];
         r.exit_code = code;
-        if (code != 0) {
+        // A run stopped by the SIGTERM we sent exits 128 + SIGTERM after its checkpoint.
+        const bool stopped = code == 128 + SIGTERM && stop_sent;
+        if (stopped) {
+          r.outcome = PointOutcome::stopped;
+        } else if (code != 0) {
           r.outcome = PointOutcome::failed;
           r.log_tail = tail_of_file(commands[i].log, 5);
         }
         notice("point " + label(r.alpha, r.coarse_mass_fraction) +
-               (code == 0 ? " done" : " failed with exit status " + std::to_string(code)));
-      });
+               (code == 0  ? " done"
+                : stopped ? " stopped with a checkpoint"
+                          : " failed with exit status " + std::to_string(code)));
+      },
+      options.stop || options.progress_every > 0.0 ? std::function<bool()>(poll)
+                                                   : std::function<bool()>{});
+  for (std::size_t i = 0; i < codes.size(); ++i)
+    if (codes[i] == kNotStarted) rows[command_row[i]].outcome = PointOutcome::not_started;
 
   for (auto& row : rows) read_results(store, row);
   return rows;

@@ -42,7 +42,9 @@ std::vector<SweepPoint> plan_sweep(const std::filesystem::path& manifest_file,
                                    const std::vector<double>& alphas,
                                    const std::vector<double>& fcs);
 
-enum class PointOutcome { done_before, ran, resumed, failed };
+// stopped: a stop was requested (wall-time budget, Ctrl-C) and the run wrote a checkpoint
+// and exited; not_started: the stop came before its turn. Both continue next time.
+enum class PointOutcome { done_before, ran, resumed, failed, stopped, not_started };
 
 struct SweepRow {
   double alpha = 0.0;
@@ -61,6 +63,11 @@ struct SweepOptions {
   std::size_t jobs = 1;              // concurrent children
   int threads = 0;                   // --threads for each child; 0: leave its default
   std::function<void(const std::string&)> notice;
+  // Polled while the children run: true stops them (run_children's `stop`).
+  std::function<bool()> stop;
+  // When > 0: every this many seconds, a notice per running point with the last line its
+  // run printed (its progress: phase, percentage, steps/s, ETA).
+  double progress_every = 0.0;
 };
 
 // Runs what is not finished and reports every point.

@@ -1,0 +1,411 @@
+#include "provenance/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "experiments/chute_setup.hpp"
+#include "provenance/bundle.hpp"
+#include "provenance/canonical.hpp"
+#include "provenance/keys.hpp"
+#include "provenance/run_driver.hpp"
+#include "storage/atomic_file.hpp"
+#include "storage/event_log.hpp"
+#include "storage/posix_io.hpp"
+#include "storage/profiles_integrity.hpp"
+
+namespace chute::provenance {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kTopKeys[] = {"name", "description", "results", "grid", "manifest",
+                                    "per_alpha"};
+
+[[noreturn]] void bad(const fs::path& file, const std::string& key, const std::string& what) {
+  throw ManifestError(file.string() + ": " + key + ": " + what);
+}
+
+std::vector<double> number_list(const toml::table& grid, const fs::path& file,
+                                const std::string& key) {
+  const toml::array* a = grid[key].as_array();
+  if (!a || a->empty()) bad(file, "grid." + key, "expected a non-empty array of numbers");
+  std::vector<double> values;
+  for (const auto& v : *a) {
+    const auto x = v.value<double>();
+    if (!x || !std::isfinite(*x)) bad(file, "grid." + key, "expected an array of numbers");
+    values.push_back(*x);
+  }
+  return values;
+}
+
+// "8" -> 8.0 for the per_alpha keys; nullopt if the key is not a number.
+std::optional<double> alpha_key(const std::string& key) { return parse_float(key); }
+
+// Merges `patch` into `base`, tables recursively, other values replaced.
+void merge(toml::table& base, const toml::table& patch) {
+  for (const auto& [key, value] : patch) {
+    if (const auto* sub = value.as_table(); sub && base[key].as_table())
+      merge(*base[key].as_table(), *sub);
+    else
+      base.insert_or_assign(key, value);
+  }
+}
+
+std::string point_label(double alpha, double fc) {
+  return "a" + format_float(alpha) + "-fc" + format_float(fc);
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ManifestError(file.string() + ": cannot open the campaign file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Flow start: a (non-fork) run's first checkpoint is its settled, tilted start.
+std::optional<std::uint64_t> flow_start(const storage::RunStatus& s) {
+  if (s.checkpoints.empty()) return std::nullopt;
+  std::uint64_t first = s.checkpoints.front().step;
+  for (const auto& c : s.checkpoints) first = std::min(first, c.step);
+  return first;
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  storage::TempFile temp(file.parent_path());
+  storage::write_all(temp.fd(), text.data(), text.size(), temp.path());
+  temp.commit(file, 0644);
+}
+
+std::string read_if_exists(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return {};
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+// The canonical text records this point's parameters (whatever build ran it; not a fork).
+bool records_point(const std::string& canonical, const CampaignPoint& p) {
+  try {
+    const CanonicalRecord r = parse_canonical(canonical, "run record");
+    return !r.fork && parameters_text(r.manifest) == parameters_text(p.point.manifest);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::optional<storage::RunStatus> published_status(const Campaign& c, const CampaignPoint& p) {
+  const fs::path log_path = published_folder(c, p) / "events.log";
+  std::error_code ec;
+  if (!fs::is_regular_file(log_path, ec)) return std::nullopt;
+  const std::string log = storage::read_whole_file(log_path);
+  storage::RunStatus s = storage::fold(storage::parse_event_log(log, log_path).events);
+  if (!s.finished || !records_point(s.manifest, p)) return std::nullopt;
+  return s;
+}
+
+fs::path find_campaign(const std::string& name) {
+  std::error_code ec;
+  if (fs::is_regular_file(name, ec)) return name;
+  const fs::path in_tree = fs::path("experiments") / "campaigns" / (name + ".toml");
+  if (fs::is_regular_file(in_tree, ec)) return in_tree;
+  throw ManifestError("campaign \"" + name + "\": no such file, and no " + in_tree.string() +
+                      " under the current folder (run from the repository root, or give the "
+                      "campaign file's path)");
+}
+
+Campaign load_campaign(const fs::path& file) {
+  const std::string text = read_text(file);
+  toml::table doc;
+  try {
+    doc = toml::parse(text, file.string());
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ManifestError(file.string() + ":" + std::to_string(b.line) + ":" +
+                        std::to_string(b.column) + ": " + std::string(e.description()));
+  }
+  for (const auto& [key, value] : doc) {
+    bool known = false;
+    for (const char* k : kTopKeys) known = known || key.str() == k;
+    if (!known)
+      bad(file, std::string(key.str()),
+          "unknown key (expected name, description, results, grid, manifest, per_alpha)");
+  }
+  Campaign c;
+  c.file = file;
+  const auto name = doc["name"].value<std::string>();
+  if (!name || name->empty()) bad(file, "name", "expected a non-empty string");
+  c.name = *name;
+  const auto results = doc["results"].value<std::string>();
+  if (!results || results->empty())
+    bad(file, "results", "expected a folder, relative to the campaign file");
+  c.results = (file.parent_path() / *results).lexically_normal();
+  const toml::table* grid = doc["grid"].as_table();
+  if (!grid) bad(file, "grid", "expected a table with alpha and coarse_mass_fraction arrays");
+  for (const auto& [key, value] : *grid)
+    if (key.str() != "alpha" && key.str() != "coarse_mass_fraction")
+      bad(file, "grid." + std::string(key.str()),
+          "unknown key (expected alpha, coarse_mass_fraction)");
+  const auto alphas = number_list(*grid, file, "alpha");
+  const auto fcs = number_list(*grid, file, "coarse_mass_fraction");
+  const toml::table* manifest = doc["manifest"].as_table();
+  if (!manifest) bad(file, "manifest", "expected a table: the manifest every point starts from");
+
+  std::vector<std::pair<double, const toml::table*>> per_alpha;
+  if (const auto* pa = doc["per_alpha"].as_table()) {
+    for (const auto& [key, value] : *pa) {
+      const auto a = alpha_key(std::string(key.str()));
+      if (!a || !value.as_table())
+        bad(file, "per_alpha." + std::string(key.str()),
+            "expected a table named by an alpha value, e.g. [per_alpha.\"8\".geometry]");
+      bool in_grid = false;
+      for (double x : alphas) in_grid = in_grid || x == *a;
+      if (!in_grid)
+        bad(file, "per_alpha." + std::string(key.str()), "alpha not in grid.alpha");
+      per_alpha.emplace_back(*a, value.as_table());
+    }
+  } else if (doc.contains("per_alpha")) {
+    bad(file, "per_alpha", "expected a table");
+  }
+
+  std::set<std::string> ids;
+  for (double alpha : alphas) {
+    for (double fc : fcs) {
+      toml::table point = *manifest;
+      for (const auto& [a, patch] : per_alpha)
+        if (a == alpha) merge(point, *patch);
+      if (!point.contains("particles")) point.insert("particles", toml::table{});
+      if (!point["particles"].as_table()) bad(file, "manifest.particles", "expected a table");
+      point["particles"].as_table()->insert_or_assign("alpha", alpha);
+      point["particles"].as_table()->insert_or_assign("coarse_mass_fraction", fc);
+      std::ostringstream point_text;
+      point_text << point;
+      CampaignPoint cp;
+      cp.label = point_label(alpha, fc);
+      cp.point.alpha = alpha;
+      cp.point.coarse_mass_fraction = fc;
+      cp.point.manifest =
+          parse_manifest(point_text.str(), file.string() + " (point " + cp.label + ")");
+      if (!cp.point.manifest.initial.lammps_data.empty())
+        bad(file, "manifest.initial.lammps_data",
+            "a campaign varies alpha and f_c, which a data-file start fixes");
+      cp.point.run_id = manifest_run_id(cp.point.manifest);
+      const auto blocks = experiments::block_counts(experiments::pile_spec(cp.point.manifest));
+      cp.mobile_particles = blocks.fine + blocks.coarse;
+      const auto& run = cp.point.manifest.run;
+      cp.steps = static_cast<std::uint64_t>(std::llround((run.settle_max_time + run.duration) /
+                                                         run.dt));
+      if (!ids.insert(cp.point.run_id).second)
+        bad(file, "grid", "point " + cp.label + " appears twice");
+      c.points.push_back(std::move(cp));
+    }
+  }
+  return c;
+}
+
+std::vector<SweepPoint> execution_order(const Campaign& c) {
+  std::vector<const CampaignPoint*> order;
+  for (const auto& p : c.points)
+    if (!published_status(c, p)) order.push_back(&p);
+  std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) {
+    return a->particle_steps() < b->particle_steps();
+  });
+  std::vector<SweepPoint> points;
+  for (const auto* p : order) points.push_back(p->point);
+  return points;
+}
+
+fs::path carry_bundle(const Campaign& c, const CampaignPoint& p) {
+  return c.results / "carry" / (p.label + ".bundle");
+}
+
+fs::path published_folder(const Campaign& c, const CampaignPoint& p) {
+  return c.results / "points" / p.label;
+}
+
+void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
+  std::vector<std::pair<std::string, storage::RunStatus>> runs;
+  for (const auto& id : store.list_runs()) {
+    try {
+      runs.emplace_back(id, store.status(id));
+    } catch (const std::exception&) {
+      // A damaged run is not a point's record; `chute ls` reports it.
+    }
+  }
+  for (auto& p : c.points) {
+    if (const auto published = published_status(c, p)) {
+      p.point.run_id = published->run_id;
+      continue;
+    }
+    // A finished run first, else the one that got furthest.
+    const storage::RunStatus* best = nullptr;
+    for (const auto& [id, s] : runs) {
+      if (!records_point(s.manifest, p)) continue;
+      if (!best || (s.finished && !best->finished) ||
+          (s.finished == best->finished && s.last_step > best->last_step))
+        best = &s;
+    }
+    if (best) p.point.run_id = best->run_id;
+  }
+}
+
+std::vector<std::string> import_carried(storage::RunStore& store, Campaign& c) {
+  bind_recorded_runs(store, c);
+  std::vector<std::string> imported;
+  for (const auto& p : c.points) {
+    const fs::path bundle = carry_bundle(c, p);
+    std::error_code ec;
+    if (store.has_run(p.point.run_id) || published_status(c, p) ||
+        !fs::is_regular_file(bundle, ec))
+      continue;
+    const ImportResult r = import_bundle(store, bundle);
+    if (!records_point(store.status(r.run_id).manifest, p))
+      throw storage::CorruptDataError(bundle.string() + ": run " + r.run_id +
+                                      " is not a run of point " + p.label +
+                                      " (its parameters differ from the campaign file's)");
+    imported.push_back(p.label);
+  }
+  bind_recorded_runs(store, c);
+  return imported;
+}
+
+std::vector<std::string> publish_points(const storage::RunStore& store, const Campaign& c) {
+  std::vector<std::string> changes;
+  for (const auto& p : c.points) {
+    const std::string& id = p.point.run_id;
+    if (!store.has_run(id)) continue;
+    const storage::RunStatus s = store.status(id);
+    const fs::path folder = published_folder(c, p);
+    const fs::path carried = carry_bundle(c, p);
+    std::error_code ec;
+    if (s.finished) {
+      // The record `chute reproduce FOLDER` verifies: the log's intact prefix, byte for byte,
+      // the canonical manifest it holds, and the profiles it hashes (the numbers behind the
+      // figures, so a report on another machine needs no store).
+      std::string log = storage::read_whole_file(store.events_path(id));
+      log.resize(storage::parse_event_log(log, store.events_path(id)).valid_bytes);
+      if (read_if_exists(folder / "events.log") != log ||
+          read_if_exists(folder / "manifest.toml") != s.manifest ||
+          !fs::is_regular_file(folder / "profiles.h5", ec)) {
+        storage::verify_run_profiles(store.profiles_path(id), s);
+        write_text(folder / "profiles.h5", storage::read_whole_file(store.profiles_path(id)));
+        write_text(folder / "manifest.toml", s.manifest);
+        write_text(folder / "events.log", log);
+        changes.push_back(p.label + ": finished; published " + folder.string());
+      }
+      if (fs::remove(carried, ec)) changes.push_back(p.label + ": carried bundle removed");
+      continue;
+    }
+    if (!s.latest_checkpoint) continue;
+    // Bundles hold no timestamps: exporting the same checkpoint again gives the same bytes,
+    // so an unchanged point leaves the repository unchanged.
+    const std::string before = read_if_exists(carried);
+    fs::create_directories(carried.parent_path());
+    ExportOptions o;
+    o.checkpoints = BundleCheckpoints::latest;
+    const auto r = export_bundle(store, id, carried, o);
+    if (read_if_exists(carried) != before)
+      changes.push_back(p.label + ": carried bundle at step " +
+                        std::to_string(s.latest_checkpoint->step) + " (" +
+                        std::to_string(r.bytes / 1024) + " KiB)");
+  }
+  return changes;
+}
+
+std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Campaign& c) {
+  std::vector<CampaignRow> rows;
+  for (const auto& p : c.points) {
+    CampaignRow row;
+    row.label = p.label;
+    row.alpha = p.point.alpha;
+    row.coarse_mass_fraction = p.point.coarse_mass_fraction;
+    row.run_id = p.point.run_id;
+    row.duration = p.point.manifest.run.duration;
+    row.steady = "-";
+    std::error_code ec;
+    // A point finished elsewhere is read from its published record; one not in the store
+    // otherwise is carried (its bundle waits for `campaign run`) or not started.
+    std::optional<storage::RunStatus> status;
+    fs::path profiles;
+    if (store.has_run(row.run_id)) {
+      status = store.status(row.run_id);
+      profiles = store.profiles_path(row.run_id);
+    } else if ((status = published_status(c, p))) {
+      profiles = published_folder(c, p) / "profiles.h5";
+    } else {
+      row.state = fs::is_regular_file(carry_bundle(c, p), ec) ? "carried" : "not started";
+      rows.push_back(row);
+      continue;
+    }
+    const storage::RunStatus& s = *status;
+    row.profiles = profiles;
+    row.state = s.finished ? "finished" : s.failure ? "failed" : s.stop ? "stopped" : "unfinished";
+    if (const auto start = flow_start(s); start && s.last_step >= *start)
+      row.flow_time = static_cast<double>(s.last_step - *start) * p.point.manifest.run.dt;
+    if (s.checkpoints.empty()) {
+      rows.push_back(row);
+      continue;
+    }
+    storage::ReadOptions series_only;
+    series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
+    storage::verify_run_profiles(profiles, s);
+    const auto data = storage::read_profiles(profiles, series_only);
+    if (!data.profiles.empty()) {
+      row.index_final = data.profiles.back().segregation.index_normalized;
+      row.index_final_raw = data.profiles.back().segregation.index;
+    }
+    if (data.summary) {
+      const auto& sum = *data.summary;
+      row.steady = std::isfinite(sum.steady.kinetic_energy_tolerance)
+                       ? (sum.steady.steady ? "yes" : "no")
+                       : "-";
+      row.bursts = sum.bursts.size();
+      row.flow_height = sum.flow_height;
+      double total = 0.0;
+      std::size_t n = 0;
+      for (const auto& tp : data.profiles)
+        if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
+            std::isfinite(tp.segregation.index_normalized)) {
+          total += tp.segregation.index_normalized;
+          ++n;
+        }
+      if (n > 0) row.index_window_mean = total / static_cast<double>(n);
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string summary_csv(const std::vector<CampaignRow>& rows) {
+  auto num = [](double v) { return std::isfinite(v) ? format_float(v) : std::string(); };
+  // Flow times are step counts times dt: 6 digits, not the product's rounding noise.
+  auto time = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  std::string out =
+      "alpha,f_c,run_id,state,flow_time,duration,index_final,index_window_mean,index_final_raw,"
+      "steady,bursts,flow_height\n";
+  for (const auto& r : rows)
+    out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
+           "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
+           num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
+           "," + r.steady + "," +
+           std::to_string(r.bursts) + "," + num(r.flow_height) + "\n";
+  return out;
+}
+
+}  // namespace chute::provenance

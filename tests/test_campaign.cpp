@@ -1,0 +1,208 @@
+// Campaigns (provenance/campaign.hpp, `chute campaign`): planning a grid from one file with
+// per-alpha geometry, the errors a bad file gets, and the life of a campaign through the
+// real binary: run, publish, reproduce a published point from its folder (whole and
+// --until), and a campaign stopped by its wall-time budget carried to a fresh store by the
+// repository's files alone, finishing with the same digests as one never interrupted.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "provenance/campaign.hpp"
+#include "provenance/canonical.hpp"
+#include "storage/run_store.hpp"
+#include "support/cli_runner.hpp"
+#include "support/storage_fixtures.hpp"
+
+using namespace chute;
+using Catch::Matchers::Contains;
+using chute::test::CommandResult;
+using chute::test::ScratchDir;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Two alphas x two f_c of the tiny pile; `duration` of flow.
+std::string tiny_campaign(double duration, const std::string& results = "results") {
+  return "name = \"t\"\nresults = \"" + results +
+         "\"\n"
+         "[grid]\nalpha = [2.0, 3.0]\ncoarse_mass_fraction = [0.3, 0.6]\n"
+         "[manifest]\npreset = \"tiny\"\n"
+         "[manifest.run]\nduration = " +
+         std::to_string(duration) +
+         "\nsettle_max_time = 0.5\ncheckpoint_every = 0.15\n"
+         "[manifest.output]\nprofile_every = 0.15\naverage_window = 0.3\n"
+         "kinetic_energy_every = 0.05\n"
+         "[per_alpha.\"3\".geometry]\nlength = 9.0\nwidth = 9.0\n";
+}
+
+fs::path write_file(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file, std::ios::binary) << text;
+  return file;
+}
+
+CommandResult chute_cmd(std::vector<std::string> args) {
+  args.insert(args.begin(), CHUTE_BINARY);
+  return test::run_command(args, std::chrono::seconds(600));
+}
+
+CommandResult chute_ok(const std::vector<std::string>& args) {
+  CommandResult r = chute_cmd(args);
+  INFO("chute " << args.front() << " " << (args.size() > 1 ? args[1] : "") << ": "
+                << r.describe());
+  REQUIRE(r.exit_code == 0);
+  return r;
+}
+
+std::string final_digest(const fs::path& store, const std::string& id) {
+  const auto s = storage::RunStore(store).status(id);
+  REQUIRE(s.finished);
+  return s.finished_at->digest;
+}
+
+}  // namespace
+
+TEST_CASE("campaign: one file plans the grid, per-alpha tables merged over the manifest",
+          "[campaign]") {
+  ScratchDir dir;
+  const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(0.3));
+  const auto c = provenance::load_campaign(file);
+  REQUIRE(c.name == "t");
+  REQUIRE(c.results == (dir.path() / "results").lexically_normal());
+  REQUIRE(c.points.size() == 4);
+  REQUIRE(c.points[0].label == "a2-fc0.3");
+  REQUIRE(c.points[3].label == "a3-fc0.6");
+  for (const auto& p : c.points) {
+    INFO(p.label);
+    const auto& m = p.point.manifest;
+    REQUIRE(m.particles.alpha == p.point.alpha);
+    REQUIRE(m.particles.coarse_mass_fraction == p.point.coarse_mass_fraction);
+    REQUIRE(m.run.duration == 0.3);
+    // The tiny preset's 8 x 6 base, replaced for alpha 3 only.
+    REQUIRE(m.geometry.length == (p.point.alpha == 3.0 ? 9.0 : 8.0));
+    REQUIRE(m.geometry.width == (p.point.alpha == 3.0 ? 9.0 : 6.0));
+    REQUIRE(p.point.run_id == provenance::manifest_run_id(m));
+  }
+  // The same point written as a plain manifest is the same run.
+  const fs::path single = write_file(
+      dir.path() / "one.toml",
+      "preset = \"tiny\"\n[particles]\nalpha = 3.0\ncoarse_mass_fraction = 0.6\n"
+      "[geometry]\nlength = 9.0\nwidth = 9.0\n"
+      "[run]\nduration = 0.3\nsettle_max_time = 0.5\ncheckpoint_every = 0.15\n"
+      "[output]\nprofile_every = 0.15\naverage_window = 0.3\nkinetic_energy_every = 0.05\n");
+  REQUIRE(provenance::manifest_run_id(provenance::load_manifest(single)) ==
+          c.points[3].point.run_id);
+}
+
+TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campaign]") {
+  ScratchDir dir;
+  auto refused = [&](const std::string& text, const std::string& expected) {
+    const fs::path file = write_file(dir.path() / "bad.toml", text);
+    INFO(text);
+    REQUIRE_THROWS_WITH(provenance::load_campaign(file),
+                        Contains(file.string()) && Contains(expected));
+  };
+  const std::string good = tiny_campaign(0.3);
+  refused(good + "colour = 1\n", "colour: unknown key");
+  refused("name = \"t\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [0.5]\n[manifest]\n",
+          "results: expected a folder");
+  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = []\ncoarse_mass_fraction = [0.5]\n"
+          "[manifest]\n",
+          "grid.alpha: expected a non-empty array");
+  refused(good + "[per_alpha.\"5\".run]\nduration = 1.0\n", "per_alpha.5: alpha not in grid");
+  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [1.5]\n"
+          "[manifest]\npreset = \"tiny\"\n",
+          "particles.coarse_mass_fraction");
+  // A box smaller than alpha 3 allows (minimum 2 (2 r_max + 0.5) = 7.6).
+  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [3.0]\ncoarse_mass_fraction = [0.5]\n"
+          "[manifest]\npreset = \"tiny\"\n[manifest.geometry]\nwidth = 6.0\n",
+          "geometry");
+  REQUIRE_THROWS_WITH(provenance::find_campaign("no-such-campaign"),
+                      Contains("experiments/campaigns/no-such-campaign.toml"));
+}
+
+TEST_CASE(
+    "campaign: run publishes every finished point, and `chute reproduce FOLDER` verifies "
+    "its bits, wholly or --until a flow time",
+    "[campaign][e2e]") {
+  ScratchDir dir;
+  const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(0.3));
+  const fs::path store = dir.path() / "store";
+  const auto r = chute_ok({"campaign", "run", file.string(), "--store", store.string(), "--jobs",
+                           "2", "--threads", "1"});
+  REQUIRE_THAT(r.out, Contains("campaign t finished"));
+  const auto c = provenance::load_campaign(file);
+  for (const auto& p : c.points) {
+    const fs::path folder = provenance::published_folder(c, p);
+    INFO(folder);
+    REQUIRE(fs::is_regular_file(folder / "events.log"));
+    REQUIRE(test::read_file(folder / "manifest.toml") ==
+            storage::RunStore(store).status(p.point.run_id).manifest);
+    REQUIRE_FALSE(fs::exists(provenance::carry_bundle(c, p)));
+  }
+  const fs::path record = provenance::published_folder(c, c.points[1]);
+  REQUIRE_THAT(chute_ok({"reproduce", record.string()}).out, Contains("identical at all"));
+  const auto early = chute_ok({"reproduce", record.string(), "--until", "0.15"});
+  REQUIRE_THAT(early.out, Contains("up to flow time 0.15"));
+  REQUIRE_THAT(early.out, Contains("later recorded steps not checked"));
+  // A record whose manifest was edited is refused.
+  write_file(record / "manifest.toml", test::read_file(record / "manifest.toml") + "# edited\n");
+  const auto edited = chute_cmd({"reproduce", record.string()});
+  REQUIRE(edited.exit_code != 0);
+  REQUIRE_THAT(edited.err, Contains("manifest.toml"));
+
+  const auto report = chute_ok({"campaign", "report", file.string(), "--store", store.string()});
+  const std::string csv = test::read_file(c.results / "summary.csv");
+  REQUIRE_THAT(csv, Contains("alpha,f_c,run_id,state,flow_time"));
+  for (const auto& p : c.points) REQUIRE_THAT(csv, Contains(p.point.run_id + ",finished,0.3"));
+  for (const char* png : {"segregation_index.png", "phi_c_window.png", "phi.png",
+                          "phi_c_layers.png", "kinetic_energy.png"})
+    REQUIRE(fs::file_size(c.results / png) > 1000);
+  // A second run has nothing to do.
+  REQUIRE_THAT(chute_ok({"campaign", "run", file.string(), "--store", store.string()}).err,
+               Contains("done before") || !Contains("running"));
+}
+
+TEST_CASE(
+    "campaign: stopped by its wall-time budget, carried to an empty store by its results "
+    "folder alone, it finishes with the digests of an uninterrupted campaign",
+    "[campaign][e2e]") {
+  ScratchDir dir;
+  const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(3.0));
+  const fs::path first = dir.path() / "first";
+  // A budget of about two seconds: the first points stop with a checkpoint.
+  const auto stopped = chute_cmd({"campaign", "run", file.string(), "--store", first.string(),
+                                  "--hours", "0.0006", "--threads", "1"});
+  INFO(stopped.describe());
+  REQUIRE(stopped.exit_code == 0);
+  REQUIRE_THAT(stopped.err, Contains("wall-time budget"));
+  REQUIRE_THAT(stopped.out, Contains("points unfinished"));
+  const auto c = provenance::load_campaign(file);
+  std::size_t carried = 0;
+  for (const auto& p : c.points) carried += fs::exists(provenance::carry_bundle(c, p));
+  // Settling has no checkpoint, so a point stopped while settling carries nothing yet.
+  INFO(stopped.err);
+
+  // "A fresh machine": a new store; only the results folder travels.
+  const fs::path second = dir.path() / "second";
+  const auto resumed = chute_ok(
+      {"campaign", "run", file.string(), "--store", second.string(), "--jobs", "2", "--threads", "1"});
+  REQUIRE_THAT(resumed.out, Contains("campaign t finished"));
+  if (carried > 0) REQUIRE_THAT(resumed.err, Contains("imported the carried checkpoint"));
+  for (const auto& p : c.points) REQUIRE_FALSE(fs::exists(provenance::carry_bundle(c, p)));
+
+  // The same campaign never interrupted.
+  ScratchDir other;
+  const fs::path file2 = write_file(other.path() / "c.toml", tiny_campaign(3.0));
+  const fs::path whole = other.path() / "store";
+  chute_ok({"campaign", "run", file2.string(), "--store", whole.string(), "--jobs", "2"});
+  for (const auto& p : c.points) {
+    INFO(p.label);
+    REQUIRE(final_digest(second, p.point.run_id) == final_digest(whole, p.point.run_id));
+    REQUIRE(test::read_file(provenance::published_folder(c, p) / "manifest.toml") ==
+            test::read_file(other.path() / "results" / "points" / p.label / "manifest.toml"));
+  }
+}
