@@ -106,7 +106,9 @@ TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campa
                         Contains(file.string()) && Contains(expected));
   };
   const std::string good = tiny_campaign(0.3);
-  refused(good + "colour = 1\n", "colour: unknown key");
+  refused("colour = 1\n" + good, "colour: unknown key");
+  // A manifest key is checked as in any manifest, and the point named.
+  refused(good + "[manifest.geometry.tilt]\n", "(point a2-fc0.3)");
   refused("name = \"t\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [0.5]\n[manifest]\n",
           "results: expected a folder");
   refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = []\ncoarse_mass_fraction = [0.5]\n"
@@ -199,9 +201,13 @@ TEST_CASE(
   const fs::path file2 = write_file(other.path() / "c.toml", tiny_campaign(3.0));
   const fs::path whole = other.path() / "store";
   chute_ok({"campaign", "run", file2.string(), "--store", whole.string(), "--jobs", "2"});
+  // Every point is published now, whichever store ran it: its record holds its digests.
   for (const auto& p : c.points) {
     INFO(p.label);
-    REQUIRE(final_digest(second, p.point.run_id) == final_digest(whole, p.point.run_id));
+    const auto record = provenance::published_status(c, p);
+    REQUIRE(record);
+    REQUIRE(record->finished_at->digest == final_digest(whole, p.point.run_id));
+    REQUIRE(record->digests == storage::RunStore(whole).status(p.point.run_id).digests);
     REQUIRE(test::read_file(provenance::published_folder(c, p) / "manifest.toml") ==
             test::read_file(other.path() / "results" / "points" / p.label / "manifest.toml"));
   }

@@ -210,6 +210,18 @@ TEST_CASE(
   std::set<std::string> addresses;
   for (const auto& c : p.status.checkpoints) addresses.insert(c.address);
   REQUIRE(storage::RunStore(full).objects().list().size() == addresses.size());
+  // --latest carries the last checkpoint alone: enough to resume, the run's log whole.
+  const fs::path latest = dir.path() / "latest.bundle";
+  REQUIRE_THAT(chute_ok({"export", p.id, "-o", latest.string(), "--latest", "--store",
+                         p.store.string()})
+                   .out,
+               Contains("1 checkpoint "));
+  const fs::path light = dir.path() / "light";
+  chute_ok({"import", latest.string(), "--store", light.string()});
+  const storage::RunStore lightweight(light);
+  REQUIRE(lightweight.objects().list() ==
+          std::vector<std::string>{p.status.latest_checkpoint->address});
+  REQUIRE(test::read_file(lightweight.events_path(p.id)) == test::read_file(a.events_path(p.id)));
 
   const std::string original = test::read_file(bundle);
   for (std::size_t at : {std::size_t{0}, std::size_t{20}, original.size() / 3, original.size() / 2,
