@@ -165,6 +165,15 @@ int report(const CampaignOptions& o) {
     temp.commit(csv, 0644);
   }
   std::printf("wrote %s\n", csv.string().c_str());
+  std::printf("f_c* (the index crosses zero: coarse sink below it, rise above it):\n");
+  for (const auto& f : provenance::fc_star(rows)) {
+    const std::string v = std::isfinite(f.value) ? num(f.value, "%.2f")
+                          : f.below_grid         ? "below the grid (every point usual)"
+                          : f.above_grid         ? "above the grid (every point reverse)"
+                                                 : "-";
+    std::printf("  alpha %-4s %s  (%zu points)\n", provenance::format_float(f.alpha).c_str(),
+                v.c_str(), f.points);
+  }
   std::vector<std::string> args = {"-o", c.results.string()};
   for (const auto& r : rows)
     if (!r.profiles.empty() && std::filesystem::is_regular_file(r.profiles))

@@ -408,4 +408,42 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
   return out;
 }
 
+std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows) {
+  std::vector<FcStar> out;
+  for (const auto& r : rows) {
+    bool seen = false;
+    for (const auto& f : out) seen = seen || f.alpha == r.alpha;
+    if (seen) continue;
+    std::vector<std::pair<double, double>> curve;  // (f_c, index), by f_c
+    for (const auto& q : rows) {
+      if (q.alpha != r.alpha) continue;
+      const double s = std::isfinite(q.index_window_mean) ? q.index_window_mean : q.index_final;
+      if (std::isfinite(s)) curve.emplace_back(q.coarse_mass_fraction, s);
+    }
+    std::sort(curve.begin(), curve.end());
+    FcStar f;
+    f.alpha = r.alpha;
+    f.points = curve.size();
+    for (std::size_t k = 0; k + 1 < curve.size(); ++k) {
+      const auto [f0, s0] = curve[k];
+      const auto [f1, s1] = curve[k + 1];
+      if (s0 < 0.0 && s1 >= 0.0) {
+        f.value = f0 + (f1 - f0) * (0.0 - s0) / (s1 - s0);
+        break;
+      }
+    }
+    if (!std::isfinite(f.value) && !curve.empty()) {
+      bool all_usual = true, all_reverse = true;
+      for (const auto& [fc, s] : curve) {
+        all_usual = all_usual && s >= 0.0;
+        all_reverse = all_reverse && s < 0.0;
+      }
+      f.below_grid = all_usual;
+      f.above_grid = all_reverse;
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace chute::provenance

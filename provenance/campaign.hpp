@@ -109,4 +109,19 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
 // summary.csv text of `rows`.
 std::string summary_csv(const std::vector<CampaignRow>& rows);
 
+// The paper's f_c* per alpha: the coarse mass fraction at which the coarse are spread
+// uniformly over the depth, below which they sink (reverse segregation) and above which
+// they rise. Estimated as the zero of the segregation index against f_c (its window mean
+// where a point finished, else its last value), linear between the two grid points that
+// bracket the first sign change from below zero to above; `below_grid` when every point
+// is usual (f_c* under the smallest f_c), `above_grid` when every point is reverse.
+struct FcStar {
+  double alpha = 0.0;
+  double value = experiments::kNaN;
+  bool below_grid = false;
+  bool above_grid = false;
+  std::size_t points = 0;  // points with an index
+};
+std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows);
+
 }  // namespace chute::provenance
