@@ -40,6 +40,12 @@ find_package(zstd REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
+# Domain decomposition over MPI ranks (README "Running on a cluster"). Off: one rank only,
+# and nothing else changes.
+option(CHUTE_WITH_MPI "Build the MPI domain-decomposed engine" ON)
+if(CHUTE_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 add_subdirectory(core)
 add_subdirectory(provenance)

@@ -1,4 +1,12 @@
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The MPI communicator exists only in a build with MPI; without it every run is one rank.
+if(NOT CHUTE_WITH_MPI)
+  list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/comm_mpi.cpp)
+endif()
 add_library(chute_core STATIC ${CORE_SOURCES})
 target_include_directories(chute_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(chute_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX OpenSSL::Crypto)
+if(CHUTE_WITH_MPI)
+  target_link_libraries(chute_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(chute_core PUBLIC CHUTE_WITH_MPI=1)
+endif()

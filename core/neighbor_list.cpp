@@ -105,7 +105,7 @@ double max_radius(const Particles& p, Species s) {
 
 }  // namespace
 
-void NeighborList::build(const Particles& p, const Box& box, double skin) {
+void NeighborList::build(const Particles& p, const Box& box, double skin, std::size_t owned) {
   pairs_.clear();
   const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
   const double rmax[2] = {max_radius(p, Species::fine), max_radius(p, Species::coarse)};
@@ -162,13 +162,17 @@ void NeighborList::build(const Particles& p, const Box& box, double skin) {
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const int s = static_cast<int>(p.species[i]);
-      // like pairs: each recorded from its lower memory index
-      scan(
-          i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; }, out);
+      // like pairs: each recorded from its lower memory index (from a ghost, every partner
+      // of higher index is a ghost too)
+      if (i < owned)
+        scan(
+            i, grids[s], p.radius[i] + rmax[s] + skin, [&](std::uint32_t j) { return j > i; },
+            out);
       // unlike pairs: recorded from the coarse side, scanning the fine grid
       if (p.species[i] == Species::coarse)
         scan(
-            i, grids[0], p.radius[i] + rmax[0] + skin, [](std::uint32_t) { return true; }, out);
+            i, grids[0], p.radius[i] + rmax[0] + skin,
+            [&](std::uint32_t j) { return i < owned || j < owned; }, out);
     }
   }
   std::size_t total = 0;

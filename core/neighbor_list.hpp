@@ -8,6 +8,7 @@
 // stays valid until some particle has moved skin/2.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -45,8 +46,10 @@ inline bool wrap_once(double& x, double length, std::int32_t& image) {
 class NeighborList {
  public:
   // Builds the list for the particles as they are now. Frozen-frozen pairs are skipped:
-  // they never move, so their force is never needed.
-  void build(const Particles& p, const Box& box, double skin);
+  // they never move, so their force is never needed. Particles from index `owned` on are
+  // ghosts (copies owned by another rank): pairs of two ghosts are skipped too, since no
+  // force of this rank's particles depends on them. Default: no ghosts.
+  void build(const Particles& p, const Box& box, double skin, std::size_t owned = SIZE_MAX);
 
   const std::vector<CandidatePair>& pairs() const { return pairs_; }
 

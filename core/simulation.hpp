@@ -5,7 +5,13 @@
 // as the last partner), then gravity. Each pair is evaluated once into its own slot; no
 // atomics, no reductions feed the dynamics. Periodic wrapping happens every step, so the
 // neighbor-rebuild schedule and the memory order never change a bit. The result is the
-// same for any thread count and after any checkpoint/restart.
+// same for any thread count and after any checkpoint/restart, and for any number of MPI
+// ranks (README "Determinism across ranks").
+//
+// Over several ranks (a world communicator of size > 1, core/comm.hpp) rank 0 holds the
+// Simulation its caller sees, the leader; each public call is sent to the other ranks,
+// which hold the rest of the domain and follow in serve_simulations(). The calls that
+// read the whole state (state, particles, kinetic_energy) gather it onto the leader.
 #pragma once
 
 #include <array>
@@ -14,6 +20,7 @@
 #include <optional>
 #include <string>
 
+#include "core/comm.hpp"
 #include "core/contact_law.hpp"
 #include "core/state.hpp"
 
@@ -34,6 +41,12 @@ struct SimulationStats {
   std::uint64_t neighbor_builds = 0;
   std::size_t candidate_pairs = 0;  // pairs in the current Verlet list
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
+  // Over ranks: particles that changed owner at rebuilds (all ranks, cumulative), ghosts
+  // held by this rank, and this rank's touching pairs with a ghost (split over two ranks)
+  // at the last force evaluation.
+  std::uint64_t migrated = 0;
+  std::size_t ghosts = 0;
+  std::size_t split_touching_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
   // drift and both half kicks, neighbour rebuilds (with their check), pair kernel, gather.
   struct PhaseSeconds {
@@ -46,7 +59,13 @@ class Simulation {
   // Takes the state as it is, including its last forces and torques: a state restored
   // from a checkpoint continues exactly. A freshly built state should call
   // evaluate_forces() once before stepping (as LAMMPS does in its setup).
+  // Over world_comm(): on one rank the engine of a single process; called on rank 0 of
+  // several, the leader of a domain-decomposed engine (collective with serve_simulations).
   Simulation(const State& initial, const SimulationParams& params);
+  // Over `comm`: serial_comm() gives a single-process engine on any rank; a communicator of
+  // several ranks gives the leader on rank 0 and a follower elsewhere (serve_simulations).
+  // Throws std::invalid_argument if the box is too small for the ranks (with the minimum).
+  Simulation(const State& initial, const SimulationParams& params, std::shared_ptr<Comm> comm);
   ~Simulation();
   Simulation(Simulation&&) noexcept;
   Simulation& operator=(Simulation&&) noexcept;
@@ -80,9 +99,21 @@ class Simulation {
 
   const SimulationStats& stats() const;
 
+  // Ranks the domain is decomposed over (1 for a single process).
+  int ranks() const;
+
+  struct Impl;  // opaque (core/simulation.cpp)
+
  private:
-  struct Impl;
+  void release();  // the leader's engine is gone: the followers drop theirs
   std::unique_ptr<Impl> impl_;
 };
+
+// On every rank but 0 of `comm`: follows the leader's calls until stop_simulation_service()
+// on rank 0. A call that fails here before the ranks start computing (a bad message, a box
+// too small) is reported to the leader, which throws naming this rank and the reason.
+void serve_simulations(const std::shared_ptr<Comm>& comm);
+// On rank 0: ends serve_simulations() on the other ranks (once, when the program is done).
+void stop_simulation_service(Comm& comm);
 
 }  // namespace chute::core

@@ -1,0 +1,48 @@
+#include "core/comm.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace chute::core {
+
+namespace {
+
+class SerialComm final : public Comm {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  std::vector<std::string> exchange(const std::vector<std::string>& send) override {
+    if (send.size() != 1) throw std::logic_error("serial exchange needs exactly one buffer");
+    return send;
+  }
+  std::uint64_t max(std::uint64_t value) override { return value; }
+  void sum(std::vector<std::uint64_t>&) override {}
+  void broadcast(std::string&, int) override {}
+  std::vector<std::string> gather(const std::string& bytes, int) override { return {bytes}; }
+  [[noreturn]] void abort(const std::string& why) override {
+    std::fprintf(stderr, "chute: fatal: %s\n", why.c_str());
+    std::abort();
+  }
+};
+
+std::shared_ptr<Comm>& world_slot() {
+  static std::shared_ptr<Comm> world = serial_comm();
+  return world;
+}
+
+}  // namespace
+
+std::shared_ptr<Comm> serial_comm() {
+  return std::make_shared<SerialComm>();
+}
+
+std::shared_ptr<Comm> world_comm() {
+  return world_slot();
+}
+
+void set_world_comm(std::shared_ptr<Comm> comm) {
+  world_slot() = comm ? std::move(comm) : serial_comm();
+}
+
+}  // namespace chute::core
