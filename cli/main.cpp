@@ -5,10 +5,25 @@
 #include <exception>
 #include <string>
 
+#include "cli/mpi_world.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/stop_request.hpp"
 
+namespace {
+
+int run_verb(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  // Under mpirun/srun only rank 0 runs the verb; the other ranks follow its engines.
+  if (!chute::cli::start_world(&argc, &argv)) return chute::cli::follow();
+  return chute::cli::finish_world(run_verb(argc, argv));
+}
+
+namespace {
+
+int run_verb(int argc, char** argv) {
   CLI::App app{"chute: reproducible DEM simulations of bidisperse chute flows"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every verb");
@@ -38,3 +53,5 @@ int main(int argc, char** argv) {
   }
   return chute::cli::exit_code();
 }
+
+}  // namespace
