@@ -1,5 +1,7 @@
 #include "provenance/run_driver.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -400,7 +402,9 @@ class Execution {
     const storage::Counters counters{{kFlowStartCounter, schedule_->flow_start_step}};
     const std::string profiles_sha256 = writer_->publish();
     const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
-    run_.append(storage::Advanced{last_checkpoint_step_, step, digest});
+    run_.append(storage::Advanced{last_checkpoint_step_, step, digest,
+                                  static_cast<std::uint32_t>(sim_->ranks()),
+                                  static_cast<std::uint32_t>(omp_get_max_threads())});
     run_.append(storage::Checkpointed{step, digest, address, profiles_sha256});
     writer_->commit();
     last_checkpoint_step_ = step;

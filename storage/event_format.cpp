@@ -77,7 +77,12 @@ std::string format_event(const Event& event) {
           [](const RunCreated& e) {
             return "run " + e.run_id + "  manifest " + std::to_string(e.manifest.size()) + " bytes";
           },
-          [](const Advanced& e) { return steps(e.from_step, e.to_step) + "  digest " + e.digest; },
+          [](const Advanced& e) {
+            std::string t = steps(e.from_step, e.to_step) + "  digest " + e.digest;
+            if (e.ranks > 0)
+              t += "  ranks " + std::to_string(e.ranks) + " threads " + std::to_string(e.threads);
+            return t;
+          },
           [](const Checkpointed& e) {
             std::string t =
                 "step " + std::to_string(e.step) + "  digest " + e.digest + "  object " + e.address;

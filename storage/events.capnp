@@ -41,6 +41,10 @@ struct Advanced {
   fromStep @0 :UInt64;
   toStep @1 :UInt64;
   digest @2 :Text;
+  # MPI ranks and OpenMP threads that computed the segment (0: not recorded, older logs).
+  # The bits do not depend on them; they say where the time went.
+  ranks @3 :UInt32;
+  threads @4 :UInt32;
 }
 
 # The state at step (with that digest) was stored as the object at address.

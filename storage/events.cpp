@@ -37,6 +37,8 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setFromStep(r.from_step);
                    b.setToStep(r.to_step);
                    b.setDigest(ptr(r.digest));
+                   b.setRanks(r.ranks);
+                   b.setThreads(r.threads);
                  },
                  [&](const Checkpointed& r) {
                    auto b = e.initCheckpointed();
@@ -97,7 +99,8 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     }
     case W::ADVANCED: {
       auto r = e.getAdvanced();
-      return Advanced{r.getFromStep(), r.getToStep(), text(r.getDigest())};
+      return Advanced{r.getFromStep(), r.getToStep(), text(r.getDigest()), r.getRanks(),
+                      r.getThreads()};
     }
     case W::CHECKPOINTED: {
       auto r = e.getCheckpointed();

@@ -22,6 +22,8 @@ struct Advanced {
   std::uint64_t from_step = 0;
   std::uint64_t to_step = 0;
   std::string digest;
+  std::uint32_t ranks = 0;    // 0: not recorded (logs written before ranks were)
+  std::uint32_t threads = 0;
   bool operator==(const Advanced&) const = default;
 };
 

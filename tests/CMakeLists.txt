@@ -34,3 +34,11 @@ if(CHUTE_WITH_MPI)
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
   endforeach()
 endif()
+if(CHUTE_WITH_MPI)
+  # the CLI under mpirun: same digest, checkpoint objects and profiles as one process, the
+  # ranks in `chute log`, and a run moved between rank counts by resume
+  add_test(NAME "mpi: chute run and resume over 1, 3 and 4 ranks"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
+  set_tests_properties("mpi: chute run and resume over 1, 3 and 4 ranks" PROPERTIES TIMEOUT 300)
+endif()
