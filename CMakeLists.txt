@@ -41,10 +41,30 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
 
+# Layers the build enforces (README "Architecture"): core <- experiments <- storage <-
+# provenance <- cli. The source root is nobody's include path; instead each layer's target
+# publishes a root of its own, <build>/layers/<layer>/, holding one link <layer> -> the
+# folder, so "core/state.hpp" resolves for every target that links chute_core and
+# "provenance/manifest.hpp" for none below chute_provenance: an upward include is a
+# missing file. tests/layers checks that it stays so.
+function(chute_layer_headers target layer)
+  set(root ${PROJECT_BINARY_DIR}/layers/${layer})
+  file(MAKE_DIRECTORY ${root})
+  if(NOT IS_SYMLINK ${root}/${layer})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${layer} ${root}/${layer} SYMBOLIC)
+  endif()
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    target_include_directories(${target} PRIVATE ${root})
+  else()
+    target_include_directories(${target} PUBLIC ${root})
+  endif()
+endfunction()
+
 add_subdirectory(core)
-add_subdirectory(provenance)
-add_subdirectory(storage)
 add_subdirectory(experiments)
+add_subdirectory(storage)
+add_subdirectory(provenance)
 add_subdirectory(cli)
 
 add_subdirectory(bench)

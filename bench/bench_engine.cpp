@@ -29,7 +29,7 @@
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/manifest.hpp"
+#include "experiments/lammps_model.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 
@@ -183,12 +183,12 @@ core::State build_start(const Options& o) {
                pile.state.particles.size(), static_cast<unsigned long long>(pile.base_count),
                static_cast<unsigned long long>(pile.blocks.fine),
                static_cast<unsigned long long>(pile.blocks.coarse));
-  provenance::Manifest m;
-  m.run.dt = o.settle_dt;
-  m.run.settle_max_time = o.settle_time;
+  experiments::SettleSpec settling;
+  settling.dt = o.settle_dt;
+  settling.max_time = o.settle_time;
   core::Simulation tile(pile.state, params(o, false, true));
   tile.evaluate_forces();
-  const auto r = experiments::settle(tile, m, pile.blocks.fine + pile.blocks.coarse);
+  const auto r = experiments::settle(tile, settling, pile.blocks.fine + pile.blocks.coarse);
   std::fprintf(stderr, "tile settled after %llu steps, KE/particle %.3g\n",
                static_cast<unsigned long long>(r.steps), r.kinetic_energy_per_particle);
   // Stiffen the contacts to the timed k_n in ten steps of 10^(1/10), still dissipative, so
@@ -223,11 +223,7 @@ int main(int argc, char** argv) {
       const std::filesystem::path dir(o.out_dir);
       std::filesystem::create_directories(dir);
       storage::write_lammps_data(dir / "state.data", start, "bench_engine start");
-      storage::LammpsModel m;
-      m.contact = params(o, true).contact;
-      m.dt = o.dt;
-      m.angle_deg = o.angle_deg;
-      m.wall_z = 0.0;
+      const experiments::LammpsModel m = experiments::lammps_model(params(o, true), o.angle_deg);
       storage::LammpsInputOptions lo;
       lo.steps = o.steps;
       lo.thermo_every = o.steps;

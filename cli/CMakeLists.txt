@@ -1,5 +1,6 @@
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(chute ${CLI_SOURCES})
+chute_layer_headers(chute cli)
 target_link_libraries(chute PRIVATE chute_provenance chute_experiments chute_storage chute_core
                       CLI11::CLI11)
 # `chute plot`, `chute diff` and `chute sweep` run their plotting scripts found next to

@@ -23,8 +23,10 @@
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
+#include "experiments/lammps_model.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
@@ -54,23 +56,22 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
     std::fprintf(stderr, "start: %zu particles from %s (sha256 %s), settling skipped\n",
                  state.particles.size(), m.initial.lammps_data.c_str(),
                  pinned.manifest.initial.lammps_data_sha256.c_str());
-    core::Simulation sim(std::move(state), experiments::simulation_params(m, /*tilted=*/true));
+    core::Simulation sim(std::move(state), provenance::simulation_params(m, /*tilted=*/true));
     sim.evaluate_forces();
     return sim;
   }
-  experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m));
+  experiments::Pile pile = experiments::build_pile(provenance::pile_spec(m));
   const std::size_t n = pile.state.particles.size();
   const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
   std::fprintf(stderr, "pile: %zu particles (%llu base, %llu fine, %llu coarse)\n", n,
                static_cast<unsigned long long>(pile.base_count),
                static_cast<unsigned long long>(pile.blocks.fine),
                static_cast<unsigned long long>(pile.blocks.coarse));
-  core::Simulation sim(pile.state, experiments::simulation_params(m, /*tilted=*/false));
+  core::Simulation sim(pile.state, provenance::simulation_params(m, /*tilted=*/false));
   sim.evaluate_forces();
-  const auto settle_max =
-      static_cast<std::uint64_t>(std::llround(m.run.settle_max_time / m.run.dt));
-  Progress bar("settling", settle_max, n);
-  const auto report = experiments::settle(sim, m, mobile, [&](std::uint64_t s, double ke) {
+  const experiments::SettleSpec settling = provenance::settle_spec(m);
+  Progress bar("settling", experiments::settle_max_steps(settling), n);
+  const auto report = experiments::settle(sim, settling, mobile, [&](std::uint64_t s, double ke) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "KE/particle %.3g", ke);
     bar.update(s, buf);
@@ -78,7 +79,7 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
   std::fprintf(stderr, "\nsettled after %llu steps (KE/particle %.3g%s)\n",
                static_cast<unsigned long long>(report.steps), report.kinetic_energy_per_particle,
                report.converged ? "" : ", stopped at settle_max_time");
-  sim.set_params(experiments::simulation_params(m, /*tilted=*/true));
+  sim.set_params(provenance::simulation_params(m, /*tilted=*/true));
   return sim;
 }
 
@@ -100,7 +101,7 @@ int export_lammps(const ExportOptions& o) {
   core::Simulation sim =
       from_manifest
           ? settled_start(m, o.source)
-          : core::Simulation(stored->state, experiments::simulation_params(m, /*tilted=*/true));
+          : core::Simulation(stored->state, provenance::simulation_params(m, /*tilted=*/true));
 
   const auto flow = static_cast<std::uint64_t>(o.steps);
   Progress bar("flowing", flow, sim.particles().size());
@@ -123,12 +124,8 @@ int export_lammps(const ExportOptions& o) {
                 static_cast<unsigned long long>(state.step));
   storage::write_lammps_data(dir / "state.data", state, title);
 
-  const core::SimulationParams sp = experiments::simulation_params(m, /*tilted=*/true);
-  storage::LammpsModel model;
-  model.contact = sp.contact;
-  model.dt = sp.dt;
-  model.angle_deg = m.run.angle_deg;
-  model.wall_z = sp.wall_z;
+  const core::SimulationParams sp = provenance::simulation_params(m, /*tilted=*/true);
+  const experiments::LammpsModel model = experiments::lammps_model(sp, m.run.angle_deg);
   storage::LammpsInputOptions lo;
   lo.steps = static_cast<std::uint64_t>(o.lammps_steps);
   lo.skin = sp.skin;

@@ -1,30 +1,17 @@
 #include "experiments/chute_setup.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 namespace chute::experiments {
 
-PileSpec pile_spec(const provenance::Manifest& m) {
-  PileSpec s;
-  s.alpha = m.particles.alpha;
-  s.coarse_mass_fraction = m.particles.coarse_mass_fraction;
-  s.size_spread = m.particles.size_spread;
-  s.seed = m.particles.seed;
-  s.length = m.geometry.length;
-  s.width = m.geometry.width;
-  s.resting_height = m.geometry.resting_height;
-  s.base_coarse_coverage = m.geometry.base_coarse_coverage;
-  s.layout = parse_layout(m.initial.layout);
-  return s;
-}
-
-ProfileGrid profile_grid(const provenance::Manifest& m) {
+ProfileGrid profile_grid(const GridSpec& spec) {
   ProfileGrid g;
   g.z_min = 0.0;
-  g.z_max = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
-  g.bin_width = m.output.bin_width;
-  g.variance_bin_width = m.output.variance_bin_width;
+  g.z_max = 1.8 * spec.resting_height + 2.0 * spec.alpha + 5.0;
+  g.bin_width = spec.bin_width;
+  g.variance_bin_width = spec.variance_bin_width;
   return g;
 }
 
@@ -33,11 +20,11 @@ core::Vec3 chute_gravity(double angle_deg) {
   return core::Vec3(std::sin(theta), 0.0, -std::cos(theta));
 }
 
-core::SimulationParams simulation_params(const provenance::Manifest& m, bool tilted) {
+core::SimulationParams simulation_params(const ChuteModel& model, bool tilted) {
   core::SimulationParams p;
-  p.contact = m.contact;
-  p.dt = m.run.dt;
-  p.gravity = tilted ? chute_gravity(m.run.angle_deg) : core::Vec3(0.0, 0.0, -1.0);
+  p.contact = model.contact;
+  p.dt = model.dt;
+  p.gravity = tilted ? chute_gravity(model.angle_deg) : core::Vec3(0.0, 0.0, -1.0);
   // A flat frictional floor under the rough base, as a safety net (the reference LAMMPS
   // inputs use the same): nothing mobile should ever reach it.
   p.wall_z = 0.0;
@@ -48,11 +35,15 @@ std::uint64_t settle_check_interval(double dt) {
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.5 / dt)));
 }
 
-SettleReport settle(core::Simulation& sim, const provenance::Manifest& m, std::uint64_t mobile,
+std::uint64_t settle_max_steps(const SettleSpec& spec) {
+  return static_cast<std::uint64_t>(std::llround(spec.max_time / spec.dt));
+}
+
+SettleReport settle(core::Simulation& sim, const SettleSpec& spec, std::uint64_t mobile,
                     const SettleProgress& progress) {
   SettleReport r;
-  const std::uint64_t every = settle_check_interval(m.run.dt);
-  const auto max_steps = static_cast<std::uint64_t>(std::llround(m.run.settle_max_time / m.run.dt));
+  const std::uint64_t every = settle_check_interval(spec.dt);
+  const std::uint64_t max_steps = settle_max_steps(spec);
   const double n = static_cast<double>(std::max<std::uint64_t>(mobile, 1));
   while (r.steps < max_steps) {
     const std::uint64_t chunk = std::min(every, max_steps - r.steps);
@@ -60,7 +51,7 @@ SettleReport settle(core::Simulation& sim, const provenance::Manifest& m, std::u
     r.steps += chunk;
     r.kinetic_energy_per_particle = sim.kinetic_energy() / n;
     if (progress) progress(r.steps, r.kinetic_energy_per_particle);
-    if (r.kinetic_energy_per_particle < m.run.settle_kinetic_energy) {
+    if (r.kinetic_energy_per_particle < spec.kinetic_energy) {
       r.converged = true;
       break;
     }

@@ -32,9 +32,7 @@ else()
   set(_chute_zstd zstd::libzstd_static)
 endif()
 
-# Presets live in experiments (they are experiment knowledge) but the manifest reader
-# resolves them, so the two static libraries depend on each other; CMake repeats cyclic
-# static libraries on the link line, which resolves it.
+chute_layer_headers(chute_provenance provenance)
 target_link_libraries(chute_provenance
   PUBLIC chute_core chute_experiments chute_storage tomlplusplus::tomlplusplus
   PRIVATE CapnProto::capnp ${HDF5_C_LIBRARIES} ${_chute_zstd} OpenSSL::Crypto)

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "experiments/chute_setup.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/start_check.hpp"
 #include "storage/lammps_data.hpp"
 
@@ -26,7 +26,7 @@ double highest_top(const core::State& s) {
 
 double profile_height_limit(const Manifest& m) {
   // The start must leave room for the dilation of the flow: 1.2 x its height.
-  return experiments::profile_grid(m).z_max / 1.2;
+  return profile_grid(m).z_max / 1.2;
 }
 
 PinnedStart pin_lammps_start(const Manifest& manifest, const std::filesystem::path& manifest_file) {

@@ -41,7 +41,7 @@ inline bool starts_from_lammps_data(const Manifest& m) {
 }
 
 // Highest top (z + r) of a start whose flow the profile grid of `m` can hold
-// (experiments::profile_grid), allowing the flow to dilate by 20 %.
+// (provenance::profile_grid), allowing the flow to dilate by 20 %.
 double profile_height_limit(const Manifest& m);
 
 }  // namespace chute::provenance

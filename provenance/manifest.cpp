@@ -9,8 +9,8 @@
 #include <sstream>
 #include <tuple>
 
-#include "experiments/presets.hpp"
 #include "provenance/keys.hpp"
+#include "provenance/presets.hpp"
 #include "provenance/size_limits.hpp"
 #include "provenance/toml_value.hpp"
 
@@ -75,7 +75,7 @@ double alpha_for_preset(const std::string& preset, const std::vector<UserValue>&
   for (const auto& u : user)
     if (u.key == "particles.alpha" && set_value(probe, u.key, u.value).empty())
       return probe.particles.alpha;
-  for (const auto& e : experiments::preset_overrides(preset, probe.particles.alpha))
+  for (const auto& e : preset_overrides(preset, probe.particles.alpha))
     if (e.key == "particles.alpha" && set_value(probe, e.key, e.value).empty())
       return probe.particles.alpha;
   return probe.particles.alpha;
@@ -148,7 +148,7 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
                                     ? describe_value(std::get<Value>(v))
                                     : std::get<std::string>(v);
         problems.add(name.source(), where + ": preset: expected a string naming a preset (" +
-                                        join(experiments::preset_names()) + "), got " + got);
+                                        join(preset_names()) + "), got " + got);
       }
       continue;
     }
@@ -199,11 +199,11 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
   Manifest m;
   if (preset) {
     const std::string& name = *preset;
-    if (!experiments::is_preset(name))
+    if (!is_preset(name))
       throw ManifestError(preset_where + ": preset: unknown preset \"" + name +
-                          "\" (known: " + join(experiments::preset_names()) + ")");
+                          "\" (known: " + join(preset_names()) + ")");
     m.preset = name;
-    for (const auto& e : experiments::preset_overrides(name, alpha_for_preset(name, user))) {
+    for (const auto& e : preset_overrides(name, alpha_for_preset(name, user))) {
       // A preset is code, so a bad value is a bug here; still say exactly where.
       if (std::string p = set_value(m, e.key, e.value); !p.empty())
         throw ManifestError(preset_where + ": preset \"" + name + "\" sets " + e.key + ": " + p);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/contact_law.hpp"
+#include "experiments/chute_setup.hpp"
 
 namespace chute::provenance {
 
@@ -35,7 +36,8 @@ struct RunSection {
   double duration = 10.0;                 // flowing time after settling, sqrt(d/g)
   double checkpoint_every = 0.0;          // time units; 0: only at the end
   double settle_max_time = 20.0;          // upper bound on the settling stage
-  double settle_kinetic_energy = 1.0e-4;  // settled when KE per mobile particle < this (m g d)
+  // Settled when KE per mobile particle < this (m g d).
+  double settle_kinetic_energy = experiments::kSettledKineticEnergy;
 };
 
 struct OutputSection {
@@ -94,14 +96,14 @@ class ManifestError : public std::runtime_error {
 };
 
 // Parses and validates; throws ManifestError. Resolution order: the defaults above, then
-// the named preset's values (experiments/presets.hpp), then the manifest's own keys.
+// the named preset's values (provenance/presets.hpp), then the manifest's own keys.
 // Messages start with "file:line:col: key: ..." (or "file: ..." for whole-manifest checks).
 Manifest load_manifest(const std::filesystem::path& file);
 Manifest parse_manifest(const std::string& toml_text, const std::string& source_name);
 
-// Whole-manifest checks, run after every key passed its own range check: the contact law
-// (ContactParams::validate), the box size against the interaction range, and the time
-// step against the collision time. Throws ManifestError whose message starts with
+// Whole-manifest checks, run after every key's own range check (which covers the contact
+// law's ranges): the LAMMPS type map, the box size against the interaction range, and the
+// time step against the collision time. Throws ManifestError whose message starts with
 // `source_name`.
 void validate_manifest(const Manifest& m, const std::string& source_name);
 

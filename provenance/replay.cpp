@@ -10,11 +10,11 @@
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
 #include "experiments/bursts.hpp"
-#include "experiments/chute_setup.hpp"
 #include "experiments/observables_energy.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "experiments/profiles.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/run_schedule.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
@@ -172,7 +172,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   if (const std::string d = core::to_hex(core::state_digest(initial)); d != start->digest)
     throw std::runtime_error("checkpoint " + start->address + " has digest " + d +
                              " but the event log recorded " + start->digest);
-  core::Simulation sim(initial, experiments::simulation_params(m, /*tilted=*/true));
+  core::Simulation sim(initial, simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
          time_text(static_cast<double>(start->step - flow_start) * dt) + ", sampling every " +
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +

@@ -9,7 +9,6 @@
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
-#include "experiments/chute_setup.hpp"
 #include "experiments/observables_energy.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "experiments/observables_summary.hpp"
@@ -19,6 +18,7 @@
 #include "provenance/canonical.hpp"
 #include "provenance/fork.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/profiles_identity.hpp"
 #include "provenance/published_profiles.hpp"
 #include "provenance/run_check.hpp"
@@ -52,7 +52,7 @@ storage::ProfilesMeta profiles_meta(const Manifest& m, const storage::ActiveRun&
   meta.profile_every = m.output.profile_every;
   meta.kinetic_energy_every = m.output.kinetic_energy_every;
   meta.average_window = m.output.average_window;
-  meta.grid = experiments::profile_grid(m);
+  meta.grid = profile_grid(m);
   return meta;
 }
 
@@ -166,26 +166,27 @@ class Execution {
   }
 
   void build_and_settle() {
-    experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m_));
+    experiments::Pile pile = experiments::build_pile(pile_spec(m_));
     const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
     notice("pile: " + std::to_string(pile.state.particles.size()) + " particles (" +
            std::to_string(pile.base_count) + " base, " + std::to_string(pile.blocks.fine) +
            " fine, " + std::to_string(pile.blocks.coarse) + " coarse), f_c = " +
            std::to_string(experiments::coarse_mass_fraction(pile.blocks, m_.particles.alpha)));
-    sim_.emplace(pile.state, experiments::simulation_params(m_, /*tilted=*/false));
+    sim_.emplace(pile.state, simulation_params(m_, /*tilted=*/false));
     sim_->evaluate_forces();
     const auto settle_end =
         static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
-    const auto report = experiments::settle(*sim_, m_, mobile, [&](std::uint64_t s, double ke) {
-      guard_state(*sim_);
-      progress("settling", s, 0, settle_end, ke);
-      if (stop_signal() != 0) throw StopRequested{};
-    });
+    const auto report =
+        experiments::settle(*sim_, settle_spec(m_), mobile, [&](std::uint64_t s, double ke) {
+          guard_state(*sim_);
+          progress("settling", s, 0, settle_end, ke);
+          if (stop_signal() != 0) throw StopRequested{};
+        });
     notice("settled after " + std::to_string(report.steps) + " steps" +
            (report.converged ? "" : " (kinetic energy still above threshold at settle_max_time)"));
     // Tilting is a change of gravity only; the forces of the last settling step stay the
     // state's forces, exactly as in a checkpoint taken here.
-    sim_->set_params(experiments::simulation_params(m_, /*tilted=*/true));
+    sim_->set_params(simulation_params(m_, /*tilted=*/true));
     begin_flow();
   }
 
@@ -196,7 +197,7 @@ class Execution {
     notice("start: " + std::to_string(state.particles.size()) + " particles from " +
            m_.initial.lammps_data + " (sha256 " + m_.initial.lammps_data_sha256 +
            "), settling skipped");
-    sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
+    sim_.emplace(std::move(state), simulation_params(m_, /*tilted=*/true));
     sim_->evaluate_forces();
     begin_flow();
   }
@@ -225,7 +226,7 @@ class Execution {
     if (digest != ref.digest)
       throw std::runtime_error("checkpoint " + ref.address + " has digest " + digest +
                                " but the event log recorded " + ref.digest);
-    sim_.emplace(state, experiments::simulation_params(m_, /*tilted=*/true));
+    sim_.emplace(state, simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, it->second);
     invocation_start_ = ref.step;
     try {
@@ -266,7 +267,7 @@ class Execution {
                                " does not hold the state the log recorded");
     const std::uint64_t flow_start = counters.at(kFlowStartCounter);
     const storage::ProfilesMeta meta = profiles_meta(m_, run_, state.box, flow_start);
-    sim_.emplace(std::move(state), experiments::simulation_params(m_, /*tilted=*/true));
+    sim_.emplace(std::move(state), simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, flow_start);
     normalizer_ = {};
     if (fork_) {
@@ -415,13 +416,7 @@ class Execution {
     const auto path = writer_->stage();
     // The summary averages the final window of profiles; read only those arrays back.
     storage::ReadOptions ro;
-    experiments::SummaryOptions so;
-    so.average_window = m_.output.average_window;
-    so.dt = m_.run.dt;
-    so.alpha = m_.particles.alpha;
-    so.bagnold.phi0 = m_.output.bagnold_phi0;
-    so.bagnold.angle_deg = m_.run.angle_deg;
-    so.bursts.factor = m_.output.burst_factor;
+    const experiments::SummaryOptions so = summary_options(m_);
     ro.profiles_from_step = experiments::summary_first_step(schedule_->last_profile_step(), so);
     storage::ProfilesData data = storage::read_profiles(path, ro);
     experiments::RdfOptions rdf_options;

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "experiments/chute_setup.hpp"
+#include "provenance/manifest_adapters.hpp"
 
 namespace chute::provenance {
 namespace {
@@ -36,7 +36,7 @@ SizeEstimate estimate_size(const Manifest& m) {
   const double fc = m.particles.coarse_mass_fraction;
   e.particles = base + fine_volumes * ((1.0 - fc) + fc / a3);
   e.steps = (m.run.settle_max_time + m.run.duration) / m.run.dt;
-  const auto grid = experiments::profile_grid(m);
+  const auto grid = profile_grid(m);
   e.profile_bins = (grid.z_max - grid.z_min) / grid.bin_width;
   // The summary reads the averaging window's profiles back at once; a checkpoint interval's
   // samples are held before they are published.

@@ -87,14 +87,14 @@ double minimum_box_side(const Manifest& m) {
 
 void validate_manifest(const Manifest& m, const std::string& source_name) {
   // Every key's own range first, so a Manifest built in code gets the same guarantees as
-  // one read from a file.
+  // one read from a file. The key table holds the contact law's ranges too, so
+  // ContactParams::validate (the engine's own guard) has nothing left to find here.
   for (const auto& k : manifest_keys()) {
     Manifest scratch = m;
     std::string problem = set_value(scratch, k.key, get_value(m, k.key));
     if (!problem.empty())
       throw ManifestError(source_name + ": " + std::string(k.key) + ": " + problem);
   }
-  if (std::string c = m.contact.validate(); !c.empty()) throw ManifestError(source_name + ": " + c);
   validate_type_map(m, source_name);
 
   const double side = minimum_box_side(m);

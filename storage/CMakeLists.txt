@@ -11,6 +11,9 @@ file(MAKE_DIRECTORY ${CAPNPC_OUTPUT_DIR}/storage)
 capnp_generate_cpp(STORAGE_CAPNP_SOURCES STORAGE_CAPNP_HEADERS ${STORAGE_SCHEMAS})
 
 add_library(chute_storage STATIC ${STORAGE_SOURCES} ${STORAGE_CAPNP_SOURCES})
+chute_layer_headers(chute_storage storage)
 target_include_directories(chute_storage PUBLIC ${HDF5_INCLUDE_DIRS} ${CAPNPC_OUTPUT_DIR})
-target_link_libraries(chute_storage PUBLIC chute_core ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} CapnProto::capnp
+# experiments/ for the observables' value types that profile files hold, and the LAMMPS
+# model the input script spells out.
+target_link_libraries(chute_storage PUBLIC chute_core chute_experiments ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} CapnProto::capnp
                       zstd::libzstd_shared OpenSSL::Crypto)

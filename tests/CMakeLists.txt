@@ -15,3 +15,29 @@ add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 # time limits are wall-clock: alone, so no other test takes their cores.
 add_test(NAME "slurm: sweeps and long runs on a one-node cluster" COMMAND chute_tests "[slurm]")
 set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERTIES RUN_SERIAL TRUE)
+
+# Layer probes: each is compiled with only the include roots of the library it stands
+# for, and never built with the rest (EXCLUDE_FROM_ALL). check_layers.cmake builds them one
+# by one: an upward include must fail as a missing header, the control must compile.
+set(_chute_probes)
+foreach(probe
+    "experiments_includes_provenance:chute_experiments:fail:provenance/manifest.hpp"
+    "experiments_includes_storage:chute_experiments:fail:storage/checkpoint.hpp"
+    "storage_includes_provenance:chute_storage:fail:provenance/keys.hpp"
+    "core_includes_experiments:chute_core:fail:experiments/chute_setup.hpp"
+    "storage_includes_below:chute_storage:pass:-")
+  string(REPLACE ":" ";" parts ${probe})
+  list(GET parts 0 name)
+  list(GET parts 1 library)
+  list(GET parts 2 expect)
+  list(GET parts 3 header)
+  add_library(layer_probe_${name} OBJECT EXCLUDE_FROM_ALL layers/${name}.cpp)
+  target_link_libraries(layer_probe_${name} PRIVATE ${library})
+  list(APPEND _chute_probes "layer_probe_${name}:${expect}:${header}")
+endforeach()
+string(REPLACE ";" "|" _chute_probe_list "${_chute_probes}")
+add_test(NAME "layers: an upward include fails to build"
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} "-DPROBES=${_chute_probe_list}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.cmake)
+# It runs the build tool in the build tree: alone, so it races no other build step.
+set_tests_properties("layers: an upward include fails to build" PROPERTIES RUN_SERIAL TRUE)

@@ -12,6 +12,7 @@
 #include "experiments/observables_segregation.hpp"
 #include "experiments/profiles.hpp"
 #include "provenance/manifest.hpp"
+#include "provenance/manifest_adapters.hpp"
 
 using namespace chute;
 
@@ -49,12 +50,12 @@ TEST_CASE("a monodisperse chute at 22 degrees flows with bulk phi 0.55-0.60 and 
   m.geometry.width = 10.0;
   m.geometry.resting_height = 20.0;
   m.geometry.base_coarse_coverage = 0.0;
-  experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m));
+  experiments::Pile pile = experiments::build_pile(provenance::pile_spec(m));
   const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
-  core::Simulation sim(pile.state, experiments::simulation_params(m, false));
+  core::Simulation sim(pile.state, provenance::simulation_params(m, false));
   sim.evaluate_forces();
-  experiments::settle(sim, m, mobile);
-  sim.set_params(experiments::simulation_params(m, true));
+  experiments::settle(sim, provenance::settle_spec(m), mobile);
+  sim.set_params(provenance::simulation_params(m, true));
 
   // Flow to a steady state, then average profiles over the last stretch.
   const auto steps = [&](double t) {
@@ -95,10 +96,11 @@ TEST_CASE("a settled bidisperse pile packs near 0.6", "[slow][flow]") {
   m.geometry.length = 12.0;
   m.geometry.width = 10.0;
   m.geometry.resting_height = 14.0;
-  experiments::Pile pile = experiments::build_pile(experiments::pile_spec(m));
-  core::Simulation sim(pile.state, experiments::simulation_params(m, false));
+  experiments::Pile pile = experiments::build_pile(provenance::pile_spec(m));
+  core::Simulation sim(pile.state, provenance::simulation_params(m, false));
   sim.evaluate_forces();
-  const auto report = experiments::settle(sim, m, pile.blocks.fine + pile.blocks.coarse);
+  const auto report =
+      experiments::settle(sim, provenance::settle_spec(m), pile.blocks.fine + pile.blocks.coarse);
   CHECK(report.converged);
   const core::State st = sim.state();
   experiments::ProfileGrid grid;

@@ -97,8 +97,8 @@ TEST_CASE("contact parameters are validated with the key named", "[core][contact
   core::ContactParams c;
   CHECK(c.validate().empty());
   c.restitution = 1.5;
-  CHECK(c.validate().find("contact.restitution") != std::string::npos);
+  CHECK(c.validate().find("restitution") != std::string::npos);
   c = {};
   c.k_n = -1;
-  CHECK(c.validate().find("contact.k_n") != std::string::npos);
+  CHECK(c.validate().find("k_n") != std::string::npos);
 }

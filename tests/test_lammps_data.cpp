@@ -304,32 +304,8 @@ TEST_CASE("the [initial] keys are read, validated and part of the run id", "[lam
             .manifest.initial.lammps_data_sha256 == a.initial.lammps_data_sha256);
 }
 
-TEST_CASE("the Tsuji input makes LAMMPS's damping equal Chute's beta(e)", "[lammps]") {
-  for (double e : {0.1, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}) {
-    core::ContactParams c;
-    c.restitution = e;
-    const double beta = c.damping_factor();
-    const double x = storage::tsuji_input(beta);
-    INFO("e = " << e << ", beta = " << beta << ", input " << x);
-    // The polynomial ends by adding two terms of size up to ~4.5 that nearly cancel, so its
-    // values are multiples of their ulp (up to 2^-50): the best input is within half of
-    // that, 2^-51 = 4.4e-16, of beta (and exact or 1.4e-17 off for e <= 0.9).
-    CHECK(std::fabs(storage::tsuji_alpha_pair(x) - beta) <= 0x1p-51);
-    CHECK(std::fabs(storage::tsuji_alpha_wall(x) - beta) <= 0x1p-51);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", x);
-    CHECK(std::strtod(buf, nullptr) == x);  // the printed value is the value
-  }
-  // The reference README's value for e = 0.9 lands 5e-15 (383 ulp) off in LAMMPS; ours 1 ulp.
-  core::ContactParams paper;
-  const double beta = paper.damping_factor();
-  CHECK(std::fabs(storage::tsuji_alpha_pair(0.87556105264221173) - beta) > 5e-16);
-  CHECK(std::fabs(storage::tsuji_alpha_pair(storage::tsuji_input(beta)) - beta) <= 1.4e-17);
-  CHECK_THROWS(storage::tsuji_input(1.5));
-}
-
 TEST_CASE("in.chute spells out the model with exact numbers", "[lammps]") {
-  storage::LammpsModel m;
+  experiments::LammpsModel m;
   m.contact.k_n = 3.8e5 * std::acos(-1.0) / 6.0;
   m.contact.tangential_damping = 0.25;
   m.dt = 5e-5;
@@ -342,7 +318,7 @@ TEST_CASE("in.chute spells out the model with exact numbers", "[lammps]") {
   char kn[32], kt[32], x[32];
   std::snprintf(kn, sizeof kn, "%.17g", m.contact.k_n);
   std::snprintf(kt, sizeof kt, "%.17g", m.contact.k_t());
-  std::snprintf(x, sizeof x, "%.17g", storage::tsuji_input(m.contact.damping_factor()));
+  std::snprintf(x, sizeof x, "%.17g", experiments::tsuji_input(m.contact.damping_factor()));
   const std::string law = std::string("hooke ") + kn + " " + x + " tangential linear_history " +
                           kt + " 0.25 0.5 damping tsuji";
   CHECK_THAT(s, Contains("\npair_coeff * * " + law + "\n"));

@@ -38,8 +38,8 @@ core::SimulationParams chute_params() {
   return p;
 }
 
-storage::LammpsModel lammps_model(const core::SimulationParams& p) {
-  storage::LammpsModel m;
+experiments::LammpsModel lammps_model(const core::SimulationParams& p) {
+  experiments::LammpsModel m;
   m.contact = p.contact;
   m.dt = p.dt;
   m.angle_deg = kAngle;

@@ -13,6 +13,7 @@
 #include "provenance/bundle.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/reproduce.hpp"
 #include "provenance/run_driver.hpp"
 #include "storage/checkpoint.hpp"
@@ -34,7 +35,7 @@ bool same(const core::Vec3& a, const core::Vec3& b) {
 // The tiny preset's pile with random velocities and spins, as a LAMMPS data file.
 core::State write_start(const fs::path& file) {
   provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
-  core::State s = experiments::build_pile(experiments::pile_spec(m)).state;
+  core::State s = experiments::build_pile(provenance::pile_spec(m)).state;
   for (std::size_t k = 0; k < s.particles.size(); ++k) {
     if (s.particles.frozen[k]) continue;
     for (std::uint64_t c = 0; c < 3; ++c) {

@@ -4,9 +4,9 @@
 #include <numbers>
 #include <string>
 
-#include "experiments/presets.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/manifest.hpp"
+#include "provenance/presets.hpp"
 
 using namespace chute;
 using Catch::Matchers::Contains;
@@ -32,13 +32,13 @@ double estimated_mobile_particles(const Manifest& m) {
 }  // namespace
 
 TEST_CASE("the known presets are demo, paper and tiny", "[presets]") {
-  CHECK(experiments::preset_names() == std::vector<std::string>{"demo", "paper", "tiny"});
-  for (const auto& n : experiments::preset_names()) {
-    CHECK(experiments::is_preset(n));
-    CHECK_FALSE(experiments::preset_summary(n).empty());
+  CHECK(provenance::preset_names() == std::vector<std::string>{"demo", "paper", "tiny"});
+  for (const auto& n : provenance::preset_names()) {
+    CHECK(provenance::is_preset(n));
+    CHECK_FALSE(provenance::preset_summary(n).empty());
   }
-  CHECK_FALSE(experiments::is_preset("Paper"));
-  CHECK_THROWS_WITH(experiments::preset_overrides("nope", 2.0),
+  CHECK_FALSE(provenance::is_preset("Paper"));
+  CHECK_THROWS_WITH(provenance::preset_overrides("nope", 2.0),
                     Contains("demo") && Contains("paper") && Contains("tiny"));
 }
 
@@ -92,9 +92,9 @@ TEST_CASE("the paper's base length follows alpha, read from the manifest", "[pre
 }
 
 TEST_CASE("every preset entry is a valid key and value", "[presets]") {
-  for (const auto& name : experiments::preset_names()) {
+  for (const auto& name : provenance::preset_names()) {
     for (double alpha : {1.0, 2.0, 4.0, 6.0, 8.0}) {
-      for (const auto& e : experiments::preset_overrides(name, alpha)) {
+      for (const auto& e : provenance::preset_overrides(name, alpha)) {
         INFO(name << " " << e.key);
         REQUIRE(provenance::find_key(e.key) != nullptr);
         Manifest scratch;

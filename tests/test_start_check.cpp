@@ -8,6 +8,7 @@
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/lammps_start.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "storage/lammps_data.hpp"
 #include "support/storage_fixtures.hpp"
 
@@ -23,7 +24,7 @@ std::string error_for(const std::function<void(core::State&)>& spoil,
                       const std::string& extra = "") {
   test::ScratchDir dir;
   provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
-  core::State s = experiments::build_pile(experiments::pile_spec(m)).state;
+  core::State s = experiments::build_pile(provenance::pile_spec(m)).state;
   spoil(s);
   storage::write_lammps_data(dir.path() / "start.data", s, "spoiled start");
   const fs::path file = dir.path() / "m.toml";

@@ -8,6 +8,7 @@
 #include "core/sha256.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
 #include "provenance/state_guard.hpp"
 #include "storage/lammps_data.hpp"
@@ -33,7 +34,7 @@ TEST_CASE("a start with an exploding particle fails before its first checkpoint"
   test::ScratchDir dir;
   provenance::Manifest m =
       provenance::parse_manifest("preset = \"tiny\"\n[geometry]\nresting_height = 16.0\n", "tiny");
-  core::State s = experiments::build_pile(experiments::pile_spec(m)).state;
+  core::State s = experiments::build_pile(provenance::pile_spec(m)).state;
   std::size_t k = 0;
   while (s.particles.frozen[k]) ++k;
   s.particles.velocity[k].x() = 1e300;

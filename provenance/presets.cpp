@@ -1,12 +1,10 @@
-#include "experiments/presets.hpp"
+#include "provenance/presets.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
-namespace chute::experiments {
+namespace chute::provenance {
 namespace {
-
-using provenance::Value;
 
 // The paper's material (Methods): restitution 0.9, sliding friction 0.5, tangential
 // stiffness 2k/7, no tangential damping (Silbert et al. 2001, model L3).
@@ -160,4 +158,4 @@ std::vector<PresetEntry> preset_overrides(std::string_view name, double alpha) {
                               ")");
 }
 
-}  // namespace chute::experiments
+}  // namespace chute::provenance

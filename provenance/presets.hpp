@@ -11,11 +11,11 @@
 
 #include "provenance/keys.hpp"
 
-namespace chute::experiments {
+namespace chute::provenance {
 
 struct PresetEntry {
   std::string key;  // full dotted key, "geometry.length"
-  provenance::Value value;
+  Value value;
 };
 
 // Known preset names, sorted.
@@ -31,4 +31,4 @@ std::string preset_summary(std::string_view name);
 // Throws std::invalid_argument listing the known presets if `name` is not one.
 std::vector<PresetEntry> preset_overrides(std::string_view name, double alpha);
 
-}  // namespace chute::experiments
+}  // namespace chute::provenance

@@ -1,0 +1,27 @@
+# Builds each layer probe of tests/layers and checks the outcome: a probe that includes a
+# header of a higher layer must fail to compile because that header is not found, the
+# control probe must compile. Run by CTest with -DBUILD_DIR=<build> -DPROBES=target:fail:header|....
+string(REPLACE "|" ";" PROBES "${PROBES}")
+foreach(probe ${PROBES})
+  string(REPLACE ":" ";" parts ${probe})
+  list(GET parts 0 target)
+  list(GET parts 1 expect)
+  list(GET parts 2 header)
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${BUILD_DIR} --target ${target}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(expect STREQUAL "pass")
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "${target}: the control probe does not build:\n${out}")
+    endif()
+    message(STATUS "${target}: builds, as it must")
+  else()
+    string(REPLACE "." "\\." header_re "${header}")
+    if(rc EQUAL 0)
+      message(FATAL_ERROR "${target}: builds, but it includes ${header} from a lower layer")
+    endif()
+    if(NOT out MATCHES "${header_re}'?:? (No such file or directory|file not found)")
+      message(FATAL_ERROR "${target}: failed, but not for want of ${header}:\n${out}")
+    endif()
+    message(STATUS "${target}: ${header} not found, as it must be")
+  endif()
+endforeach()
