@@ -14,10 +14,12 @@ Reads the run's HDF5 profile file (layout: storage/profiles_h5.hpp) and writes P
   kinetic_energy.png      kinetic energy and H vs t: the bursts, the averaging window
                           shaded, the steady-state fit drawn over it
   rdf.png                 g_cc vs r / ((1 + alpha) d), if the run stored one
-and prints each path. Profiles are the run's time average (/summary); for a run still in
-progress (no summary yet) the average is recomputed here the same way over the final
-window of the samples written so far, and the Bagnold fit and steady-state test with it.
-A window that is not steady says so in the title of every averaged profile.
+and prints each path. Every number drawn that Chute computes (the time average, H, the
+rolling mean of phi_c, the Bagnold fit, the steady-state test, the bursts) is read from
+/summary, never recomputed here: for a run still in progress `chute plot` first writes a
+copy of the file with the summary Chute computes from the samples so far. A file with no
+/summary is refused. A window that is not steady says so in the title of every averaged
+profile.
 
 The base layer (below the lowest bin where phi reaches 0.35: the mobile particles between
 the frozen base spheres) is left out of the derivative and variance profiles and marked
@@ -63,10 +65,6 @@ def find_h5(arg):
     sys.exit(f"chute_plot: several .h5 files under {arg}; name one: " + ", ".join(found))
 
 
-def flow_height(phi, edges, threshold=0.35):
-    """Upper edge of the highest bin with phi >= 0.35 (experiments/observables_segregation)."""
-    dense = np.nonzero(phi >= threshold)[0]
-    return float(edges[dense[-1] + 1]) if len(dense) else float("nan")
 
 
 def base_top(phi, z, threshold=0.35):
@@ -75,16 +73,6 @@ def base_top(phi, z, threshold=0.35):
     return float(z[dense[0]]) if len(dense) else float(z[0])
 
 
-def trend(t, y, span):
-    """Mirror of experiments::linear_trend: slope, mean, slope * span / mean, samples."""
-    ok = np.isfinite(t) & np.isfinite(y)
-    t, y = t[ok], y[ok]
-    if len(t) < 3 or np.all(t == t[0]):
-        return {"slope": float("nan"), "mean": float(np.mean(y)) if len(y) else float("nan"),
-                "change": float("nan"), "samples": len(t)}
-    tm, ym = t.mean(), y.mean()
-    slope = float(np.sum((t - tm) * (y - ym)) / np.sum((t - tm) ** 2))
-    return {"slope": slope, "mean": float(ym), "change": slope * span / ym, "samples": len(t)}
 
 
 def data_limits(values, margin=0.08):
@@ -100,17 +88,12 @@ def data_limits(values, margin=0.08):
     return lo - pad, hi + pad
 
 
-def bagnold_scale(h, phi0, angle_deg, g=1.0):
-    return 2.0 / 3.0 * math.sqrt(phi0 * g * h ** 3 * math.sin(math.radians(angle_deg)))
 
 
-def bagnold_shape(z, h):
-    depth = np.clip(1.0 - z / h, 0.0, 1.0)
-    return 1.0 - depth ** 1.5
 
 
 class Run:
-    """Everything the figures need, from the summary or recomputed from the samples."""
+    """Everything the figures need: the samples, and Chute's numbers from /summary."""
 
     def __init__(self, path):
         self.path = path
@@ -135,12 +118,10 @@ class Run:
             self.ke = {k: e[k][()] for k in ["time", "translational", "rotational", "total"]}
             self.bursts = None
             self.rdf = None
-            if "summary" in f:
-                self._from_summary(f["summary"])
-            elif len(self.t):
-                self._recompute(f["profiles"])
-            else:
-                sys.exit(f"chute_plot: {path} holds no profile samples yet")
+            if "summary" not in f:
+                sys.exit(f"chute_plot: {path} has no /summary yet; `chute plot RUN` writes "
+                         "a copy with the summary Chute computes from the samples so far")
+            self._from_summary(f["summary"])
 
     def _from_summary(self, s):
         names = ["phi", "phi_c", "phi_c_window", "vx", "shear_rate", "var_fine", "var_coarse",
@@ -149,7 +130,6 @@ class Run:
         self.h = float(s.attrs["flow_height"])
         self.samples = int(s.attrs["samples"])
         self.span = (float(s.attrs["window_start_time"]), float(s.attrs["window_end_time"]))
-        self.span_closed = False  # the summary's window is start < t <= end
         self.rolling = float(s.attrs["rolling_width"])
         b = s["bagnold"]
         self.amplitude = float(b.attrs["amplitude"])
@@ -160,73 +140,15 @@ class Run:
                                                "peak_energy", "delta_flow_height"]}
         if "rdf" in s:
             self.rdf = {k: s[f"rdf/{k}"][()] for k in ["r", "r_normalized", "g_cc"]}
-        if "steady" in s.attrs:
-            a = s.attrs
-            self.steady = {"steady": bool(a["steady"]), "span": float(a["steady_span"])}
-            for series in ("kinetic_energy", "flow_height"):
-                self.steady[series] = {k: float(a[f"steady_{series}_{k}"])
-                                       for k in ("slope", "mean", "change")}
-                self.steady[series]["tolerance"] = float(a[f"steady_{series}_tolerance"])
-        else:
-            self._steady_here()
-
-    def _recompute(self, p):
-        """Mirror of experiments::ProfileAccumulator and fit_bagnold for a running file."""
-        end = self.t[-1]
-        keep = (self.t > end - self.window) if self.window > 0 else np.ones_like(self.t, bool)
-        phi = p["phi"][keep]
-        sum_phi = phi.sum(axis=0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            phi_c = p["phi_coarse"][keep].sum(axis=0) / sum_phi
-            vx = np.nansum(phi * np.where(phi > 0, p["vx"][keep], 0.0), axis=0) / sum_phi
-            var, weight = {}, {}
-            for s in ["fine", "coarse"]:
-                w = p[f"weight_{s}"][keep]
-                v = np.where(w > 0, p[f"var_{s}"][keep], 0.0)
-                var[s] = (w * v).sum(axis=0) / w.sum(axis=0)
-                weight[s] = w.mean(axis=0)
-        vx[sum_phi == 0] = np.nan
-        phi_c[sum_phi == 0] = np.nan
-        self.avg = {"phi": phi.mean(axis=0), "phi_c": phi_c, "vx": vx,
-                    "shear_rate": np.gradient(vx, self.z), "var_fine": var["fine"],
-                    "var_coarse": var["coarse"], "weight_fine": weight["fine"],
-                    "weight_coarse": weight["coarse"]}
-        self.rolling = 2.0 * (1.0 + self.alpha)
-        half = int(math.floor(0.5 * self.rolling / (self.z[1] - self.z[0]) + 1e-9))
-        roll = np.full_like(phi_c, np.nan)
-        for k in np.nonzero(np.isfinite(phi_c))[0]:
-            roll[k] = np.nanmean(phi_c[max(0, k - half):k + half + 1])
-        self.avg["phi_c_window"] = roll
-        self.samples = int(keep.sum())
-        used = self.t[keep]  # the first and last sample averaged, both included
-        self.span = (float(used[0]), float(used[-1]))
-        self.span_closed = True
-        self.h = flow_height(self.avg["phi"], self.edges)
-        use = (self.z >= 0) & (self.z <= self.h) & np.isfinite(vx)
-        basis = bagnold_scale(self.h, self.phi0, self.angle) * bagnold_shape(self.z, self.h)
-        self.amplitude = float(np.dot(basis[use], vx[use]) / np.dot(basis[use], basis[use]))
-        resid = vx[use] - self.amplitude * basis[use]
-        self.r2 = 1.0 - float(np.sum(resid ** 2) / np.sum((vx[use] - vx[use].mean()) ** 2))
-        self.vx_fit = np.where((self.z >= 0) & (self.z <= self.h), self.amplitude * basis, np.nan)
-        self._steady_here()
-
-    def _steady_here(self):
-        """The summary's steady-state test (experiments/observables_steady), recomputed for
-        a file written before it was stored or a run still in progress."""
-        end = self.t[-1]
-        tol = 0.5 * self.dt
-        span = self.span[1] - self.span[0]
-
-        def inside(t):
-            return (t <= end + tol) & ((t > end - self.window + tol) if self.window > 0 else True)
-
-        et = self.ke["time"]
-        ke = trend(et[inside(et)], self.ke["total"][inside(et)], span)
-        fh = trend(self.t[inside(self.t)], self.series["flow_height"][inside(self.t)], span)
-        ke["tolerance"], fh["tolerance"] = 0.05, 0.01
-        steady = abs(ke["change"]) <= 0.05 and abs(fh["change"]) <= 0.01
-        self.steady = {"steady": bool(steady), "span": span, "kinetic_energy": ke,
-                       "flow_height": fh}
+        if "steady" not in s.attrs:
+            sys.exit(f"chute_plot: {self.path}: the summary lacks the steady-state test "
+                     "(format_version 1); `chute plot RUN` adds the one Chute computes")
+        a = s.attrs
+        self.steady = {"steady": bool(a["steady"]), "span": float(a["steady_span"])}
+        for series in ("kinetic_energy", "flow_height"):
+            self.steady[series] = {k: float(a[f"steady_{series}_{k}"])
+                                   for k in ("slope", "mean", "change")}
+            self.steady[series]["tolerance"] = float(a[f"steady_{series}_tolerance"])
 
     def steady_text(self):
         s = self.steady
@@ -245,9 +167,9 @@ class Run:
                 f"$\\theta$ = {self.angle:g}$^\\circ$")
 
     def average_label(self):
-        first = "$\\leq$" if self.span_closed else "<"
+        # The summary's window is start < t <= end.
         label = (f"average of {self.samples} samples, "
-                 f"{self.span[0]:g} {first} t $\\leq$ {self.span[1]:g}")
+                 f"{self.span[0]:g} < t $\\leq$ {self.span[1]:g}")
         if not self.steady["steady"]:
             label += ": NOT steady"
         return label

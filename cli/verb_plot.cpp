@@ -1,6 +1,7 @@
 // chute plot RUN [--slice S] [-o DIR]: PNG figures of the run's profiles and time series
 // (or of one of its replayed slices), drawn by chute_plot.py (matplotlib + h5py), which is
-// installed next to the chute binary.
+// installed next to the chute binary. The script draws the numbers Chute computed (flow
+// height, window averages, Bagnold fit, steady-state test) and computes none of them.
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
@@ -10,6 +11,11 @@
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "experiments/observables_summary.hpp"
+#include "provenance/manifest_adapters.hpp"
+#include "provenance/run_driver.hpp"
+#include "provenance/scratch_dir.hpp"
+#include "storage/profiles_h5.hpp"
 #include "storage/profiles_integrity.hpp"
 
 namespace chute::cli {
@@ -36,6 +42,35 @@ std::filesystem::path slice_file(const storage::RunStore& store, const std::stri
   }
   throw std::invalid_argument("run " + id + " has no slice " + which + "; its slices: " +
                               (names.empty() ? "none (make one with chute replay)" : names));
+}
+
+// The file to draw: `h5` itself when its summary is complete. A run still in progress has
+// no /summary yet, and a file of format_version 1 lacks the steady-state test; then Chute
+// computes the summary here from the samples written so far, as the run does at its end
+// (over the window ending at the last sample, with the run's own options; no g_cc, which
+// needs the final state), into a copy under `scratch` with the same relative name.
+std::filesystem::path with_summary(const std::filesystem::path& h5, const std::string& relative,
+                                   const provenance::Manifest& m,
+                                   const provenance::ScratchDir& scratch) {
+  const storage::SummaryState state = storage::summary_state(h5);
+  if (state == storage::SummaryState::complete) return h5;
+  storage::ProfilesData data = storage::read_profiles(h5);
+  if (data.profiles.empty())
+    throw std::runtime_error(h5.string() + " holds no profile samples yet");
+  experiments::SummaryOptions options = provenance::summary_options(m);
+  // A slice is sampled on its own lattice: its file's cadence and window are what count.
+  options.average_window = data.meta.average_window;
+  options.dt = data.meta.dt;
+  const experiments::RunSummary computed =
+      experiments::summarize(data.profiles, data.kinetic_energy, options);
+  if (state == storage::SummaryState::without_steady)
+    data.summary->steady = computed.steady;
+  else
+    data.summary = computed;
+  const std::filesystem::path copy = scratch.path() / relative;
+  std::filesystem::create_directories(copy.parent_path());
+  storage::write_profiles(copy, data);
+  return copy;
 }
 
 }  // namespace
@@ -65,8 +100,14 @@ void register_plot(CLI::App& app) {
       dir /= "slice-" + h5.stem().string();
     }
     if (!out->empty()) dir = *out;
+    // The script tells a slice by its folder, so a copy keeps the relative name.
+    const std::string relative =
+        slice->empty() ? "profiles.h5" : "slices/" + h5.filename().string();
+    const provenance::ScratchDir scratch("plot");
+    const provenance::Manifest m = provenance::recorded_manifest(store.status(id));
+    const std::filesystem::path drawn = with_summary(h5, relative, m, scratch);
     set_exit_code(
-        run_python_script("chute plot", "chute_plot.py", {h5.string(), "-o", dir.string()}));
+        run_python_script("chute plot", "chute_plot.py", {drawn.string(), "-o", dir.string()}));
   });
 }
 

@@ -38,6 +38,11 @@
 // an HDF5 file's layout depends on its history (reopening, freed space), finalize() and
 // resume() rewrite the file from its content in one canonical pass: a run that was
 // resumed from a checkpoint and an uninterrupted one end with byte-identical files.
+//
+// The code is split by concern: storage/h5_handles (RAII handles, the error stack, the
+// HDF5 calls), profiles_schema (format number, field tables, columns, root attributes),
+// profiles_columns (the columnar writer and the canonical rewrite), profiles_summary
+// (/summary, one field table for write and read), profiles_reader and this writer.
 #pragma once
 
 #include <cstdint>
@@ -145,6 +150,12 @@ struct ReadOptions {
 // The file's content. Samples are read up to the last one complete in every dataset, so
 // a file left by a run killed mid-append still reads.
 ProfilesData read_profiles(const std::filesystem::path& path, const ReadOptions& options = {});
+
+// What a file's /summary holds: nothing yet (a run in progress), everything, or all but
+// the steady-state test (format_version 1 files). Throws ProfilesError for a file that is
+// not a profile file.
+enum class SummaryState { none, complete, without_steady };
+SummaryState summary_state(const std::filesystem::path& path);
 
 // Writes `data` as a new file in the canonical layout (the bytes depend on the content
 // only; the same layout finalize() and resume() produce). Written to a temporary name and
