@@ -5,25 +5,6 @@
 #include "provenance/manifest.hpp"
 
 namespace chute::provenance {
-namespace {
-
-std::string toml_literal(const Value& v) {
-  struct Literal {
-    std::string operator()(double d) const {
-      std::string s = format_float(d);
-      // Keep float keys visibly floats: "2" -> "2.0" (both read back as the same value).
-      if (s.find_first_of(".e") == std::string::npos) s += ".0";
-      return s;
-    }
-    std::string operator()(std::uint64_t i) const { return std::to_string(i); }
-    std::string operator()(const std::string& s) const { return quote(s); }
-    std::string operator()(bool b) const { return b ? "true" : "false"; }
-  };
-  return std::visit(Literal{}, v);
-}
-
-}  // namespace
-
 std::string describe(const Manifest& m) {
   std::string out = "# Resolved manifest: every key, after defaults, preset and overrides.\n";
   if (!m.preset.empty()) out += "preset = " + quote(m.preset) + "\n";

@@ -14,35 +14,10 @@ namespace {
 
 constexpr const char* kFlowStartCounter = "flow_start_step";
 
-// Why a key may not change at a fork; empty if it may.
+// Why a key may not change at a fork (the key table's rule); empty if it may.
 std::string fixed_reason(const std::string& key) {
-  if (key == "run.dt")
-    return "flow time is counted in steps of dt from the flow start, (step - flow_start_step) "
-           "* dt, so a new dt would re-time the parent's whole history; start a new run "
-           "instead";
-  if (key.starts_with("particles.") || key.starts_with("geometry."))
-    return "the parent's checkpoint fixes the particles and the box";
-  if (key.starts_with("initial.") || key.starts_with("run.settle_"))
-    return "it describes how the parent started, which a fork does not repeat";
-  if (key.starts_with("contact.") || key.starts_with("output.") || key == "run.angle_deg" ||
-      key == "run.duration" || key == "run.checkpoint_every")
-    return {};
-  return "only contact.*, output.*, run.angle_deg, run.duration and run.checkpoint_every "
-         "may change at a fork";
-}
-
-std::string toml_literal(const Value& v) {
-  struct Literal {
-    std::string operator()(double d) const {
-      std::string s = format_float(d);
-      if (s.find_first_of(".en") == std::string::npos) s += ".0";  // keep it a float
-      return s;
-    }
-    std::string operator()(std::uint64_t i) const { return std::to_string(i); }
-    std::string operator()(const std::string& s) const { return quote(s); }
-    std::string operator()(bool b) const { return b ? "true" : "false"; }
-  };
-  return std::visit(Literal{}, v);
+  const KeyInfo* info = find_key(key);
+  return info ? fork_refusal(info->fork) : std::string();
 }
 
 bool same_value(const Value& a, const Value& b) {

@@ -86,109 +86,125 @@ bool type_list(const std::string& s) {
 }
 
 // Sorted by key at first use (the canonical order); the listing order here follows the
-// Manifest struct so a missing field is easy to spot. Contact ranges mirror
-// ContactParams::validate(), which still runs as a whole-manifest check.
+// Manifest struct so a missing field is easy to spot. The contact ranges are those of
+// ContactParams::validate, the engine's own guard; for a manifest they are checked here.
 std::vector<KeySpec> make_table() {
   std::vector<KeySpec> t = {
-      {{"particles.alpha", F, "a float >= 1"},
+      {{"particles.alpha", F, "a float >= 1", ForkRule::state},
        field_of<P, &ParticlesSection::alpha>,
        [](double v) { return v >= 1.0; }},
-      {{"particles.coarse_mass_fraction", F, "a float in [0, 1]"},
+      {{"particles.coarse_mass_fraction", F, "a float in [0, 1]", ForkRule::state},
        field_of<P, &ParticlesSection::coarse_mass_fraction>,
        unit_closed},
-      {{"particles.size_spread", F, "a float in [0, 0.5)"},
+      {{"particles.size_spread", F, "a float in [0, 0.5)", ForkRule::state},
        field_of<P, &ParticlesSection::size_spread>,
        [](double v) { return v >= 0.0 && v < 0.5; }},
-      {{"particles.seed", ValueKind::Integer, "an integer in [0, 2^63)"},
+      {{"particles.seed", ValueKind::Integer, "an integer in [0, 2^63)", ForkRule::state},
        field_of<P, &ParticlesSection::seed>},
 
-      {{"geometry.length", F, "a float > 0"}, field_of<G, &GeometrySection::length>, positive},
-      {{"geometry.width", F, "a float > 0"}, field_of<G, &GeometrySection::width>, positive},
-      {{"geometry.resting_height", F, "a float > 0"},
+      {{"geometry.length", F, "a float > 0", ForkRule::state},
+       field_of<G, &GeometrySection::length>,
+       positive},
+      {{"geometry.width", F, "a float > 0", ForkRule::state},
+       field_of<G, &GeometrySection::width>,
+       positive},
+      {{"geometry.resting_height", F, "a float > 0", ForkRule::state},
        field_of<G, &GeometrySection::resting_height>,
        positive},
-      {{"geometry.base_coarse_coverage", F, "a float in [0, 1)"},
+      {{"geometry.base_coarse_coverage", F, "a float in [0, 1)", ForkRule::state},
        field_of<G, &GeometrySection::base_coarse_coverage>,
        unit_half_open},
 
-      {{"contact.k_n", F, "a float > 0"}, field_of<C, &core::ContactParams::k_n>, positive},
-      {{"contact.restitution", F, "a float in (0, 1]"},
+      {{"contact.k_n", F, "a float > 0", ForkRule::may_change},
+       field_of<C, &core::ContactParams::k_n>,
+       positive},
+      {{"contact.restitution", F, "a float in (0, 1]", ForkRule::may_change},
        field_of<C, &core::ContactParams::restitution>,
        [](double v) { return v > 0.0 && v <= 1.0; }},
-      {{"contact.friction", F, "a float >= 0"},
+      {{"contact.friction", F, "a float >= 0", ForkRule::may_change},
        field_of<C, &core::ContactParams::friction>,
        non_negative},
-      {{"contact.k_t_ratio", F, "a float >= 0"},
+      {{"contact.k_t_ratio", F, "a float >= 0", ForkRule::may_change},
        field_of<C, &core::ContactParams::k_t_ratio>,
        non_negative},
-      {{"contact.tangential_damping", F, "a float >= 0"},
+      {{"contact.tangential_damping", F, "a float >= 0", ForkRule::may_change},
        field_of<C, &core::ContactParams::tangential_damping>,
        non_negative},
 
-      {{"run.angle_deg", F, "a float in [0, 90)"},
+      {{"run.angle_deg", F, "a float in [0, 90)", ForkRule::may_change},
        field_of<R, &RunSection::angle_deg>,
        [](double v) { return v >= 0.0 && v < 90.0; }},
-      {{"run.dt", F, "a float > 0"}, field_of<R, &RunSection::dt>, positive},
-      {{"run.duration", F, "a float >= 0"}, field_of<R, &RunSection::duration>, non_negative},
-      {{"run.checkpoint_every", F, "a float >= 0"},
+      {{"run.dt", F, "a float > 0", ForkRule::clock}, field_of<R, &RunSection::dt>, positive},
+      {{"run.duration", F, "a float >= 0", ForkRule::may_change},
+       field_of<R, &RunSection::duration>,
+       non_negative},
+      {{"run.checkpoint_every", F, "a float >= 0", ForkRule::may_change},
        field_of<R, &RunSection::checkpoint_every>,
        non_negative},
-      {{"run.settle_max_time", F, "a float >= 0"},
+      {{"run.settle_max_time", F, "a float >= 0", ForkRule::start},
        field_of<R, &RunSection::settle_max_time>,
        non_negative},
-      {{"run.settle_kinetic_energy", F, "a float > 0"},
+      {{"run.settle_kinetic_energy", F, "a float > 0", ForkRule::start},
        field_of<R, &RunSection::settle_kinetic_energy>,
        positive},
 
-      {{"output.profile_every", F, "a float >= 0"},
+      {{"output.profile_every", F, "a float >= 0", ForkRule::may_change},
        field_of<O, &OutputSection::profile_every>,
        non_negative},
-      {{"output.bin_width", F, "a float > 0"}, field_of<O, &OutputSection::bin_width>, positive},
-      {{"output.variance_bin_width", F, "a float > 0"},
+      {{"output.bin_width", F, "a float > 0", ForkRule::may_change},
+       field_of<O, &OutputSection::bin_width>,
+       positive},
+      {{"output.variance_bin_width", F, "a float > 0", ForkRule::may_change},
        field_of<O, &OutputSection::variance_bin_width>,
        positive},
-      {{"output.average_window", F, "a float >= 0"},
+      {{"output.average_window", F, "a float >= 0", ForkRule::may_change},
        field_of<O, &OutputSection::average_window>,
        non_negative},
-      {{"output.kinetic_energy_every", F, "a float >= 0"},
+      {{"output.kinetic_energy_every", F, "a float >= 0", ForkRule::may_change},
        field_of<O, &OutputSection::kinetic_energy_every>,
        non_negative},
-      {{"output.snapshot_every", F, "a float >= 0"},
+      {{"output.snapshot_every", F, "a float >= 0", ForkRule::may_change},
        field_of<O, &OutputSection::snapshot_every>,
        non_negative},
-      {{"output.snapshot_format", ValueKind::String, "one of \"dump\", \"xyz\""},
+      {{"output.snapshot_format", ValueKind::String, "one of \"dump\", \"xyz\"",
+        ForkRule::may_change},
        field_of<O, &OutputSection::snapshot_format>,
        nullptr,
        [](const std::string& s) { return s == "dump" || s == "xyz"; }},
-      {{"output.snapshot_compress", ValueKind::Boolean, "a boolean"},
+      {{"output.snapshot_compress", ValueKind::Boolean, "a boolean", ForkRule::may_change},
        field_of<O, &OutputSection::snapshot_compress>},
-      {{"output.bagnold_phi0", F, "a float in (0, 1)"},
+      {{"output.bagnold_phi0", F, "a float in (0, 1)", ForkRule::may_change},
        field_of<O, &OutputSection::bagnold_phi0>,
        unit_open},
-      {{"output.burst_factor", F, "a float > 1"},
+      {{"output.burst_factor", F, "a float > 1", ForkRule::may_change},
        field_of<O, &OutputSection::burst_factor>,
        [](double v) { return v > 1.0; }},
 
-      {{"initial.layout", ValueKind::String, "one of \"stacked\", \"inverted\", \"mixed\""},
+      {{"initial.layout", ValueKind::String, "one of \"stacked\", \"inverted\", \"mixed\"",
+        ForkRule::start},
        field_of<I, &InitialSection::layout>,
        nullptr,
        [](const std::string& s) { return s == "stacked" || s == "inverted" || s == "mixed"; }},
-      {{"initial.lammps_data", ValueKind::String, "a path to a LAMMPS data file, or \"\""},
+      {{"initial.lammps_data", ValueKind::String, "a path to a LAMMPS data file, or \"\"",
+        ForkRule::start},
        field_of<I, &InitialSection::lammps_data>},
       {{"initial.lammps_data_sha256", ValueKind::String,
-        "\"\" or a SHA-256 as 64 lowercase hex digits"},
+        "\"\" or a SHA-256 as 64 lowercase hex digits", ForkRule::start},
        field_of<I, &InitialSection::lammps_data_sha256>,
        nullptr,
        empty_or_sha256},
-      {{"initial.fine_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"1,3\""},
+      {{"initial.fine_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"1,3\"",
+        ForkRule::start},
        field_of<I, &InitialSection::fine_types>,
        nullptr,
        type_list},
-      {{"initial.coarse_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"2,4\""},
+      {{"initial.coarse_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"2,4\"",
+        ForkRule::start},
        field_of<I, &InitialSection::coarse_types>,
        nullptr,
        type_list},
-      {{"initial.frozen_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"3,4\""},
+      {{"initial.frozen_types", ValueKind::String, "comma-separated LAMMPS types, e.g. \"3,4\"",
+        ForkRule::start},
        field_of<I, &InitialSection::frozen_types>,
        nullptr,
        type_list},
@@ -276,6 +292,38 @@ std::string set_value(Manifest& m, std::string_view key, const Value& value) {
   if (!b) return mismatch;
   **f = *b;
   return {};
+}
+
+std::string fork_refusal(ForkRule rule) {
+  switch (rule) {
+    case ForkRule::may_change:
+      return {};
+    case ForkRule::state:
+      return "the parent's checkpoint fixes the particles and the box";
+    case ForkRule::start:
+      return "it describes how the parent started, which a fork does not repeat";
+    case ForkRule::clock:
+      return "flow time is counted in steps of dt from the flow start, (step - flow_start_step) "
+             "* dt, so a new dt would re-time the parent's whole history; start a new run "
+             "instead";
+  }
+  return {};
+}
+
+std::string toml_literal(const Value& v) {
+  struct Literal {
+    std::string operator()(double d) const {
+      std::string s = format_float(d);
+      // Keep float keys visibly floats: "2" -> "2.0" (both read back as the same value).
+      // Stored floats are finite, so "inf"/"nan" (the 'n') never reach here.
+      if (s.find_first_of(".en") == std::string::npos) s += ".0";
+      return s;
+    }
+    std::string operator()(std::uint64_t i) const { return std::to_string(i); }
+    std::string operator()(const std::string& s) const { return quote(s); }
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+  };
+  return std::visit(Literal{}, v);
 }
 
 std::string quote(const std::string& s) {

@@ -21,11 +21,24 @@ using Value = std::variant<double, std::uint64_t, std::string, bool>;
 
 enum class ValueKind { Float, Integer, String, Boolean };
 
+// Whether a fork (provenance/fork.hpp) may change a key, and if not, why: a fork continues
+// its parent's checkpoint, so what that state or the parent's start fixed stays.
+enum class ForkRule {
+  may_change,  // contact law, angle, duration, checkpoint and output cadence
+  state,       // the particles and the box are in the checkpoint
+  start,       // how the parent began (pile layout, data file, settling)
+  clock,       // run.dt: flow time is counted in steps of dt
+};
+
 struct KeyInfo {
   std::string_view key;  // "run.dt"
   ValueKind kind;
   std::string_view expected;  // "a float > 0": completes "expected ..." in messages
+  ForkRule fork;
 };
+
+// Why a key under `rule` cannot change at a fork; empty for ForkRule::may_change.
+std::string fork_refusal(ForkRule rule);
 
 // Every key, sorted by full dotted key (the canonical order).
 const std::vector<KeyInfo>& manifest_keys();
@@ -43,6 +56,11 @@ std::string set_value(Manifest& m, std::string_view key, const Value& value);
 
 // "float 0.001", "integer 3", "string \"abc\"", "boolean true": the "got" part of messages.
 std::string describe_value(const Value& v);
+
+// The value as a TOML literal, the one writer of manifest values (`chute manifest`, a
+// fork's recorded changes): floats as the shortest decimal that reads back to the same
+// bits, kept visibly floats ("2" -> "2.0"), strings quoted.
+std::string toml_literal(const Value& v);
 
 // A TOML basic string: quotes, with \" \\ and \u00XX for control characters.
 std::string quote(const std::string& s);
