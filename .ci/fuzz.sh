@@ -12,7 +12,7 @@ targets="fuzz_manifest fuzz_canonical fuzz_overrides fuzz_checkpoint fuzz_event_
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DCHUTE_FUZZ=ON ${CHUTE_CI_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CHUTE_CI_LAUNCHER}
+  -DCMAKE_CXX_COMPILER=clang++-14 -DCHUTE_FUZZ=ON -DCHUTE_WITH_MPI=OFF ${CHUTE_CI_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CHUTE_CI_LAUNCHER}
 # shellcheck disable=SC2086
 cmake --build build-san -j"$(nproc)" --target $targets
 mkdir -p build-san/fuzz-artifacts

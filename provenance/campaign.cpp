@@ -10,10 +10,11 @@
 
 #include <toml++/toml.h>
 
-#include "experiments/chute_setup.hpp"
+#include "experiments/chute_pile.hpp"
 #include "provenance/bundle.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/keys.hpp"
+#include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
@@ -202,7 +203,7 @@ Campaign load_campaign(const fs::path& file) {
         bad(file, "manifest.initial.lammps_data",
             "a campaign varies alpha and f_c, which a data-file start fixes");
       cp.point.run_id = manifest_run_id(cp.point.manifest);
-      const auto blocks = experiments::block_counts(experiments::pile_spec(cp.point.manifest));
+      const auto blocks = experiments::block_counts(pile_spec(cp.point.manifest));
       cp.mobile_particles = blocks.fine + blocks.coarse;
       const auto& run = cp.point.manifest.run;
       cp.steps = static_cast<std::uint64_t>(std::llround((run.settle_max_time + run.duration) /

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -207,7 +208,16 @@ TEST_CASE(
     const auto record = provenance::published_status(c, p);
     REQUIRE(record);
     REQUIRE(record->finished_at->digest == final_digest(whole, p.point.run_id));
-    REQUIRE(record->digests == storage::RunStore(whole).status(p.point.run_id).digests);
+    // A stopped run recorded one more checkpoint, where it stopped; every step the
+    // uninterrupted run recorded has the same digest in the record.
+    std::map<std::uint64_t, std::string> recorded;
+    for (const auto& d : record->digests) recorded.emplace(d.step, d.digest);
+    REQUIRE(record->conflicting_steps.empty());
+    for (const auto& d : storage::RunStore(whole).status(p.point.run_id).digests) {
+      INFO("step " << d.step);
+      REQUIRE(recorded.count(d.step) == 1);
+      REQUIRE(recorded.at(d.step) == d.digest);
+    }
     REQUIRE(test::read_file(provenance::published_folder(c, p) / "manifest.toml") ==
             test::read_file(other.path() / "results" / "points" / p.label / "manifest.toml"));
   }
