@@ -1,5 +1,7 @@
 #include "cli/mpi_world.hpp"
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -32,6 +34,12 @@ bool start_world(int* argc, char*** argv) {
 int finish_world(int code) {
   if (!mpi_started) return code;
   auto world = core::world_comm();
+  // A rank failed in the middle of the engine's work (the verb has recorded it in the log
+  // by now): the ranks are out of step and cannot be released or finalised cleanly, so the
+  // job ends here, with the verb's exit code (mpirun's too), never 0.
+  if (world->broken())
+    world->abort("ending the job: a rank failed (the error above; chute log shows it)",
+                 code != 0 ? code : 1);
   try {
     core::stop_simulation_service(*world);
   } catch (const std::exception& e) {
@@ -54,7 +62,13 @@ int follow() {
   try {
     core::serve_simulations(world);
   } catch (const std::exception& e) {
-    world->abort(std::string("follower failed: ") + e.what());
+    if (!world->broken()) world->abort(std::string("follower failed: ") + e.what(), 70);
+    // A failure inside a step (here or on another rank): rank 0 learns it too, records it
+    // and ends the job (finish_world). Exiting here first would let mpirun kill rank 0
+    // before it has written the log, so wait for that.
+    std::fprintf(stderr, "chute: rank %d: %s\n", world->rank(), e.what());
+    std::fflush(stderr);
+    for (;;) pause();
   }
   core::set_world_comm(nullptr);
 #ifdef CHUTE_WITH_MPI

@@ -20,10 +20,14 @@ class SerialComm final : public Comm {
   void sum(std::vector<std::uint64_t>&) override {}
   void broadcast(std::string&, int) override {}
   std::vector<std::string> gather(const std::string& bytes, int) override { return {bytes}; }
-  [[noreturn]] void abort(const std::string& why) override {
+  [[noreturn]] void abort(const std::string& why, int code) override {
     std::fprintf(stderr, "chute: fatal: %s\n", why.c_str());
-    std::abort();
+    std::fflush(stderr);
+    std::_Exit(code);
   }
+  // one rank: nobody waits for it, so a failure is an ordinary exception
+  void fail(const std::string&) override {}
+  bool broken() const override { return false; }
 };
 
 std::shared_ptr<Comm>& world_slot() {

@@ -9,10 +9,30 @@
 
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace chute::core {
+
+// Thrown by a collective on a rank that waited for a rank which failed in the middle of
+// the engine's work (that rank called Comm::fail). The message is the failing rank's: "rank
+// R of P failed at step S: reason". The communicator is broken from then on.
+class PeerFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// What this rank has moved through the communicator (benchmarks and the README's halo
+// figures; not part of any state). Bytes sent to other ranks only: a rank's buffer to
+// itself is not a message.
+struct CommCounters {
+  std::uint64_t exchange_bytes = 0;  // halo updates, ghosts and migrants (exchange)
+  std::uint64_t exchanges = 0;
+  std::uint64_t gather_bytes = 0;     // state and energy gathers onto the leader
+  std::uint64_t broadcast_bytes = 0;  // the leader's calls (headers, initial states)
+  std::uint64_t reductions = 0;       // max and sum of integers
+};
 
 class Comm {
  public:
@@ -29,8 +49,22 @@ class Comm {
   virtual void broadcast(std::string& bytes, int root) = 0;
   // On `root`: every rank's bytes, by rank; elsewhere: empty.
   virtual std::vector<std::string> gather(const std::string& bytes, int root) = 0;
-  // Ends every rank of the job at once (a failure that leaves peers inside a collective).
-  [[noreturn]] virtual void abort(const std::string& why) = 0;
+  // Ends every rank of the job at once with exit code `code` (mpirun's code too).
+  [[noreturn]] virtual void abort(const std::string& why, int code) = 0;
+
+  // Called by a rank whose part of a collective computation threw: every other rank's
+  // current or next collective throws PeerFailed(why) instead of waiting for this rank
+  // forever, so the leader can record the failure before the job is ended. Marks this
+  // communicator broken. Never throws.
+  virtual void fail(const std::string& why) = 0;
+  // After fail() here or a PeerFailed: the ranks are out of step, so every collective
+  // throws PeerFailed at once; the only way on is abort().
+  virtual bool broken() const = 0;
+
+  const CommCounters& counters() const { return counters_; }
+
+ protected:
+  CommCounters counters_;
 };
 
 // One rank: exchange and gather return the input, reductions are the identity.

@@ -1,6 +1,7 @@
 #include "core/comm_mpi.hpp"
 
 #include <mpi.h>
+#include <sched.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -25,11 +26,22 @@ int as_count(std::size_t n) {
   return static_cast<int>(n);
 }
 
+// The tag of a failure notice on the notice communicator (the only messages on it).
+constexpr int kFailureTag = 1;
+
+// Every collective is started non-blocking and waited for by wait(), which also looks for
+// a failure notice from another rank: a rank that throws in the middle of a step stops
+// taking part, and without the notice its peers would wait in the collective forever (and
+// the leader could never record why). The bytes moved and their order are those of the
+// blocking calls, so nothing the engine computes changes.
 class MpiComm final : public Comm {
  public:
   MpiComm() {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    // notices travel apart from the engine's collectives, so they never match one
+    check(MPI_Comm_dup(MPI_COMM_WORLD, &notices_), "Comm_dup");
+    MPI_Comm_set_errhandler(notices_, MPI_ERRORS_RETURN);
   }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -37,52 +49,78 @@ class MpiComm final : public Comm {
   std::vector<std::string> exchange(const std::vector<std::string>& send) override {
     if (static_cast<int>(send.size()) != size_)
       throw std::logic_error("exchange needs one buffer per rank");
+    usable();
     std::vector<int> scount(size_), rcount(size_), sdisp(size_), rdisp(size_);
     std::string sbuf;
     for (int r = 0; r < size_; ++r) {
       sdisp[r] = as_count(sbuf.size());
       scount[r] = as_count(send[r].size());
       sbuf += send[r];
+      if (r != rank_) counters_.exchange_bytes += send[r].size();
     }
-    check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD),
-          "Alltoall");
+    ++counters_.exchanges;
+    MPI_Request req;
+    check(MPI_Ialltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD,
+                        &req),
+          "Ialltoall");
+    wait(req, "Alltoall");
     std::size_t total = 0;
     for (int r = 0; r < size_; ++r) {
       rdisp[r] = as_count(total);
       total += static_cast<std::size_t>(rcount[r]);
     }
     std::string rbuf(total, '\0');
-    check(MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(),
-                        rcount.data(), rdisp.data(), MPI_BYTE, MPI_COMM_WORLD),
-          "Alltoallv");
+    check(MPI_Ialltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(),
+                         rcount.data(), rdisp.data(), MPI_BYTE, MPI_COMM_WORLD, &req),
+          "Ialltoallv");
+    wait(req, "Alltoallv");
     std::vector<std::string> out(size_);
     for (int r = 0; r < size_; ++r) out[r] = rbuf.substr(rdisp[r], rcount[r]);
     return out;
   }
 
   std::uint64_t max(std::uint64_t value) override {
+    usable();
+    ++counters_.reductions;
     std::uint64_t out = 0;
-    check(MPI_Allreduce(&value, &out, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD), "Allreduce");
+    MPI_Request req;
+    check(MPI_Iallreduce(&value, &out, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD, &req),
+          "Iallreduce");
+    wait(req, "Allreduce");
     return out;
   }
 
   void sum(std::vector<std::uint64_t>& values) override {
-    check(MPI_Allreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_UINT64_T,
-                        MPI_SUM, MPI_COMM_WORLD),
-          "Allreduce");
+    usable();
+    ++counters_.reductions;
+    MPI_Request req;
+    check(MPI_Iallreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_UINT64_T,
+                         MPI_SUM, MPI_COMM_WORLD, &req),
+          "Iallreduce");
+    wait(req, "Allreduce");
   }
 
   void broadcast(std::string& bytes, int root) override {
+    usable();
     std::uint64_t n = bytes.size();
-    check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD), "Bcast");
+    MPI_Request req;
+    check(MPI_Ibcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD, &req), "Ibcast");
+    wait(req, "Bcast");
     bytes.resize(n);
-    check(MPI_Bcast(bytes.data(), as_count(n), MPI_BYTE, root, MPI_COMM_WORLD), "Bcast");
+    if (rank_ == root) counters_.broadcast_bytes += n * static_cast<std::uint64_t>(size_ - 1);
+    check(MPI_Ibcast(bytes.data(), as_count(n), MPI_BYTE, root, MPI_COMM_WORLD, &req), "Ibcast");
+    wait(req, "Bcast");
   }
 
   std::vector<std::string> gather(const std::string& bytes, int root) override {
+    usable();
     const int n = as_count(bytes.size());
+    if (rank_ != root) counters_.gather_bytes += bytes.size();
     std::vector<int> counts(rank_ == root ? size_ : 0), disp(counts.size());
-    check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, MPI_COMM_WORLD), "Gather");
+    MPI_Request req;
+    check(MPI_Igather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, root, MPI_COMM_WORLD, &req),
+          "Igather");
+    wait(req, "Gather");
     std::string all;
     if (rank_ == root) {
       std::size_t total = 0;
@@ -92,24 +130,78 @@ class MpiComm final : public Comm {
       }
       all.resize(total);
     }
-    check(MPI_Gatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE,
-                      root, MPI_COMM_WORLD),
-          "Gatherv");
+    check(MPI_Igatherv(bytes.data(), n, MPI_BYTE, all.data(), counts.data(), disp.data(),
+                       MPI_BYTE, root, MPI_COMM_WORLD, &req),
+          "Igatherv");
+    wait(req, "Gatherv");
     std::vector<std::string> out;
     if (rank_ == root)
       for (int r = 0; r < size_; ++r) out.push_back(all.substr(disp[r], counts[r]));
     return out;
   }
 
-  [[noreturn]] void abort(const std::string& why) override {
-    std::fprintf(stderr, "chute: rank %d: fatal: %s\n", rank_, why.c_str());
+  [[noreturn]] void abort(const std::string& why, int code) override {
+    std::fprintf(stderr, "chute: rank %d: %s\n", rank_, why.c_str());
     std::fflush(stderr);
-    MPI_Abort(MPI_COMM_WORLD, 70);
+    MPI_Abort(MPI_COMM_WORLD, code);
     std::abort();
   }
 
+  void fail(const std::string& why) override {
+    if (broken_) return;
+    broken_ = true;
+    failure_ = why;
+    // Small messages, sent eagerly; the requests are freed unwaited (the text stays alive
+    // in failure_ until the job ends), so a peer that never receives cannot block us.
+    for (int r = 0; r < size_; ++r) {
+      if (r == rank_) continue;
+      MPI_Request req;
+      if (MPI_Isend(failure_.data(), as_count(failure_.size()), MPI_CHAR, r, kFailureTag,
+                    notices_, &req) == MPI_SUCCESS)
+        MPI_Request_free(&req);
+    }
+  }
+
+  bool broken() const override { return broken_; }
+
  private:
+  void usable() const {
+    if (broken_) throw PeerFailed(failure_);
+  }
+
+  // Waits for `req`; throws PeerFailed as soon as another rank's failure notice is here.
+  // (The request is left pending then: the ranks are out of step and the job will end.)
+  void wait(MPI_Request& req, const char* what) {
+    for (unsigned spins = 0;; ++spins) {
+      int done = 0;
+      check(MPI_Test(&req, &done, MPI_STATUS_IGNORE), what);
+      if (done) return;
+      take_notice();
+      // waiting ranks give their core away (an oversubscribed or shared machine)
+      if (spins > 100) sched_yield();
+    }
+  }
+
+  void take_notice() {
+    int flag = 0;
+    MPI_Status st;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, kFailureTag, notices_, &flag, &st), "Iprobe");
+    if (!flag) return;
+    int n = 0;
+    MPI_Get_count(&st, MPI_CHAR, &n);
+    std::string text(static_cast<std::size_t>(n), '\0');
+    check(MPI_Recv(text.data(), n, MPI_CHAR, st.MPI_SOURCE, kFailureTag, notices_,
+                   MPI_STATUS_IGNORE),
+          "Recv");
+    broken_ = true;
+    failure_ = text;
+    throw PeerFailed(failure_);
+  }
+
   int rank_ = 0, size_ = 1;
+  MPI_Comm notices_ = MPI_COMM_NULL;
+  bool broken_ = false;
+  std::string failure_;
 };
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "core/decomposition.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particle_records.hpp"
+#include "core/test_fault.hpp"
 #include "core/work_split.hpp"
 
 namespace chute::core {
@@ -502,6 +503,7 @@ struct Simulation::Impl {
   // One velocity-Verlet step; the phases are timed into stats.phase_seconds when
   // time_phases is set (benchmarks) and otherwise a branch per phase.
   void step_once() {
+    test_fault(comm->rank(), step, 1, FaultPoint::step);  // tests only (core/test_fault.hpp)
     PhaseClock clock(time_phases ? &stats.phase_seconds : nullptr);
     kick_drift_wrap();
     clock.lap(&SimulationStats::PhaseSeconds::integrate);
@@ -788,6 +790,28 @@ std::uint64_t next_handle = 1;
 template <class Prepare>
 void lead_and_prepare(const Simulation::Impl& s, Op op, const std::string& args, Prepare&& prep);
 
+// Runs a collective part. A failure there leaves the other ranks inside (or on their way
+// to) a collective this rank will not join, so it cannot be agreed like a preparation:
+// this rank tells the others (Comm::fail), whose waits throw PeerFailed with its text, and
+// throws that text itself. The leader's caller records it (a Failed event naming the rank
+// and step); the communicator is broken and the job ends when the verb is done
+// (cli/mpi_world.cpp).
+template <class Body>
+auto collective(const Simulation::Impl& s, Body&& body) {
+  if (s.role == Simulation::Impl::Role::alone) return body();
+  try {
+    return body();
+  } catch (const PeerFailed&) {
+    throw;  // another rank failed first; its text travels on
+  } catch (const std::exception& e) {
+    const std::string why = "rank " + std::to_string(s.comm->rank()) + " of " +
+                            std::to_string(s.comm->size()) + " failed at step " +
+                            std::to_string(s.step) + ": " + e.what();
+    s.comm->fail(why);
+    throw PeerFailed(why);
+  }
+}
+
 Simulation::Simulation(const State& initial, const SimulationParams& params)
     : Simulation(initial, params, world_comm()) {}
 
@@ -805,7 +829,7 @@ Simulation::Simulation(const State& initial, const SimulationParams& params,
     args.put_bytes(pack_state(initial));
   }
   lead_and_prepare(s, Op::construct, args.str(), [&] { s.init(initial, params); });
-  s.rebuild();
+  collective(s, [&] { s.rebuild(); });
 }
 
 void Simulation::release() {
@@ -854,19 +878,6 @@ void lead_and_prepare(const Simulation::Impl& s, Op op, const std::string& args,
   agree(*s.comm, err);
 }
 
-// Runs a collective part; a failure there leaves other ranks inside a collective, so over
-// several ranks it ends the job (mpirun reports the rank, this prints the reason).
-template <class Body>
-auto collective(const Simulation::Impl& s, Body&& body) {
-  if (s.role == Simulation::Impl::Role::alone) return body();
-  try {
-    return body();
-  } catch (const std::exception& e) {
-    s.comm->abort(std::string("rank ") + std::to_string(s.comm->rank()) + ": " + e.what());
-  }
-  std::abort();  // not reached: abort() does not return
-}
-
 void Simulation::evaluate_forces() {
   Impl& s = *impl_;
   lead_and_prepare(s, Op::evaluate, {}, [] {});
@@ -884,7 +895,8 @@ void Simulation::advance(std::uint64_t steps) {
   Impl& s = *impl_;
   BytePacker args;
   args.put(steps);
-  lead_and_prepare(s, Op::advance, args.str(), [] {});
+  lead_and_prepare(s, Op::advance, args.str(),
+                   [&] { test_fault(s.comm->rank(), s.step, steps, FaultPoint::prepare); });
   collective(s, [&] {
     for (std::uint64_t k = 0; k < steps; ++k) s.step_once();
   });
@@ -1015,7 +1027,7 @@ void serve_simulations(const std::shared_ptr<Comm>& comm) {
           sim.kinetic_energy();
           break;
         default:
-          comm->abort("unknown call from the leader");
+          comm->abort("unknown call from the leader", 70);
       }
     } catch (const CallAbandoned&) {
       // some rank could not prepare the call: none ran it; wait for the next

@@ -111,7 +111,10 @@ class Simulation {
 
 // On every rank but 0 of `comm`: follows the leader's calls until stop_simulation_service()
 // on rank 0. A call that fails here before the ranks start computing (a bad message, a box
-// too small) is reported to the leader, which throws naming this rank and the reason.
+// too small) is reported to the leader, which throws naming this rank and the reason. One
+// that fails while the ranks compute together (a step) is sent to every rank (Comm::fail):
+// the leader's call throws PeerFailed naming this rank, the step and the reason, and this
+// function throws it too; the communicator is broken and the job must be ended.
 void serve_simulations(const std::shared_ptr<Comm>& comm);
 // On rank 0: ends serve_simulations() on the other ranks (once, when the program is done).
 void stop_simulation_service(Comm& comm);

@@ -41,4 +41,10 @@ if(CHUTE_WITH_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
                    ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
   set_tests_properties("mpi: chute run and resume over 1, 3 and 4 ranks" PROPERTIES TIMEOUT 300)
+  # a rank that throws (in a step, preparing a call) or is killed: failed in the log or the
+  # job ended, the store intact, and resume on another rank count gives the same digest
+  add_test(NAME "mpi: a failing or killed rank, then resume"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_rank_failure.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE})
+  set_tests_properties("mpi: a failing or killed rank, then resume" PROPERTIES TIMEOUT 300)
 endif()
