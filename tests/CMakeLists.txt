@@ -47,4 +47,9 @@ if(CHUTE_WITH_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_rank_failure.sh $<TARGET_FILE:chute>
                    ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE})
   set_tests_properties("mpi: a failing or killed rank, then resume" PROPERTIES TIMEOUT 300)
+  # fork, replay (with snapshots) and reproduce (a run, a bundle) on 3 ranks
+  add_test(NAME "mpi: chute fork, replay and reproduce on 3 ranks"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_verbs.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
+  set_tests_properties("mpi: chute fork, replay and reproduce on 3 ranks" PROPERTIES TIMEOUT 300)
 endif()
