@@ -39,7 +39,9 @@ void add_slurm_options(CLI::App* cmd, SlurmCliOptions& o) {
   cmd->add_option("--cpus-per-task", o.request.cpus_per_task,
                   "Cores per task, the run's OpenMP threads (--slurm; default 1)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--ntasks", o.request.ntasks, "Tasks per point (--slurm; 1: Chute has no MPI)");
+  cmd->add_option("--ntasks", o.request.ntasks,
+                  "MPI ranks per point, started by srun --mpi=pmix (--slurm; default 1: one "
+                  "process); each rank runs --cpus-per-task threads");
   cmd->add_option("--stop-before", o.request.stop_before_s,
                   "Seconds before the time limit at which Slurm sends SIGTERM (--slurm; "
                   "default 120)")

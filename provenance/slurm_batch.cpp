@@ -143,11 +143,15 @@ std::vector<Batch> list_batches(const storage::RunStore& store) {
 
 std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path& chute,
                        const fs::path& store_root) {
+  if (r.ntasks < 1)
+    throw std::invalid_argument("--ntasks " + std::to_string(r.ntasks) +
+                                ": expected 1 or more (MPI ranks per point)");
+#ifndef CHUTE_WITH_MPI
   if (r.ntasks != 1)
-    throw std::invalid_argument(
-        "--ntasks " + std::to_string(r.ntasks) +
-        ": a Chute run is one process (OpenMP threads: --cpus-per-task); MPI runs, which "
-        "would start as srun tasks, need an MPI build Chute does not have yet");
+    throw std::invalid_argument("--ntasks " + std::to_string(r.ntasks) +
+                                ": this chute was built without MPI (CHUTE_WITH_MPI=OFF), so "
+                                "a run is one process; rebuild with MPI or use --ntasks 1");
+#endif
   if (r.cpus_per_task < 1)
     throw std::invalid_argument("--cpus-per-task " + std::to_string(r.cpus_per_task) +
                                 ": expected 1 or more");
@@ -182,7 +186,7 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
     << "#SBATCH --open-mode=append\n"
     << "#SBATCH --requeue\n"
     << "#SBATCH --signal=B:TERM@" << r.stop_before_s << "\n"
-    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --ntasks=" << r.ntasks << "\n"
     << "#SBATCH --cpus-per-task=" << r.cpus_per_task << "\n";
   if (!r.partition.empty()) s << "#SBATCH --partition=" << r.partition << "\n";
   if (!r.time.empty()) s << "#SBATCH --time=" << r.time << "\n";
@@ -204,8 +208,17 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
     << "# The trap is set first, so a SIGTERM that comes while chute starts is passed on too.\n"
     << "pid=\n"
     << "stop=\n"
-    << "trap 'stop=1; [ -n \"$pid\" ] && kill -TERM \"$pid\" 2>/dev/null' TERM\n"
-    << "\"$chute\" run \"$batch/points/$task.toml\" --continue --expect-id \"$run\" \\\n"
+    << "trap 'stop=1; [ -n \"$pid\" ] && kill -TERM \"$pid\" 2>/dev/null' TERM\n";
+  // Over several tasks the point runs as that many MPI ranks started by srun, which talks
+  // PMIx to Open MPI and passes the script's SIGTERM on to every rank (the followers ignore
+  // it, rank 0 checkpoints and releases them); a rank that fails ends the step
+  // (--kill-on-bad-exit). srun does not inherit --cpus-per-task from sbatch (Slurm 22.05),
+  // so it is given again. One task runs chute directly, as it always has.
+  if (r.ntasks > 1)
+    s << "# " << r.ntasks << " MPI ranks x $SLURM_CPUS_PER_TASK threads (Open MPI over PMIx)\n"
+      << "srun --mpi=pmix --ntasks=\"${SLURM_NTASKS:-" << r.ntasks << "}\" "
+      << "--cpus-per-task=\"${SLURM_CPUS_PER_TASK:-1}\" --kill-on-bad-exit=1 \\\n  ";
+  s << "\"$chute\" run \"$batch/points/$task.toml\" --continue --expect-id \"$run\" \\\n"
     << "  --store \"$store\" --threads \"${SLURM_CPUS_PER_TASK:-1}\" &\n"
     << "pid=$!\n"
     << "[ -n \"$stop\" ] && kill -TERM \"$pid\" 2>/dev/null\n"

@@ -119,9 +119,9 @@ TEST_CASE("requests Chute cannot honour are refused before anything is written",
   const storage::RunStore store(dir.path() / "store");
   const auto batch = two_points(store);
   provenance::SlurmRequest r;
-  r.ntasks = 4;
+  r.ntasks = 0;
   CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
-                    Contains("--ntasks 4") && Contains("MPI"));
+                    Contains("--ntasks 0: expected 1 or more"));
   r = {};
   r.time = "1:00\n#SBATCH --exclusive";
   CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
@@ -131,6 +131,38 @@ TEST_CASE("requests Chute cannot honour are refused before anything is written",
   CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
                     Contains("expected one sbatch option"));
   CHECK_FALSE(fs::exists(store.root()));
+}
+
+TEST_CASE("a point over several tasks runs as MPI ranks under srun; one task runs chute itself",
+          "[slurm_batch]") {
+  test::ScratchDir dir;
+  const storage::RunStore store(dir.path() / "store");
+  const auto batch = two_points(store);
+  provenance::SlurmRequest r;
+  r.cpus_per_task = 4;
+  const std::string one = provenance::job_script(batch, r, "/bin/chute", store.root());
+  CHECK_THAT(one, Contains("#SBATCH --ntasks=1\n"));
+  CHECK_THAT(one, !Contains("srun"));
+  r.ntasks = 8;
+#ifdef CHUTE_WITH_MPI
+  const std::string many = provenance::job_script(batch, r, "/bin/chute", store.root());
+  CHECK_THAT(many, Contains("#SBATCH --ntasks=8\n"));
+  CHECK_THAT(many, Contains("#SBATCH --cpus-per-task=4\n"));
+  // srun starts the ranks, each with its cores, and chute runs its threads on them
+  CHECK_THAT(many, Contains("srun --mpi=pmix --ntasks=\"${SLURM_NTASKS:-8}\" "
+                            "--cpus-per-task=\"${SLURM_CPUS_PER_TASK:-1}\" "
+                            "--kill-on-bad-exit=1 \\\n  \"$chute\" run "));
+  CHECK_THAT(many, Contains("--threads \"${SLURM_CPUS_PER_TASK:-1}\" &\n"));
+  CHECK(many.rfind("#SBATCH") < many.find("\nset -u"));
+  provenance::write_batch(batch, many);
+  const auto syntax = test::run_command({"/bin/bash", "-n", (batch.directory / "job.sh").string()},
+                                        std::chrono::milliseconds(10000));
+  INFO(syntax.describe());
+  CHECK(syntax.exit_code == 0);
+#else
+  CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
+                    Contains("built without MPI"));
+#endif
 }
 
 TEST_CASE("paths are quoted for the shell", "[slurm_batch]") {
@@ -153,7 +185,7 @@ TEST_CASE("chute refuses --slurm requests it cannot honour and leaves no store b
     CHECK_THAT(r.err, Contains(message));
     CHECK_FALSE(fs::exists(store));
   };
-  refused({"run", m, "--slurm", "--ntasks", "2"}, "--ntasks 2");
+  refused({"run", m, "--slurm", "--ntasks", "0"}, "--ntasks 0: expected 1 or more");
   refused({"run", m, "--slurm", "--steps", "10"}, "--steps");
   refused({"sweep", m, "--alpha", "1.5", "--fc", "0.3,0.5", "--slurm", "--jobs", "2"},
           "--cpus-per-task sets its threads");

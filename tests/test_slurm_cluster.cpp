@@ -223,6 +223,37 @@ TEST_CASE("slurm: a 2 x 2 sweep of tiny points is submitted, completed and gathe
   CHECK(provenance::read_submissions(batch).size() == 1);
 }
 
+#ifdef CHUTE_WITH_MPI
+TEST_CASE("slurm: a point over 2 tasks runs on 2 MPI ranks under srun and ends at the "
+          "one-process digest",
+          "[slurm]") {
+  if (!have_cluster()) return;
+  test::ScratchDir dir;
+  const std::string manifest = source("tests/manifests/e2e_flow.toml").string();
+  const fs::path ref_dir = dir.path() / "reference", store_dir = dir.path() / "store";
+  chute_ok({"run", manifest, "--store", ref_dir.string(), "--threads", "1"});
+  const auto submitted = chute_ok({"run", manifest, "--slurm", "--ntasks", "2", "--cpus-per-task",
+                                   "1", "--time", "10:00", "--store", store_dir.string()});
+  CHECK_THAT(submitted.out, Contains("submitted job"));
+  const storage::RunStore store(store_dir);
+  const auto batch = only_batch(store);
+  CHECK_THAT(test::read_file(batch.directory / "job.sh"), Contains("#SBATCH --ntasks=2\n"));
+  wait_for([&] { return all_finished(store, batch); }, 180s,
+           [&] { return status_text(store, batch); });
+  const std::string id = batch.points.at(0).run_id;
+  const storage::RunStore reference(ref_dir);
+  REQUIRE(reference.list_runs().at(0) == id);
+  INFO(status_text(store, batch));
+  CHECK(final_digest(store, id) == final_digest(reference, id));
+  CHECK(test::read_file(store.profiles_path(id)) == test::read_file(reference.profiles_path(id)));
+  // it did run on two ranks: every advanced segment says so
+  const auto log = chute_ok({"log", id.substr(0, 12), "--store", store_dir.string()});
+  CHECK_THAT(log.out, Contains("ranks 2 threads 1"));
+  CHECK_THAT(log.out, !Contains("ranks 1 threads"));
+  require_intact(store);
+}
+#endif
+
 TEST_CASE(
     "slurm: a run longer than its time limit stops with SIGTERM, requeues and ends at the "
     "uninterrupted digest",
