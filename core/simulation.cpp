@@ -752,7 +752,8 @@ enum class Op : std::uint8_t {
   set_params,
   state,
   kinetic_energy,
-  stop
+  stop,
+  rank_totals
 };
 
 // A call every rank dropped because some rank could not prepare it (followers only).
@@ -955,6 +956,20 @@ State Simulation::state() const {
   return out;
 }
 
+Simulation::RankTotals Simulation::rank_totals() const {
+  const Impl& s = *impl_;
+  lead_and_prepare(s, Op::rank_totals, {}, [] {});
+  auto local = [&] {
+    const CommCounters& c = s.comm->counters();
+    return std::vector<std::uint64_t>{c.exchange_bytes, c.exchanges,         c.gather_bytes,
+                                      c.broadcast_bytes, c.reductions,       s.n_own,
+                                      s.p.size() - s.n_own};
+  };
+  std::vector<std::uint64_t> v = local();
+  if (s.role != Impl::Role::alone) collective(s, [&] { s.comm->sum(v); });
+  return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+}
+
 double Simulation::kinetic_energy() const {
   const Impl& s = *impl_;
   lead_and_prepare(s, Op::kinetic_energy, {}, [] {});
@@ -1025,6 +1040,9 @@ void serve_simulations(const std::shared_ptr<Comm>& comm) {
           break;
         case Op::kinetic_energy:
           sim.kinetic_energy();
+          break;
+        case Op::rank_totals:
+          sim.rank_totals();
           break;
         default:
           comm->abort("unknown call from the leader", 70);

@@ -102,6 +102,15 @@ class Simulation {
   // Ranks the domain is decomposed over (1 for a single process).
   int ranks() const;
 
+  // What the ranks have moved through the communicator so far (Comm::counters) and the
+  // particles they own and hold as ghosts now, summed over all ranks (exact integer sums;
+  // collective, like state()). For benchmarks and the README's halo figures.
+  struct RankTotals {
+    std::uint64_t exchange_bytes = 0, exchanges = 0, gather_bytes = 0, broadcast_bytes = 0,
+                  reductions = 0, owned = 0, ghosts = 0;
+  };
+  RankTotals rank_totals() const;
+
   struct Impl;  // opaque (core/simulation.cpp)
 
  private:
