@@ -102,6 +102,15 @@ class Simulation {
   // Ranks the domain is decomposed over (1 for a single process).
   int ranks() const;
 
+  // What the ranks have moved through the communicator so far (Comm::counters) and the
+  // particles they own and hold as ghosts now, summed over all ranks (exact integer sums;
+  // collective, like state()). For benchmarks and the README's halo figures.
+  struct RankTotals {
+    std::uint64_t exchange_bytes = 0, exchanges = 0, gather_bytes = 0, broadcast_bytes = 0,
+                  reductions = 0, owned = 0, ghosts = 0;
+  };
+  RankTotals rank_totals() const;
+
   struct Impl;  // opaque (core/simulation.cpp)
 
  private:
@@ -111,7 +120,10 @@ class Simulation {
 
 // On every rank but 0 of `comm`: follows the leader's calls until stop_simulation_service()
 // on rank 0. A call that fails here before the ranks start computing (a bad message, a box
-// too small) is reported to the leader, which throws naming this rank and the reason.
+// too small) is reported to the leader, which throws naming this rank and the reason. One
+// that fails while the ranks compute together (a step) is sent to every rank (Comm::fail):
+// the leader's call throws PeerFailed naming this rank, the step and the reason, and this
+// function throws it too; the communicator is broken and the job must be ended.
 void serve_simulations(const std::shared_ptr<Comm>& comm);
 // On rank 0: ends serve_simulations() on the other ranks (once, when the program is done).
 void stop_simulation_service(Comm& comm);
