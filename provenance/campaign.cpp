@@ -316,7 +316,14 @@ std::vector<std::string> publish_points(const storage::RunStore& store, const Ca
     fs::create_directories(carried.parent_path());
     ExportOptions o;
     o.checkpoints = BundleCheckpoints::latest;
-    const auto r = export_bundle(store, id, carried, o);
+    ExportResult r;
+    try {
+      r = export_bundle(store, id, carried, o);
+    } catch (const storage::RunLockedError&) {
+      // Being run (by `campaign run`, or a run started by hand): carried when it stops.
+      changes.push_back(p.label + ": running; carried when it stops");
+      continue;
+    }
     if (read_if_exists(carried) != before)
       changes.push_back(p.label + ": carried bundle at step " +
                         std::to_string(s.latest_checkpoint->step) + " (" +
