@@ -167,12 +167,16 @@ int report(const CampaignOptions& o) {
   std::printf("wrote %s\n", csv.string().c_str());
   std::printf("f_c* (the index crosses zero: coarse sink below it, rise above it):\n");
   for (const auto& f : provenance::fc_star(rows)) {
-    const std::string v = std::isfinite(f.value) ? num(f.value, "%.2f")
-                          : f.below_grid         ? "below the grid (every point usual)"
-                          : f.above_grid         ? "above the grid (every point reverse)"
-                                                 : "-";
-    std::printf("  alpha %-4s %s  (%zu points)\n", provenance::format_float(f.alpha).c_str(),
-                v.c_str(), f.points);
+    const std::string v =
+        std::isfinite(f.value) ? num(f.value, "%.2f")
+        : f.below_grid ? "below " + num(f.lowest) + " (every point from there to " +
+                             num(f.highest) + " is usual)"
+        : f.above_grid ? "above " + num(f.highest) + " (every point from " + num(f.lowest) +
+                             " to there is reverse)"
+                       : "-";
+    std::printf("  alpha %-4s %s  (%zu point%s with an index)\n",
+                provenance::format_float(f.alpha).c_str(), v.c_str(), f.points,
+                f.points == 1 ? "" : "s");
   }
   std::vector<std::string> args = {"-o", c.results.string()};
   for (const auto& r : rows)

@@ -432,6 +432,10 @@ std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows) {
     FcStar f;
     f.alpha = r.alpha;
     f.points = curve.size();
+    if (!curve.empty()) {
+      f.lowest = curve.front().first;
+      f.highest = curve.back().first;
+    }
     for (std::size_t k = 0; k + 1 < curve.size(); ++k) {
       const auto [f0, s0] = curve[k];
       const auto [f1, s1] = curve[k + 1];

@@ -114,13 +114,15 @@ std::string summary_csv(const std::vector<CampaignRow>& rows);
 // they rise. Estimated as the zero of the segregation index against f_c (its window mean
 // where a point finished, else its last value), linear between the two grid points that
 // bracket the first sign change from below zero to above; `below_grid` when every point
-// is usual (f_c* under the smallest f_c), `above_grid` when every point is reverse.
+// with an index is usual (f_c* under the lowest of them), `above_grid` when every one is
+// reverse (f_c* over the highest).
 struct FcStar {
   double alpha = 0.0;
   double value = experiments::kNaN;
   bool below_grid = false;
   bool above_grid = false;
   std::size_t points = 0;  // points with an index
+  double lowest = experiments::kNaN, highest = experiments::kNaN;  // their f_c range
 };
 std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows);
 

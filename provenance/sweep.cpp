@@ -179,7 +179,9 @@ std::vector<SweepRow> run_sweep(const storage::RunStore& store,
       row.outcome = PointOutcome::ran;
       const auto file = scratch.path() / ("point-" + std::to_string(k) + ".toml");
       std::ofstream(file, std::ios::binary) << describe(p.manifest);
-      c.argv = {"chute", "run", file.string()};
+      // --continue: a run of this manifest started meanwhile (by hand, by another sweep)
+      // is resumed, not refused.
+      c.argv = {"chute", "run", file.string(), "--continue"};
     }
     c.argv.insert(c.argv.end(), {"--store", store.root().string()});
     if (options.threads > 0)
