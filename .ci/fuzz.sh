@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # libFuzzer (clang 14, -fsanitize=fuzzer,address,undefined) on every reader of untrusted
-# bytes, each for FUZZ_SECONDS (default 60) from its seed corpus in tests/fuzz/corpus/.
+# bytes, each for FUZZ_SECONDS (default 40: CI stays under 45 minutes with the MPI and
+# campaign tests) from its seed corpus in tests/fuzz/corpus/.
 # Any crash, leak, timeout or sanitizer report fails CI; the input that caused it is left
 # in build-san/fuzz-artifacts/ (add it to the target's corpus as a regression input once
 # fixed). New inputs found go to a scratch corpus, so the repository's seeds never change.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${FUZZ_SECONDS:-60}
+seconds=${FUZZ_SECONDS:-40}
 targets="fuzz_manifest fuzz_canonical fuzz_overrides fuzz_checkpoint fuzz_event_log fuzz_bundle
          fuzz_lammps_data fuzz_profiles"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
