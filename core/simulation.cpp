@@ -340,9 +340,8 @@ struct Simulation::Impl {
     const Vec3* v = p.velocity.data();
     const Vec3* w = p.angular_velocity.data();
     const double* rad = p.radius.data();
-    std::size_t touching_count = 0, split_count = 0;
-    const std::size_t own = n_own;
-#pragma omp parallel reduction(+ : touching_count, split_count) if (pairs.size() > kParallelMin)
+    std::size_t touching_count = 0;
+#pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
     {
       const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
       for (std::size_t k = first; k < last; ++k) {
@@ -360,7 +359,6 @@ struct Simulation::Impl {
         }
         touching[k] = 1;
         ++touching_count;
-        split_count += j >= own || i >= own;
         const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
         const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
                               rad[i] * w[i].y() + rad[j] * w[j].y(),
@@ -369,7 +367,6 @@ struct Simulation::Impl {
       }
     }
     stats.touching_pairs = touching_count;
-    stats.split_touching_pairs = split_count;
   }
 
   // Sums each particle's contacts in partner-id order, then the wall, then gravity.
@@ -936,7 +933,15 @@ const Box& Simulation::box() const {
   return impl_->box;
 }
 const SimulationStats& Simulation::stats() const {
-  return impl_->stats;
+  // Counted when asked, not in the pair loop of every step: only tests and benchmarks
+  // read it, and a serial engine has no ghosts.
+  Impl& m = *impl_;
+  std::size_t split = 0;
+  if (m.n_own < m.p.size())
+    for (std::size_t k = 0; k < m.pairs.size(); ++k)
+      split += m.touching[k] && (m.pairs[k].i >= m.n_own || m.pairs[k].j >= m.n_own);
+  m.stats.split_touching_pairs = split;
+  return m.stats;
 }
 
 int Simulation::ranks() const {
