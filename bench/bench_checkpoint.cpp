@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
       state.step += 1;  // a new object each time: a repeated put would be a no-op
       auto t0 = std::chrono::steady_clock::now();
       const storage::ByteBuffer bytes =
-          storage::encode_checkpoint(state, {{"profile_samples", 400}});
+          storage::encode_checkpoint({state, /*flow_start_step=*/0});
       encode_s.push_back(seconds_since(t0));
       const std::string address = store.put(bytes);
       write_s.push_back(seconds_since(t0));
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
       t0 = std::chrono::steady_clock::now();
       const storage::ByteBuffer back = store.get(address, "checkpoint");
       const double got = seconds_since(t0);
-      const core::State decoded = storage::decode_checkpoint(back);
+      const core::State decoded = storage::decode_checkpoint(back).state;
       read_s.push_back(seconds_since(t0));
       decode_s.push_back(read_s.back() - got);
       if (decoded.particles.size() != n || decoded.step != state.step) {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -21,13 +22,13 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"
-#include "experiments/chute_pile.hpp"
-#include "experiments/chute_setup.hpp"
 #include "experiments/lammps_model.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/manifest.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
+#include "provenance/run_stepping.hpp"
+#include "provenance/start_sources.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 
@@ -46,41 +47,30 @@ struct ExportOptions {
 };
 
 // The manifest's starting state, settled: the built pile after the settling stage, or the
-// data file of [initial] as it is (a data file is taken as an already settled start).
+// data file of [initial] as it is (a data file is taken as an already settled start); the
+// start `chute run` records for the same manifest (provenance/start_sources.hpp).
 core::Simulation settled_start(const provenance::Manifest& m, const std::string& manifest_path) {
   if (provenance::starts_from_lammps_data(m)) {
-    const provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);
-    const storage::TypeMap types =
-        storage::type_map(m.initial.fine_types, m.initial.coarse_types, m.initial.frozen_types);
-    core::State state = storage::parse_lammps_data(pinned.bytes, m.initial.lammps_data, types);
+    provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);
     std::fprintf(stderr, "start: %zu particles from %s (sha256 %s), settling skipped\n",
-                 state.particles.size(), m.initial.lammps_data.c_str(),
+                 pinned.state.particles.size(), m.initial.lammps_data.c_str(),
                  pinned.manifest.initial.lammps_data_sha256.c_str());
-    core::Simulation sim(std::move(state), provenance::simulation_params(m, /*tilted=*/true));
-    sim.evaluate_forces();
-    return sim;
+    return provenance::data_file_start(std::move(pinned.state), m);
   }
-  experiments::Pile pile = experiments::build_pile(provenance::pile_spec(m));
-  const std::size_t n = pile.state.particles.size();
-  const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
-  std::fprintf(stderr, "pile: %zu particles (%llu base, %llu fine, %llu coarse)\n", n,
-               static_cast<unsigned long long>(pile.base_count),
-               static_cast<unsigned long long>(pile.blocks.fine),
-               static_cast<unsigned long long>(pile.blocks.coarse));
-  core::Simulation sim(pile.state, provenance::simulation_params(m, /*tilted=*/false));
-  sim.evaluate_forces();
-  const experiments::SettleSpec settling = provenance::settle_spec(m);
-  Progress bar("settling", experiments::settle_max_steps(settling), n);
-  const auto report = experiments::settle(sim, settling, mobile, [&](std::uint64_t s, double ke) {
+  std::optional<Progress> bar;
+  provenance::StartCallbacks callbacks;
+  callbacks.notice = [&](const std::string& text) {
+    std::fprintf(stderr, bar ? "\n%s\n" : "%s\n", text.c_str());  // ends the progress line
+    bar.reset();
+  };
+  callbacks.settling = [&](const core::Simulation& sim, std::uint64_t step,
+                           std::uint64_t max_steps, double ke) {
+    if (!bar) bar.emplace("settling", max_steps, sim.particles().size());
     char buf[64];
     std::snprintf(buf, sizeof buf, "KE/particle %.3g", ke);
-    bar.update(s, buf);
-  });
-  std::fprintf(stderr, "\nsettled after %llu steps (KE/particle %.3g%s)\n",
-               static_cast<unsigned long long>(report.steps), report.kinetic_energy_per_particle,
-               report.converged ? "" : ", stopped at settle_max_time");
-  sim.set_params(provenance::simulation_params(m, /*tilted=*/true));
-  return sim;
+    bar->update(step, buf);
+  };
+  return provenance::settled_pile(m, callbacks);
 }
 
 int export_lammps(const ExportOptions& o) {
@@ -105,12 +95,11 @@ int export_lammps(const ExportOptions& o) {
 
   const auto flow = static_cast<std::uint64_t>(o.steps);
   Progress bar("flowing", flow, sim.particles().size());
-  for (std::uint64_t done = 0; done < flow;) {
-    const std::uint64_t k = std::min<std::uint64_t>(200, flow - done);
-    sim.advance(k);
-    done += k;
-    bar.update(done, "");
-  }
+  const std::uint64_t first = sim.step_count();
+  provenance::SteppingPlan plan;
+  plan.end = first + flow;
+  plan.at_step = [&](std::uint64_t, std::uint64_t now) { bar.update(now - first, ""); };
+  provenance::step_through(sim, plan);
   if (flow > 0) bar.finish("");
 
   const std::filesystem::path dir(o.out_dir);

@@ -12,6 +12,7 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/fork.hpp"
+#include "provenance/run_reference.hpp"
 
 namespace chute::cli {
 
@@ -30,9 +31,11 @@ int fork_verb(const ForkOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
-  const auto [run_arg, step] = provenance::parse_fork_point(o.point);
+  const provenance::RunReference point =
+      provenance::parse_run_reference(o.point, /*step_required=*/true);
+  const std::uint64_t step = *point.step;
   provenance::ForkRequest request;
-  request.parent_run = store.resolve_run(run_arg);
+  request.parent_run = store.resolve_run(point.run);
   request.parent_step = step;
   request.assignments = o.set;
   request.note = o.note;

@@ -13,25 +13,12 @@
 #include "cli/verbs.hpp"
 #include "provenance/run_check.hpp"
 #include "provenance/run_driver.hpp"
+#include "storage/flow_start.hpp"
 #include "storage/profiles_integrity.hpp"
 
 namespace chute::cli {
 
 namespace {
-
-// The step the flow started at: a run's first checkpoint, or for a fork its parent's
-// (recursively); nullopt if a parent is not in this store.
-std::optional<std::uint64_t> flow_start(const storage::RunStore& store, const storage::RunStatus& s,
-                                        int depth = 0) {
-  if (s.fork) {
-    if (depth > 64 || !store.has_run(s.fork->parent_run_id)) return std::nullopt;
-    return flow_start(store, store.status(s.fork->parent_run_id), depth + 1);
-  }
-  if (s.checkpoints.empty()) return std::nullopt;
-  std::uint64_t first = s.checkpoints.front().step;
-  for (const auto& c : s.checkpoints) first = std::min(first, c.step);
-  return first;
-}
 
 // "yes" / "no" from a finished run's summary (experiments/observables_steady.hpp), "-" while
 // there is none, "?" if its profiles cannot be read: one unreadable file does not hide the
@@ -83,7 +70,7 @@ void register_ls(CLI::App& app) {
                   std::to_string(s.fork->parent_step);
       const provenance::Manifest m = provenance::recorded_manifest(s);
       char flow[40] = "-";
-      if (const auto start = flow_start(store, s); start && s.last_step >= *start)
+      if (const auto start = storage::recorded_flow_start(store, s); start && s.last_step >= *start)
         std::snprintf(flow, sizeof flow, "%.6g / %.6g",
                       static_cast<double>(s.last_step - *start) * m.run.dt, m.run.duration);
       std::printf("%-14s %-10s %12llu %17s %6.3g %6.3g %6.3g %6s  %s\n", id.substr(0, 12).c_str(),

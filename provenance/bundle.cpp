@@ -117,11 +117,11 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
       refuse(bundle, "object " + address + " is not a checkpoint of the run");
     // get() decompresses and re-hashes; decoding checks the message; the digest ties the
     // state to what the log says was stored.
-    const core::State state = storage::read_checkpoint(staged_objects, address);
-    const std::string digest = core::to_hex(core::state_digest(state));
-    if (digest != it->second)
-      refuse(bundle, "checkpoint " + address + " holds a state with digest " + digest +
-                         " but the log recorded " + it->second);
+    try {
+      storage::read_verified_checkpoint(staged_objects, address, it->second);
+    } catch (const storage::CorruptDataError& e) {
+      refuse(bundle, e.what());
+    }
   }
 
   std::map<std::string, std::string> slices;  // file -> recorded SHA-256

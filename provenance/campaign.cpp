@@ -16,6 +16,7 @@
 #include "provenance/keys.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
+#include "storage/flow_start.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
 #include "storage/posix_io.hpp"
@@ -69,14 +70,6 @@ std::string read_text(const fs::path& file) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// Flow start: a (non-fork) run's first checkpoint is its settled, tilted start.
-std::optional<std::uint64_t> flow_start(const storage::RunStatus& s) {
-  if (s.checkpoints.empty()) return std::nullopt;
-  std::uint64_t first = s.checkpoints.front().step;
-  for (const auto& c : s.checkpoints) first = std::min(first, c.step);
-  return first;
 }
 
 void write_text(const fs::path& file, const std::string& text) {
@@ -360,7 +353,7 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
     const storage::RunStatus& s = *status;
     row.profiles = profiles;
     row.state = s.finished ? "finished" : s.failure ? "failed" : s.stop ? "stopped" : "unfinished";
-    if (const auto start = flow_start(s); start && s.last_step >= *start)
+    if (const auto start = storage::recorded_flow_start(store, s); start && s.last_step >= *start)
       row.flow_time = static_cast<double>(s.last_step - *start) * p.point.manifest.run.dt;
     if (s.checkpoints.empty()) {
       rows.push_back(row);

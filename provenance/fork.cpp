@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "provenance/keys.hpp"
+#include "provenance/run_reference.hpp"
 #include "provenance/run_schedule.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/profiles_integrity.hpp"
@@ -12,7 +13,6 @@
 namespace chute::provenance {
 namespace {
 
-constexpr const char* kFlowStartCounter = "flow_start_step";
 
 // Why a key may not change at a fork (the key table's rule); empty if it may.
 std::string fixed_reason(const std::string& key) {
@@ -35,37 +35,14 @@ bool same_grid(const experiments::ProfileGrid& a, const experiments::ProfileGrid
 
 }  // namespace
 
-std::pair<std::string, std::uint64_t> parse_fork_point(const std::string& text) {
-  const auto at = text.rfind('@');
-  const std::string expected = "expected RUN@STEP (a run id or prefix, '@', a checkpoint step)";
-  if (at == std::string::npos || at == 0 || at + 1 == text.size())
-    throw std::invalid_argument("'" + text + "': " + expected);
-  const std::string step_text = text.substr(at + 1);
-  std::uint64_t step = 0;
-  const auto r = std::from_chars(step_text.data(), step_text.data() + step_text.size(), step);
-  if (r.ec != std::errc() || r.ptr != step_text.data() + step_text.size())
-    throw std::invalid_argument("'" + text + "': step '" + step_text + "' is not an integer; " +
-                                expected);
-  return {text.substr(0, at), step};
-}
-
 ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
                    const BuildInfo& code) {
   const storage::RunStatus parent = store.status(request.parent_run);
   const CanonicalRecord parent_record =
       parse_canonical(parent.manifest, "run " + parent.run_id + " (RunCreated)");
 
-  std::optional<storage::CheckpointRef> start;
-  for (const auto& c : parent.checkpoints)
-    if (c.step == request.parent_step) start = c;
-  if (!start) {
-    std::string steps;
-    for (const auto& c : parent.checkpoints)
-      steps += (steps.empty() ? "" : ", ") + std::to_string(c.step);
-    throw std::runtime_error("run " + parent.run_id + " has no checkpoint at step " +
-                             std::to_string(request.parent_step) +
-                             " (its checkpoints: " + (steps.empty() ? "none" : steps) + ")");
-  }
+  const std::optional<storage::CheckpointRef> start =
+      checkpoint_at_step(parent, request.parent_step);
   if (!store.objects().contains(start->address))
     throw std::runtime_error("checkpoint " + start->address + " of run " + parent.run_id +
                              " at step " + std::to_string(start->step) +
@@ -99,14 +76,9 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
     plan.origin.changes.emplace_back(key, after);
   }
 
-  // The flow start is a checkpoint counter; the child inherits it, and its schedule with it.
-  storage::Counters counters;
-  storage::read_checkpoint(store.objects(), start->address, &counters);
-  const auto flow_start = counters.find(kFlowStartCounter);
-  if (flow_start == counters.end())
-    throw std::runtime_error("checkpoint " + start->address + " lacks the " + kFlowStartCounter +
-                             " counter");
-  const RunSchedule schedule(plan.manifest, flow_start->second);
+  // The child inherits the flow start its checkpoint carries, and its schedule with it.
+  const RunSchedule schedule(
+      plan.manifest, storage::read_checkpoint(store.objects(), start->address).flow_start_step);
   if (schedule.end_step <= start->step)
     throw ManifestError(
         "--set run.duration: the fork would end at flow time " +

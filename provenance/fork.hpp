@@ -48,9 +48,6 @@ struct ForkPlan {
   std::string run_id;
 };
 
-// "RUN@STEP" -> (RUN, STEP); std::invalid_argument naming the text otherwise.
-std::pair<std::string, std::uint64_t> parse_fork_point(const std::string& text);
-
 // Checks the request against the parent and builds the child's record. Throws
 // ManifestError naming the key for a refused or invalid change, std::runtime_error when
 // STEP is not one of the parent's checkpoints (listing them) or the child would end at or

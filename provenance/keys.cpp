@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "storage/lammps_data.hpp"
+
 namespace chute::provenance {
 namespace {
 
@@ -63,25 +65,11 @@ bool empty_or_sha256(const std::string& s) {
 // Comma-separated LAMMPS types >= 1 without repeats, e.g. "1,3" (may be empty). TOML
 // arrays are not manifest values, so the list is a string.
 bool type_list(const std::string& s) {
-  std::vector<std::uint64_t> seen;
-  std::size_t i = 0;
-  auto spaces = [&] {
-    while (i < s.size() && s[i] == ' ') ++i;
-  };
-  spaces();
-  if (i == s.size()) return true;
-  while (true) {
-    std::uint64_t v = 0;
-    auto r = std::from_chars(s.data() + i, s.data() + s.size(), v);
-    if (r.ec != std::errc() || r.ptr == s.data() + i || v < 1 || v > INT32_MAX) return false;
-    if (std::find(seen.begin(), seen.end(), v) != seen.end()) return false;
-    seen.push_back(v);
-    i = static_cast<std::size_t>(r.ptr - s.data());
-    spaces();
-    if (i == s.size()) return true;
-    if (s[i] != ',') return false;
-    ++i;
-    spaces();
+  try {
+    storage::parse_type_list(s);
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
   }
 }
 

@@ -45,6 +45,7 @@ PinnedStart pin_lammps_start(const Manifest& manifest, const std::filesystem::pa
   pinned.manifest.initial.lammps_data_sha256 = start.sha256;
   pinned.bytes = std::move(start.text);
   pinned.top = highest_top(start.state);
+  pinned.state = std::move(start.state);
   return pinned;
 }
 

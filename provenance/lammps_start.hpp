@@ -19,6 +19,7 @@ namespace chute::provenance {
 struct PinnedStart {
   Manifest manifest;  // initial.lammps_data_sha256 filled in
   std::string bytes;  // the data file exactly as read
+  core::State state;  // as parsed from `bytes` with the manifest's type map
   double top = 0.0;   // highest point of its particles (z + r)
 };
 

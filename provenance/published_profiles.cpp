@@ -63,8 +63,7 @@ std::string PublishedProfiles::publish() {
 }
 
 void PublishedProfiles::commit() {
-  fs::rename(staged_path(path_), path_);
-  storage::fsync_directory(path_.parent_path());
+  storage::rename_durably(staged_path(path_), path_);
 }
 
 void PublishedProfiles::close() {
@@ -81,8 +80,7 @@ PublishedProfiles resume_profiles(const fs::path& path, const storage::Checkpoin
   std::string actual = sha_or_empty(path);
   if (actual != ref.profiles_sha256 && sha_or_empty(staged) == ref.profiles_sha256) {
     // Killed after the checkpoint's record, before its rename: finish the rename.
-    fs::rename(staged, path);
-    storage::fsync_directory(path.parent_path());
+    storage::rename_durably(staged, path);
     actual = ref.profiles_sha256;
   }
   if (actual == ref.profiles_sha256)

@@ -11,13 +11,14 @@
 #include "core/simulation.hpp"
 #include "experiments/bursts.hpp"
 #include "experiments/observables_energy.hpp"
-#include "experiments/observables_segregation.hpp"
-#include "experiments/profiles.hpp"
+#include "experiments/observables_sample.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/run_schedule.hpp"
+#include "provenance/run_stepping.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
+#include "storage/flow_start.hpp"
 #include "storage/posix_io.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/profiles_integrity.hpp"
@@ -28,8 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kFlowStartCounter = "flow_start_step";
-constexpr std::uint64_t kProgressChunk = 500;
 
 storage::ReadOptions series_only() {
   storage::ReadOptions o;
@@ -61,16 +60,6 @@ struct TempPaths {
   }
 };
 
-std::uint64_t flow_start_of(const storage::ObjectStore& objects, const storage::CheckpointRef& c) {
-  storage::Counters counters;
-  storage::read_checkpoint(objects, c.address, &counters);
-  const auto it = counters.find(kFlowStartCounter);
-  if (it == counters.end())
-    throw std::runtime_error("checkpoint " + c.address + " lacks the " + kFlowStartCounter +
-                             " counter");
-  return it->second;
-}
-
 }  // namespace
 
 ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
@@ -93,7 +82,11 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
     throw std::runtime_error("run " + run.id() + " has no stored checkpoint to replay from");
   std::sort(stored.begin(), stored.end(),
             [](const auto& a, const auto& b) { return a.step < b.step; });
-  const std::uint64_t flow_start = flow_start_of(store.objects(), stored.front());
+  const std::optional<std::uint64_t> recorded_start = storage::recorded_flow_start(store, status);
+  if (!recorded_start)
+    throw std::runtime_error("run " + run.id() + " does not say where its flow started " +
+                             "(a fork whose parent is not in this store)");
+  const std::uint64_t flow_start = *recorded_start;
 
   if (!(request.from_time >= 0.0) || !(request.to_time > request.from_time))
     throw std::invalid_argument("replay window " + time_text(request.from_time) + " to " +
@@ -167,12 +160,9 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   snapshot_options.compress = m.output.snapshot_compress;
   if (request.snapshots) fs::create_directories(temp_snapshots);
 
-  storage::Counters counters;
-  const core::State initial = storage::read_checkpoint(store.objects(), start->address, &counters);
-  if (const std::string d = core::to_hex(core::state_digest(initial)); d != start->digest)
-    throw std::runtime_error("checkpoint " + start->address + " has digest " + d +
-                             " but the event log recorded " + start->digest);
-  core::Simulation sim(initial, simulation_params(m, /*tilted=*/true));
+  core::Simulation sim(
+      storage::read_verified_checkpoint(store.objects(), start->address, start->digest).state,
+      simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
          time_text(static_cast<double>(start->step - flow_start) * dt) + ", sampling every " +
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
@@ -182,13 +172,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   auto sample = [&](std::uint64_t step) {
     const core::State st = sim.state();
     const double t = lattice.time_at(step);
-    experiments::TimedProfile p;
-    p.step = step;
-    p.time = t;
-    p.profile = experiments::compute_profile(st.particles, st.box, meta.grid);
-    p.segregation = normalizer.apply(
-        experiments::segregation(st.particles, experiments::flow_height(p.profile)));
-    writer.append_profile(p);
+    writer.append_profile(experiments::profile_sample(st, meta.grid, normalizer, step, t));
     writer.append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
     ++r.profile_samples;
     ++r.energy_samples;
@@ -210,13 +194,13 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
     return lattice.next_after(std::max(now + 1, r.from_step) - 1);
   };
 
-  std::uint64_t now = start->step;
-  if (on_lattice(now)) sample(now);
-  while (now < r.to_step) {
-    const std::uint64_t target =
-        std::min({next_sample(now), next_recorded(now), r.to_step, now + kProgressChunk});
-    sim.advance(target - now);
-    now = target;
+  if (on_lattice(start->step)) sample(start->step);
+  SteppingPlan plan;
+  plan.end = r.to_step;
+  plan.next_due = [&](std::uint64_t now) {
+    return std::min(next_sample(now), next_recorded(now));
+  };
+  plan.at_step = [&](std::uint64_t, std::uint64_t now) {
     if (callbacks.progress)
       callbacks.progress(
           {"replaying", now, start->step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
@@ -229,7 +213,8 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
       ++r.verified_digests;
     }
     if (on_lattice(now)) sample(now);
-  }
+  };
+  step_through(sim, plan);
 
   writer.finalize();
   fs::rename(temp_file, final_file);

@@ -4,9 +4,6 @@
 #include <exception>
 #include <vector>
 
-#include "core/digest.hpp"
-#include "storage/checkpoint.hpp"
-
 #include "provenance/canonical.hpp"
 #include "storage/errors.hpp"
 #include "storage/profiles_integrity.hpp"
@@ -23,7 +20,7 @@ void require_genuine(const storage::RunStatus& status, const std::string& id) {
                                     ", not to the run id (the log was altered)");
 }
 
-storage::CheckpointRef intact_checkpoint(const storage::RunStore& store,
+IntactCheckpoint intact_checkpoint(const storage::RunStore& store,
                                          const storage::RunStatus& status,
                                          const std::function<void(const std::string&)>& notice) {
   std::vector<storage::CheckpointRef> refs = status.checkpoints;
@@ -32,12 +29,7 @@ storage::CheckpointRef intact_checkpoint(const storage::RunStore& store,
   std::exception_ptr first_error;
   for (const auto& ref : refs) {
     try {
-      const core::State state = storage::read_checkpoint(store.objects(), ref.address);
-      const std::string digest = core::to_hex(core::state_digest(state));
-      if (digest != ref.digest)
-        throw storage::CorruptDataError("checkpoint " + ref.address + " has digest " + digest +
-                                        " but the event log recorded " + ref.digest);
-      return ref;
+      return {ref, storage::read_verified_checkpoint(store.objects(), ref.address, ref.digest)};
     } catch (const storage::CorruptDataError& e) {
       if (!first_error) first_error = std::current_exception();
       if (notice)

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "storage/checkpoint.hpp"
 #include "storage/run_store.hpp"
 
 namespace chute::provenance {
@@ -20,11 +21,16 @@ std::optional<std::string> run_damage(const storage::RunStore& store, const std:
 // its manifest does not hash to its id.
 void require_genuine(const storage::RunStatus& status, const std::string& id);
 
+struct IntactCheckpoint {
+  storage::CheckpointRef ref;
+  storage::Checkpoint checkpoint;  // read and verified against ref.digest
+};
+
 // The checkpoint a resume starts from: the latest whose object reads back intact and holds
 // the recorded digest. An unreadable later one is reported through `notice` and skipped
 // (and rewritten when the run passes its step again). Throws the latest checkpoint's error
 // if none is intact.
-storage::CheckpointRef intact_checkpoint(const storage::RunStore& store,
+IntactCheckpoint intact_checkpoint(const storage::RunStore& store,
                                          const storage::RunStatus& status,
                                          const std::function<void(const std::string&)>& notice);
 

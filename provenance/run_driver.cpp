@@ -10,11 +10,9 @@
 
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
-#include "experiments/chute_pile.hpp"
 #include "experiments/observables_energy.hpp"
-#include "experiments/observables_segregation.hpp"
+#include "experiments/observables_sample.hpp"
 #include "experiments/observables_summary.hpp"
-#include "experiments/profiles.hpp"
 #include "experiments/rdf.hpp"
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
@@ -25,6 +23,8 @@
 #include "provenance/published_profiles.hpp"
 #include "provenance/run_check.hpp"
 #include "provenance/run_schedule.hpp"
+#include "provenance/run_stepping.hpp"
+#include "provenance/start_sources.hpp"
 #include "provenance/state_guard.hpp"
 #include "provenance/stop_request.hpp"
 #include "storage/checkpoint.hpp"
@@ -35,8 +35,6 @@
 namespace chute::provenance {
 
 namespace {
-
-constexpr const char* kFlowStartCounter = "flow_start_step";
 
 storage::ProfilesMeta profiles_meta(const Manifest& m, const storage::ActiveRun& run,
                                     const core::Box& box, std::uint64_t flow_start_step) {
@@ -86,14 +84,14 @@ class Execution {
       return execute_unguarded();
     } catch (const StopRequested&) {
       // Stopped while settling: no checkpoint yet, so a resume starts over (same bits).
-      return record_stop(sim_ ? sim_->step_count() : 0);
+      return record_stop(current_step());
     } catch (const storage::CorruptDataError&) {
       throw;
     } catch (const storage::NotFoundError&) {
       throw;
     } catch (const std::exception& e) {
       try {
-        run_.append(storage::Failed{e.what(), sim_ ? sim_->step_count() : 0});
+        run_.append(storage::Failed{e.what(), current_step()});
       } catch (const std::exception&) {
       }
       throw;
@@ -111,7 +109,9 @@ class Execution {
       return {run_.id(), status.finished_at->step, status.finished_at->digest, true};
     }
     if (status.latest_checkpoint) {
-      restore(intact_checkpoint(store_, status, [&](const std::string& t) { notice(t); }));
+      const IntactCheckpoint latest =
+          intact_checkpoint(store_, status, [&](const std::string& t) { notice(t); });
+      restore(latest.ref, latest.checkpoint);
     } else if (fork_) {
       start_from_fork();
     } else if (starts_from_lammps_data(m_)) {
@@ -122,6 +122,9 @@ class Execution {
     flow();
     return result_;
   }
+
+  // The step reached so far (while settling, the pile is not sim_ yet).
+  std::uint64_t current_step() const { return sim_ ? sim_->step_count() : settling_step_; }
 
   void notice(const std::string& text) {
     if (options_.notice) options_.notice(text);
@@ -146,61 +149,58 @@ class Execution {
   void start_from_fork() {
     const ForkOrigin& f = *fork_;
     if (!run_.status().fork) run_.append(forked_event(f, fork_note_));
-    storage::Counters counters;
-    const core::State state =
-        storage::read_checkpoint(store_.objects(), f.parent_checkpoint, &counters);
-    if (state.step != f.parent_step || counters.find(kFlowStartCounter) == counters.end())
-      throw std::runtime_error("fork start " + f.parent_checkpoint +
-                               " is not a flowing checkpoint at step " +
+    const storage::Checkpoint start = storage::read_checkpoint(store_.objects(), f.parent_checkpoint);
+    if (start.state.step != f.parent_step)
+      throw std::runtime_error("fork start " + f.parent_checkpoint + " is a checkpoint at step " +
+                               std::to_string(start.state.step) + ", not at step " +
                                std::to_string(f.parent_step));
-    const std::string digest = core::to_hex(core::state_digest(state));
+    const std::string digest = core::to_hex(core::state_digest(start.state));
     verify_fork_start(store_, f, digest);
+    record_flow_start(start.flow_start_step);
     const storage::ProfilesMeta meta =
-        profiles_meta(m_, run_, state.box, counters.at(kFlowStartCounter));
+        profiles_meta(m_, run_, start.state.box, start.flow_start_step);
     seed_fork_profiles(store_, f, run_.profiles_path(), meta);
     run_.append(storage::Checkpointed{f.parent_step, digest, f.parent_checkpoint,
                                       storage::file_sha256(run_.profiles_path())});
     notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
            std::to_string(f.parent_step));
-    restore(*run_.status().latest_checkpoint);
+    restore(*run_.status().latest_checkpoint, start);
     last_digest_ = digest;
     report_digest(f.parent_step, digest);
   }
 
+  // The FlowStarted record, once (a start killed before its first checkpoint repeats it).
+  void record_flow_start(std::uint64_t step) {
+    const auto recorded = run_.status().flow_start_step;
+    if (recorded && *recorded != step)
+      throw storage::CorruptDataError("run " + run_.id() + " recorded its flow start at step " +
+                                      std::to_string(*recorded) + ", but it starts at step " +
+                                      std::to_string(step));
+    if (!recorded) run_.append(storage::FlowStarted{step});
+  }
+
   void build_and_settle() {
-    experiments::Pile pile = experiments::build_pile(pile_spec(m_));
-    const std::uint64_t mobile = pile.blocks.fine + pile.blocks.coarse;
-    notice("pile: " + std::to_string(pile.state.particles.size()) + " particles (" +
-           std::to_string(pile.base_count) + " base, " + std::to_string(pile.blocks.fine) +
-           " fine, " + std::to_string(pile.blocks.coarse) + " coarse), f_c = " +
-           std::to_string(experiments::coarse_mass_fraction(pile.blocks, m_.particles.alpha)));
-    sim_.emplace(pile.state, simulation_params(m_, /*tilted=*/false));
-    sim_->evaluate_forces();
-    const auto settle_end =
-        static_cast<std::uint64_t>(std::llround(m_.run.settle_max_time / m_.run.dt));
-    const auto report =
-        experiments::settle(*sim_, settle_spec(m_), mobile, [&](std::uint64_t s, double ke) {
-          guard_state(*sim_);
-          progress("settling", s, 0, settle_end, ke);
-          if (stop_signal() != 0) throw StopRequested{};
-        });
-    notice("settled after " + std::to_string(report.steps) + " steps" +
-           (report.converged ? "" : " (kinetic energy still above threshold at settle_max_time)"));
-    // Tilting is a change of gravity only; the forces of the last settling step stay the
-    // state's forces, exactly as in a checkpoint taken here.
-    sim_->set_params(simulation_params(m_, /*tilted=*/true));
+    StartCallbacks callbacks;
+    callbacks.notice = [&](const std::string& t) { notice(t); };
+    callbacks.settling = [&](const core::Simulation& sim, std::uint64_t step,
+                             std::uint64_t max_steps, double ke) {
+      settling_step_ = step;
+      guard_state(sim);
+      if (options_.progress)
+        options_.progress({"settling", step, 0, max_steps, sim.particles().size(), ke});
+      if (stop_signal() != 0) throw StopRequested{};
+    };
+    sim_.emplace(settled_pile(m_, callbacks));
     begin_flow();
   }
 
-  // A data file is taken as a settled (or flowing) start: no settling stage. Its forces
-  // are evaluated once under tilted gravity, as LAMMPS's setup does before the first step.
+  // A data file is taken as a settled (or flowing) start: no settling stage.
   void start_from_lammps_data() {
     core::State state = lammps_start_state(store_.objects(), m_);
     notice("start: " + std::to_string(state.particles.size()) + " particles from " +
            m_.initial.lammps_data + " (sha256 " + m_.initial.lammps_data_sha256 +
            "), settling skipped");
-    sim_.emplace(std::move(state), simulation_params(m_, /*tilted=*/true));
-    sim_->evaluate_forces();
+    sim_.emplace(data_file_start(std::move(state), m_));
     begin_flow();
   }
 
@@ -208,6 +208,7 @@ class Execution {
   // checkpoint (the start every resume, reproduce and fork can rely on).
   void begin_flow() {
     guard_state(*sim_);
+    record_flow_start(sim_->step_count());
     schedule_.emplace(m_, sim_->step_count());
     const auto path = run_.profiles_path();
     writer_.emplace(path, storage::ProfilesWriter::create(
@@ -217,19 +218,16 @@ class Execution {
     checkpoint(sim_->step_count());
   }
 
-  void restore(const storage::CheckpointRef& ref) {
-    storage::Counters counters;
-    core::State state = storage::read_checkpoint(store_.objects(), ref.address, &counters);
-    const auto it = counters.find(kFlowStartCounter);
-    if (it == counters.end())
-      throw std::runtime_error("checkpoint " + ref.address + " lacks the " + kFlowStartCounter +
-                               " counter");
-    const std::string digest = core::to_hex(core::state_digest(state));
-    if (digest != ref.digest)
-      throw std::runtime_error("checkpoint " + ref.address + " has digest " + digest +
-                               " but the event log recorded " + ref.digest);
-    sim_.emplace(state, simulation_params(m_, /*tilted=*/true));
-    schedule_.emplace(m_, it->second);
+  // Continues from stored checkpoint `ref`, already read and verified as `start`.
+  void restore(const storage::CheckpointRef& ref, const storage::Checkpoint& start) {
+    const auto logged = run_.status().flow_start_step;
+    if (logged && *logged != start.flow_start_step)
+      throw storage::CorruptDataError("checkpoint " + ref.address + " counts its flow from step " +
+                                      std::to_string(start.flow_start_step) + " but run " +
+                                      run_.id() + " recorded its flow start at step " +
+                                      std::to_string(*logged));
+    sim_.emplace(start.state, simulation_params(m_, /*tilted=*/true));
+    schedule_.emplace(m_, start.flow_start_step);
     invocation_start_ = ref.step;
     try {
       writer_.emplace(resume_profiles(run_.profiles_path(), ref, run_.status()));
@@ -262,14 +260,11 @@ class Execution {
     const storage::CheckpointRef first =
         *std::min_element(status.checkpoints.begin(), status.checkpoints.end(),
                           [](const auto& a, const auto& b) { return a.step < b.step; });
-    storage::Counters counters;
-    core::State state = storage::read_checkpoint(store_.objects(), first.address, &counters);
-    if (core::to_hex(core::state_digest(state)) != first.digest)
-      throw std::runtime_error("checkpoint " + first.address +
-                               " does not hold the state the log recorded");
-    const std::uint64_t flow_start = counters.at(kFlowStartCounter);
-    const storage::ProfilesMeta meta = profiles_meta(m_, run_, state.box, flow_start);
-    sim_.emplace(std::move(state), simulation_params(m_, /*tilted=*/true));
+    storage::Checkpoint start =
+        storage::read_verified_checkpoint(store_.objects(), first.address, first.digest);
+    const std::uint64_t flow_start = start.flow_start_step;
+    const storage::ProfilesMeta meta = profiles_meta(m_, run_, start.state.box, flow_start);
+    sim_.emplace(std::move(start.state), simulation_params(m_, /*tilted=*/true));
     schedule_.emplace(m_, flow_start);
     normalizer_ = {};
     if (fork_) {
@@ -311,13 +306,13 @@ class Execution {
       stop = std::min(stop,
                       std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
-    constexpr std::uint64_t kProgressChunk = 500;
-    while (sim_->step_count() < stop && !stop_requested_ && stop_signal() == 0) {
-      const std::uint64_t now = sim_->step_count();
-      const std::uint64_t digest_step = next_digest_step(now, stop);
-      const std::uint64_t target =
-          std::min({sch.next_event(now, stop), stop, now + kProgressChunk, digest_step});
-      sim_->advance(target - now);
+    SteppingPlan plan;
+    plan.end = stop;
+    plan.next_due = [&](std::uint64_t now) {
+      return std::min(sch.next_event(now, stop), next_digest_step(now, stop));
+    };
+    plan.stop = [&] { return stop_requested_ || stop_signal() != 0; };
+    plan.at_step = [&](std::uint64_t now, std::uint64_t target) {
       guard_state(*sim_);
       progress("flowing", target, begin, stop, -1.0);
       bool digested = false;
@@ -328,9 +323,10 @@ class Execution {
           digested = true;
         }
       }
-      if (target == digest_step && !digested)
+      if (target == next_digest_step(now, stop) && !digested)
         report_digest(target, core::to_hex(core::state_digest(sim_->state())));
-    }
+    };
+    step_through(*sim_, plan);
     const std::uint64_t step = sim_->step_count();
     if (step == sch.end_step) {
       finish();
@@ -363,15 +359,9 @@ class Execution {
     if (!profile && !energy && !snapshot) return;
     const core::State st = sim_->state();
     // Each sample is labelled with the nominal time of its series (run_schedule.hpp).
-    if (profile) {
-      experiments::TimedProfile sample;
-      sample.step = step;
-      sample.time = sch.profiles.time_at(step);
-      sample.profile = experiments::compute_profile(st.particles, st.box, writer_->meta().grid);
-      const double h = experiments::flow_height(sample.profile);
-      sample.segregation = normalizer_.apply(experiments::segregation(st.particles, h));
-      writer_->append_profile(sample);
-    }
+    if (profile)
+      writer_->append_profile(experiments::profile_sample(st, writer_->meta().grid, normalizer_,
+                                                          step, sch.profiles.time_at(step)));
     if (energy)
       writer_->append_kinetic_energy(
           experiments::kinetic_energy(st.particles, step, sch.kinetic_energy.time_at(step)));
@@ -400,9 +390,9 @@ class Execution {
       last_digest_ = digest;
       return;
     }
-    const storage::Counters counters{{kFlowStartCounter, schedule_->flow_start_step}};
     const std::string profiles_sha256 = writer_->publish();
-    const std::string address = storage::write_checkpoint(store_.objects(), st, counters);
+    const std::string address =
+        storage::write_checkpoint(store_.objects(), {st, schedule_->flow_start_step});
     run_.append(storage::Advanced{last_checkpoint_step_, step, digest,
                                   static_cast<std::uint32_t>(sim_->ranks()),
                                   static_cast<std::uint32_t>(omp_get_max_threads())});
@@ -462,6 +452,7 @@ class Execution {
   std::uint64_t last_checkpoint_step_ = 0;
   std::string last_digest_;
   std::uint64_t invocation_start_ = 0;  // the step this invocation resumed from
+  std::uint64_t settling_step_ = 0;     // the last settling check's step
   // While recomputing profiles: checkpoints up to this step are verified, not recorded.
   std::optional<std::uint64_t> verify_through_;
   std::map<std::uint64_t, std::string> recorded_;

@@ -8,6 +8,7 @@
 
 #include "provenance/keys.hpp"
 #include "provenance/manifest.hpp"
+#include "storage/lammps_data.hpp"
 
 namespace chute::provenance {
 namespace {
@@ -19,30 +20,21 @@ std::string sci(double v) {
   return buf;
 }
 
-// The integers of a type list that already passed its key's syntax check ("1, 3").
-std::vector<long> types_in(const std::string& list) {
-  std::vector<long> out;
-  for (std::size_t i = 0; i < list.size();) {
-    const std::size_t comma = std::min(list.find(',', i), list.size());
-    out.push_back(std::stol(list.substr(i, comma - i)));
-    i = comma + 1;
-  }
-  return out;
-}
-
 // The [initial] type map: every type is fine or coarse, never both; frozen ones are one of
 // the two (a frozen type with no species would leave its particles undefined).
 void validate_type_map(const Manifest& m, const std::string& source_name) {
-  const auto fine = types_in(m.initial.fine_types), coarse = types_in(m.initial.coarse_types);
-  auto has = [](const std::vector<long>& v, long t) {
+  // The lists passed their keys' syntax check, the same parser's (keys.cpp).
+  const auto fine = storage::parse_type_list(m.initial.fine_types);
+  const auto coarse = storage::parse_type_list(m.initial.coarse_types);
+  auto has = [](const std::vector<int>& v, int t) {
     return std::find(v.begin(), v.end(), t) != v.end();
   };
-  for (long t : fine)
+  for (int t : fine)
     if (has(coarse, t))
       throw ManifestError(source_name +
                           ": initial.fine_types and initial.coarse_types both list type " +
                           std::to_string(t));
-  for (long t : types_in(m.initial.frozen_types))
+  for (int t : storage::parse_type_list(m.initial.frozen_types))
     if (!has(fine, t) && !has(coarse, t))
       throw ManifestError(source_name + ": initial.frozen_types lists type " + std::to_string(t) +
                           ", which is in neither initial.fine_types nor initial.coarse_types");

@@ -1,5 +1,5 @@
-# Checkpoint: the complete canonical core::State of a run at one step, plus the output
-# counters a resumed run needs to continue its files exactly where it stopped.
+# Checkpoint: the complete canonical core::State of a run at one step, plus the step its
+# flow began at, from which a resumed run counts its output times.
 #
 # Compatibility rules (read before editing):
 #   * Field ordinals (@N) are never reused or renumbered, and a field's type never changes.
@@ -30,7 +30,7 @@ struct Checkpoint {
   particles @4 :Particles;
   pairHistory @5 :PairHistory;
   wallHistory @6 :WallHistory;
-  counters @7 :List(Counter); # sorted by name, names unique
+  counters @7 :List(Counter); # format 1: exactly one entry, "flow_start_step" (see below)
 }
 
 # One entry per particle in every list, in increasing id order.
@@ -62,7 +62,11 @@ struct WallHistory {
   displacement @1 :List(Float64);     # 3W
 }
 
-# Output bookkeeping (e.g. the index of the next profile sample), keyed by name.
+# The flow start step (storage::Checkpoint::flow_start_step) is stored as the single
+# Counter named "flow_start_step", as every version has written it, rather than as a field
+# of its own: a new field would change the bytes, and so the object address, of every
+# checkpoint from now on, and a run continued or reproduced by a newer build would no longer
+# share objects with the same states stored by an older one. Decoders refuse other names.
 struct Counter {
   name @0 :Text;
   value @1 :UInt64;

@@ -5,12 +5,14 @@
 #include <kj/exception.h>
 
 #include <algorithm>
+#include <map>
 #include <cstring>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include "core/digest.hpp"
 #include "storage/checkpoint.capnp.h"
 #include "storage/errors.hpp"
 
@@ -18,6 +20,13 @@ namespace chute::storage {
 namespace {
 
 constexpr std::uint32_t kFormatVersion = 1;
+
+// Format 1 stores the flow start as the single entry of the counters list under this name
+// (checkpoint.capnp). It stays a list entry, not a field of its own, so that the bytes, and
+// hence the object address, of every checkpoint are what earlier versions wrote for the
+// same state: a run continued or reproduced by this build shares their objects. Only this
+// file knows the name.
+constexpr std::string_view kFlowStartName = "flow_start_step";
 constexpr std::size_t kWordBytes = sizeof(capnp::word);
 // A list pointer holds a 29-bit element count.
 constexpr std::size_t kMaxListElements = (std::size_t{1} << 29) - 1;
@@ -34,7 +43,7 @@ std::size_t list_words(std::size_t elements, std::size_t element_bytes) {
 // Exact size of the single segment the encoder builds, so the builder can write straight
 // into the output buffer (no second segment, no copy). If this ever disagrees with what
 // capnp allocates, encode_checkpoint notices and takes the slower copying path.
-std::size_t message_words(const core::State& s, const Counters& counters) {
+std::size_t message_words(const core::State& s) {
   const std::size_t n = s.particles.size();
   const std::size_t p = s.pair_history.size();
   const std::size_t w = s.wall_history.size();
@@ -44,8 +53,7 @@ std::size_t message_words(const core::State& s, const Counters& counters) {
   words += list_words(3 * n, 8) * 5 + 2 * list_words(n, 4);
   words += struct_words<schema::PairHistory>() + 2 * list_words(p, 8) + list_words(3 * p, 8);
   words += struct_words<schema::WallHistory>() + list_words(w, 8) + list_words(3 * w, 8);
-  words += 1 + counters.size() * struct_words<schema::Counter>();
-  for (const auto& [name, value] : counters) words += list_words(name.size() + 1, 1);
+  words += 1 + struct_words<schema::Counter>() + list_words(kFlowStartName.size() + 1, 1);
   return words;
 }
 
@@ -117,7 +125,7 @@ void fill_vec3(List list, const std::vector<core::Vec3>& values) {
   }
 }
 
-void build(schema::Checkpoint::Builder root, const core::State& s, const Counters& counters) {
+void build(schema::Checkpoint::Builder root, const core::State& s, std::uint64_t flow_start) {
   const auto& pa = s.particles;
   const std::size_t n = pa.size();
   root.setFormatVersion(kFormatVersion);
@@ -170,13 +178,9 @@ void build(schema::Checkpoint::Builder root, const core::State& s, const Counter
     wall_disp.set(3 * k + 2, d.z());
   }
 
-  auto list = root.initCounters(static_cast<unsigned>(counters.size()));
-  unsigned i = 0;
-  for (const auto& [name, value] : counters) {
-    list[i].setName(kj::StringPtr(name.c_str(), name.size()));
-    list[i].setValue(value);
-    ++i;
-  }
+  auto list = root.initCounters(1);
+  list[0].setName(kj::StringPtr(kFlowStartName.data(), kFlowStartName.size()));
+  list[0].setValue(flow_start);
 }
 
 // Builds the message directly in caller-owned, zeroed memory. (capnp's MallocMessageBuilder
@@ -239,7 +243,7 @@ class Decoder {
       out[k] = core::Vec3(list[3 * k], list[3 * k + 1], list[3 * k + 2]);
   }
 
-  core::State decode(schema::Checkpoint::Reader root, Counters* counters) const {
+  Checkpoint decode(schema::Checkpoint::Reader root) const {
     if (root.getFormatVersion() != kFormatVersion) {
       fail("unsupported checkpoint format version " + std::to_string(root.getFormatVersion()) +
            " (this build reads version " + std::to_string(kFormatVersion) + ")");
@@ -322,20 +326,21 @@ class Decoder {
       }
     }
 
-    Counters decoded;
-    std::string previous;
-    bool first = true;
+    // Every checkpoint any version wrote has exactly one counter: the flow start.
+    std::map<std::string, std::uint64_t> counters;
     for (auto c : root.getCounters()) {
       auto stored_name = c.getName();
       std::string name(stored_name.begin(), stored_name.size());
-      if (!first && name <= previous)
-        fail("counter names not strictly increasing at '" + name + "'");
-      decoded.emplace(name, c.getValue());
-      previous = std::move(name);
-      first = false;
+      if (name != kFlowStartName) fail("unknown counter '" + name + "'");
+      if (!counters.emplace(name, c.getValue()).second)
+        fail("counter '" + name + "' appears twice");
     }
-    if (counters != nullptr) *counters = std::move(decoded);
-    return s;
+    if (counters.empty()) fail("no flow start step (counter '" + std::string(kFlowStartName) + "')");
+    const std::uint64_t flow_start = counters.begin()->second;
+    if (flow_start > s.step)
+      fail("flow start step " + std::to_string(flow_start) + " is after the state's step " +
+           std::to_string(s.step));
+    return {std::move(s), flow_start};
   }
 
  private:
@@ -344,14 +349,19 @@ class Decoder {
 
 }  // namespace
 
-ByteBuffer encode_checkpoint(const core::State& state, const Counters& counters) {
+ByteBuffer encode_checkpoint(const Checkpoint& checkpoint) {
+  const core::State& state = checkpoint.state;
+  if (checkpoint.flow_start_step > state.step)
+    throw std::invalid_argument("encode_checkpoint: flow start step " +
+                                std::to_string(checkpoint.flow_start_step) +
+                                " is after the state's step " + std::to_string(state.step));
   require_consistent(state);
   require_canonical(state);
   require_list_size(3 * state.particles.size(), "particle vectors");
   require_list_size(3 * state.pair_history.size(), "pair histories");
   require_list_size(3 * state.wall_history.size(), "wall histories");
 
-  const std::size_t words = message_words(state, counters);
+  const std::size_t words = message_words(state);
   if (words > std::numeric_limits<std::uint32_t>::max()) {
     throw std::invalid_argument("encode_checkpoint: state too large for one message segment");
   }
@@ -364,7 +374,7 @@ ByteBuffer encode_checkpoint(const core::State& state, const Counters& counters)
     throw std::logic_error("encode_checkpoint: buffer not word-aligned");
   }
   InPlaceBuilder message(kj::arrayPtr(segment, words));
-  build(message.initRoot<schema::Checkpoint>(), state, counters);
+  build(message.initRoot<schema::Checkpoint>(), state, checkpoint.flow_start_step);
 
   auto segments = message.getSegmentsForOutput();
   if (segments.size() == 1 && segments[0].begin() == segment && segments[0].size() == words) {
@@ -379,7 +389,7 @@ ByteBuffer encode_checkpoint(const core::State& state, const Counters& counters)
   return copy;
 }
 
-core::State decode_checkpoint(std::string_view bytes, Counters* counters, std::string_view source) {
+Checkpoint decode_checkpoint(std::string_view bytes, std::string_view source) {
   Decoder decoder(source);
   if (bytes.size() < kWordBytes || bytes.size() % kWordBytes != 0) {
     decoder.fail("message of " + std::to_string(bytes.size()) +
@@ -405,21 +415,29 @@ core::State decode_checkpoint(std::string_view bytes, Counters* counters, std::s
     if (reader.getEnd() != words + word_count) {
       decoder.fail("unexpected bytes after the end of the message");
     }
-    return decoder.decode(reader.getRoot<schema::Checkpoint>(), counters);
+    return decoder.decode(reader.getRoot<schema::Checkpoint>());
   } catch (const kj::Exception& e) {
     decoder.fail("malformed Cap'n Proto message: " + std::string(e.getDescription().cStr()));
   }
 }
 
-std::string write_checkpoint(ObjectStore& store, const core::State& state,
-                             const Counters& counters) {
-  return store.put(encode_checkpoint(state, counters));
+std::string write_checkpoint(ObjectStore& store, const Checkpoint& checkpoint) {
+  return store.put(encode_checkpoint(checkpoint));
 }
 
-core::State read_checkpoint(const ObjectStore& store, std::string_view address,
-                            Counters* counters) {
+Checkpoint read_checkpoint(const ObjectStore& store, std::string_view address) {
   const ByteBuffer bytes = store.get(address, "checkpoint");
-  return decode_checkpoint(bytes, counters, "checkpoint " + store.path_of(address).string());
+  return decode_checkpoint(bytes, "checkpoint " + store.path_of(address).string());
+}
+
+Checkpoint read_verified_checkpoint(const ObjectStore& store, std::string_view address,
+                                    std::string_view recorded_digest) {
+  Checkpoint c = read_checkpoint(store, address);
+  const std::string digest = core::to_hex(core::state_digest(c.state));
+  if (digest != recorded_digest)
+    throw CorruptDataError("checkpoint " + std::string(address) + " has digest " + digest +
+                           " but the event log recorded " + std::string(recorded_digest));
+  return c;
 }
 
 }  // namespace chute::storage

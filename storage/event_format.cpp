@@ -114,6 +114,7 @@ std::string format_event(const Event& event) {
           [](const Stopped& e) {
             return "step " + std::to_string(e.step) + "  reason " + quoted(e.reason);
           },
+          [](const FlowStarted& e) { return "step " + std::to_string(e.step); },
       },
       event.body);
   // Appended piecewise: GCC 12 gives a false -Wrestrict for "literal" + std::string&&.

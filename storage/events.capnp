@@ -27,6 +27,7 @@ struct Event {
     forked @8 :Forked;
     sliced @9 :Sliced;
     stopped @10 :Stopped;
+    flowStarted @11 :FlowStarted;
   }
 }
 
@@ -95,6 +96,14 @@ struct Sliced {
   toStep @1 :UInt64;
   outputFile @2 :Text;
   sha256 @3 :Text;            # SHA-256 of outputFile; "" in older logs
+}
+
+# The flow began at step: the pile settled and was tilted, or a data file's start was taken,
+# or (a fork) the parent's flow began there. Every flow time of the run is counted from it:
+# t = (step - this step) * dt. Written before the run's first checkpoint. Logs written before
+# this record existed lack it; storage/flow_start.hpp reads their flow start another way.
+struct FlowStarted {
+  step @0 :UInt64;
 }
 
 # The run stopped on request (a signal: Ctrl-C, a scheduler's time limit, a shutdown) at

@@ -86,6 +86,7 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setReason(ptr(r.reason));
                    b.setStep(r.step);
                  },
+                 [&](const FlowStarted& r) { e.initFlowStarted().setStep(r.step); },
              },
              event.body);
 }
@@ -133,6 +134,8 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
       auto r = e.getStopped();
       return Stopped{text(r.getReason()), r.getStep()};
     }
+    case W::FLOW_STARTED:
+      return FlowStarted{e.getFlowStarted().getStep()};
   }
   throw CorruptDataError(std::string(source) + ": unknown record kind " +
                          std::to_string(static_cast<unsigned>(e.which())) +
@@ -152,6 +155,7 @@ std::string_view event_kind(const EventBody& body) {
                         [](const Forked&) { return std::string_view("forked"); },
                         [](const Sliced&) { return std::string_view("sliced"); },
                         [](const Stopped&) { return std::string_view("stopped"); },
+                        [](const FlowStarted&) { return std::string_view("flow-started"); },
                     },
                     body);
 }

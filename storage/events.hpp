@@ -88,8 +88,14 @@ struct Stopped {
   bool operator==(const Stopped&) const = default;
 };
 
+// The flow began at step (flow time 0); see events.capnp.
+struct FlowStarted {
+  std::uint64_t step = 0;
+  bool operator==(const FlowStarted&) const = default;
+};
+
 using EventBody = std::variant<RunCreated, Advanced, Checkpointed, ProfilesWritten, Finished,
-                               Failed, Forked, Sliced, Stopped>;
+                               Failed, Forked, Sliced, Stopped, FlowStarted>;
 
 struct Event {
   std::uint64_t sequence = 0;     // position in the log, from 0

@@ -302,8 +302,7 @@ void publish(const std::filesystem::path& tmp, const std::filesystem::path& path
     UniqueFd fd = open_or_throw(tmp, O_RDONLY);
     fsync_or_throw(fd.get(), tmp);
   }
-  std::filesystem::rename(tmp, path);
-  fsync_directory(path.has_parent_path() ? path.parent_path() : std::filesystem::path("."));
+  rename_durably(tmp, path);
 }
 
 }  // namespace chute::storage::h5

@@ -106,6 +106,11 @@ void fsync_directory(const fs::path& dir) {
   fsync_or_throw(fd.get(), dir);
 }
 
+void rename_durably(const fs::path& from, const fs::path& to) {
+  fs::rename(from, to);
+  fsync_directory(to.has_parent_path() ? to.parent_path() : fs::path("."));
+}
+
 bool make_directory_durably(const fs::path& dir) {
   if (::mkdir(dir.c_str(), 0755) != 0) {
     if (errno == EEXIST && fs::is_directory(dir)) return false;

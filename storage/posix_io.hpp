@@ -56,6 +56,11 @@ void fdatasync_or_throw(int fd, const fs::path& file);
 // Makes a directory's entries (a created, renamed or removed file) durable.
 void fsync_directory(const fs::path& dir);
 
+// The publishing step of every write-aside-then-rename in the store: renames `from` (whose
+// contents the caller has made durable) over `to`, then syncs `to`'s directory, so after a
+// crash `to` is the old file or the new one, complete.
+void rename_durably(const fs::path& from, const fs::path& to);
+
 // Creates dir (not its parents) if it is missing, and makes its creation durable by
 // syncing the parent. Returns true if it was created.
 bool make_directory_durably(const fs::path& dir);

@@ -96,6 +96,16 @@ RunStatus fold(const std::vector<Event>& events) {
                      status.fork = e;
                    },
                    [&](const Sliced& e) { status.slices.push_back(e); },
+                   [&](const FlowStarted& e) {
+                     // Repeated by a start killed before its first checkpoint: same step.
+                     if (status.flow_start_step && *status.flow_start_step != e.step) {
+                       throw CorruptDataError("event log has flow-started records at steps " +
+                                              std::to_string(*status.flow_start_step) + " and " +
+                                              std::to_string(e.step) + " (#" + std::to_string(i) +
+                                              ")");
+                     }
+                     status.flow_start_step = e.step;
+                   },
                    [&](const Stopped& e) {
                      status.finished = false;
                      status.finished_at.reset();

@@ -45,6 +45,9 @@ struct RunStatus {
   // The latest stop on request (a signal), cleared like failure by later progress.
   std::optional<Stopped> stop;
   std::optional<Forked> fork;  // set if this run was forked from another
+  // The step the flow began at, from its FlowStarted record; older logs lack it
+  // (storage/flow_start.hpp reads theirs).
+  std::optional<std::uint64_t> flow_start_step;
   std::vector<ProfilesWritten> profiles;
   // The SHA-256 profiles.h5 must have now: the one published last (with a checkpoint, or
   // with the finished file), in log order. Empty if the log predates these records.

@@ -212,7 +212,7 @@ std::size_t check_store_after_kill(const fs::path& root, const StoredRun& ref) {
       REQUIRE(status.conflicting_steps.empty());
       for (const auto& c : status.checkpoints) {
         INFO("checkpoint at step " << c.step);
-        const core::State state = storage::read_checkpoint(store.objects(), c.address);
+        const core::State state = storage::read_checkpoint(store.objects(), c.address).state;
         REQUIRE(core::to_hex(core::state_digest(state)) == c.digest);
         REQUIRE(ref.status.digest_at(c.step) == c.digest);
       }
@@ -261,9 +261,9 @@ TEST_CASE(
     std::size_t opened = 0, closed = 0;
     for (std::size_t k = 0; k + 1 < ref.status.checkpoints.size(); ++k) {
       const auto a = touching_pairs(
-          storage::read_checkpoint(store.objects(), ref.status.checkpoints[k].address));
+          storage::read_checkpoint(store.objects(), ref.status.checkpoints[k].address).state);
       const auto b = touching_pairs(
-          storage::read_checkpoint(store.objects(), ref.status.checkpoints[k + 1].address));
+          storage::read_checkpoint(store.objects(), ref.status.checkpoints[k + 1].address).state);
       for (const auto& p : b) opened += a.count(p) == 0;
       for (const auto& p : a) closed += b.count(p) == 0;
     }
@@ -271,7 +271,7 @@ TEST_CASE(
     CHECK(opened > 20);
     CHECK(closed > 20);
     const core::State last =
-        storage::read_checkpoint(store.objects(), ref.status.latest_checkpoint->address);
+        storage::read_checkpoint(store.objects(), ref.status.latest_checkpoint->address).state;
     std::size_t fine = 0, coarse = 0;
     double vx = 0.0;
     for (std::size_t i = 0; i < last.particles.size(); ++i) {
@@ -825,12 +825,14 @@ TEST_CASE(
     }
     REQUIRE(kinds.size() == ref.events.size());
     REQUIRE(kinds.front() == "run-created");
+    REQUIRE(kinds[1] == "flow-started");
     REQUIRE(kinds[kinds.size() - 2] == "profiles-written");
     REQUIRE(kinds.back() == "finished");
-    for (std::size_t k = 1; k + 2 < kinds.size(); k += 2) {
+    for (std::size_t k = 2; k + 2 < kinds.size(); k += 2) {
       REQUIRE(kinds[k] == "advanced");
       REQUIRE(kinds[k + 1] == "checkpointed");
     }
+    REQUIRE_THAT(r.out, Contains("flow-started  step " + std::to_string(*ref.status.flow_start_step)));
     REQUIRE_THAT(r.out, Contains("finished  step " + std::to_string(ref.status.last_step) +
                                  "  digest " + ref.digest));
   }

@@ -29,6 +29,7 @@ std::vector<EventBody> every_kind() {
       Sliced{10000, 20000, "slice-10000-20000.dump"},
       Finished{40000, kDigestB},
       Stopped{"SIGTERM", 30000},
+      FlowStarted{20000},
   };
 }
 
@@ -230,6 +231,17 @@ TEST_CASE("a run is the fold of its events", "[storage][event_log]") {
   std::vector<Event> forked{Event{0, 0, RunCreated{"child0", "m"}},
                             Event{1, 0, Forked{"abcdef01", 100, kAddress, "x = 1", ""}}};
   REQUIRE(fold(forked).fork == Forked{"abcdef01", 100, kAddress, "x = 1", ""});
+
+  // The flow start: unset until recorded; a repeat of the same step (a start killed before
+  // its first checkpoint, done again) is harmless; another step is a damaged log.
+  std::vector<Event> flowing{Event{0, 0, RunCreated{"run0", "m"}}};
+  REQUIRE_FALSE(fold(flowing).flow_start_step);
+  flowing.push_back(Event{1, 0, FlowStarted{700}});
+  flowing.push_back(Event{2, 0, FlowStarted{700}});
+  REQUIRE(fold(flowing).flow_start_step == 700u);
+  flowing.push_back(Event{3, 0, FlowStarted{701}});
+  REQUIRE_THROWS_AS(fold(flowing), CorruptDataError);
+  REQUIRE_THROWS_WITH(fold(flowing), Catch::Contains("flow-started records at steps 700 and 701"));
 }
 
 TEST_CASE("fold refuses logs that do not describe a run", "[storage][event_log]") {
@@ -266,6 +278,7 @@ TEST_CASE("events format as one readable line each", "[storage][event_log]") {
           "#6" + prefix + "sliced  steps 10000 -> 20000  file \"slice-10000-20000.dump\"");
   REQUIRE(lines[7] == "#7" + prefix + "finished  step 40000  digest " + kDigestB);
   REQUIRE(lines[8] == "#8" + prefix + "stopped  step 30000  reason \"SIGTERM\"");
+  REQUIRE(lines[9] == "#9" + prefix + "flow-started  step 20000");
 }
 
 TEST_CASE("the SHA-256 of published files round-trips and folds into the status",

@@ -12,10 +12,9 @@
 #include "core/digest.hpp"
 #include "core/rng.hpp"
 #include "core/simulation.hpp"
-#include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/manifest.hpp"
-#include "provenance/manifest_adapters.hpp"
+#include "provenance/start_sources.hpp"
 #include "support/agitated_pile.hpp"
 
 using namespace chute;
@@ -48,11 +47,7 @@ std::string tiny_chute_digest() {
       "preset = \"tiny\"\n[particles]\nalpha = 4.0\nseed = 3\n[geometry]\nlength = 12.0\nwidth = "
       "10.0\n",
       "golden.toml");
-  experiments::Pile pile = experiments::build_pile(provenance::pile_spec(m));
-  core::Simulation sim(pile.state, provenance::simulation_params(m, /*tilted=*/false));
-  sim.evaluate_forces();
-  experiments::settle(sim, provenance::settle_spec(m), pile.blocks.fine + pile.blocks.coarse);
-  sim.set_params(provenance::simulation_params(m, /*tilted=*/true));
+  core::Simulation sim = provenance::settled_pile(m);  // the run's start source
   sim.advance(2000);
   return core::to_hex(core::state_digest(sim.state()));
 }

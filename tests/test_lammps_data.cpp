@@ -389,7 +389,7 @@ TEST_CASE("chute export-lammps RUN@STEP writes that checkpoint's particles", "[l
                           store + "' -o '" + (dir.path() / "out").string() + "' > /dev/null 2>&1";
   REQUIRE(std::system(cmd.c_str()) == 0);
   const core::State data = storage::read_lammps_data(dir.path() / "out" / "state.data", {});
-  const core::State saved = storage::read_checkpoint(rs.objects(), checkpoint.address);
+  const core::State saved = storage::read_checkpoint(rs.objects(), checkpoint.address).state;
   require_same_particles(saved.particles, data.particles);
   // The input carries the run's recorded model.
   CHECK_THAT(test::read_file(dir.path() / "out" / "in.chute"),

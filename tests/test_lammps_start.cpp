@@ -91,7 +91,7 @@ TEST_CASE("a run from a LAMMPS data file starts from its particles bit for bit",
   REQUIRE_FALSE(status.checkpoints.empty());
   CHECK(status.checkpoints.front().step == 0);
   const core::State first =
-      storage::read_checkpoint(store.objects(), status.checkpoints.front().address);
+      storage::read_checkpoint(store.objects(), status.checkpoints.front().address).state;
   const auto &a = written.particles, &b = first.particles;
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {

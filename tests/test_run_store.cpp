@@ -77,7 +77,7 @@ TEST_CASE("a run is created, written, reopened and read back", "[storage][run_st
     REQUIRE(run.id() == id);
     REQUIRE(run.directory() == dir.path() / "store" / "runs" / id);
     REQUIRE(run.profiles_path() == run.directory() / "profiles.h5");
-    address = write_checkpoint(store.objects(), state, {{"profile_samples", 2}});
+    address = write_checkpoint(store.objects(), {state, state.step - 2});
     run.append(Advanced{0, state.step, std::string(64, 'e')});
     run.append(Checkpointed{state.step, std::string(64, 'e'), address});
     REQUIRE(run.status().latest_checkpoint->address == address);
@@ -95,10 +95,9 @@ TEST_CASE("a run is created, written, reopened and read back", "[storage][run_st
   REQUIRE(status.manifest == manifest);
   REQUIRE(status.latest_checkpoint == CheckpointRef{state.step, address, std::string(64, 'e')});
   REQUIRE(store.read_events(id).events.size() == 3);
-  Counters counters;
-  const core::State restored = read_checkpoint(store.objects(), address, &counters);
-  REQUIRE(restored.particles.id == state.particles.id);
-  REQUIRE(counters.at("profile_samples") == 2);
+  const Checkpoint restored = read_checkpoint(store.objects(), address);
+  REQUIRE(restored.state.particles.id == state.particles.id);
+  REQUIRE(restored.flow_start_step == state.step - 2);
   REQUIRE(snapshot_tree(dir.path()) == before);
 
   // Creating it again is refused; resuming appends after the existing events.

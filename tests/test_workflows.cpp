@@ -122,7 +122,7 @@ void require_consistent_store(const fs::path& root) {
     for (const auto& c : status.checkpoints) {
       if (!store.objects().contains(c.address)) continue;  // not exported with an import
       REQUIRE(core::to_hex(core::state_digest(
-                  storage::read_checkpoint(store.objects(), c.address))) == c.digest);
+                  storage::read_checkpoint(store.objects(), c.address).state)) == c.digest);
     }
   }
 }
