@@ -38,7 +38,7 @@ struct OldRun {
 
 }  // namespace
 
-TEST_CASE("a run records its flow start before its first checkpoint; a fork its parent's",
+TEST_CASE("a run records its flow start before its first checkpoint, and a fork its parent's",
           "[provenance][flow_start][workflows]") {
   ScratchDir dir;
   RunStore store(dir.path() / "store");

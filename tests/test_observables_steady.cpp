@@ -57,7 +57,7 @@ TEST_CASE("a linear trend recovers slope, mean and relative change", "[observabl
   CHECK(std::isnan(two.change));
 }
 
-TEST_CASE("a steady window passes; a rising energy or a drifting H fails",
+TEST_CASE("a steady window passes, and a rising energy or a drifting H fails",
           "[observables][steady]") {
   const AveragingWindow window = AveragingWindow::from_time(200.0, 50.0, 1.5e-4);
   const SteadyOptions o;

@@ -7,7 +7,7 @@ using namespace chute;
 using Catch::Contains;
 using provenance::parse_run_reference;
 
-TEST_CASE("RUN and RUN@STEP parse; anything else is refused with the text named",
+TEST_CASE("RUN and RUN@STEP parse, and anything else is refused with the text named",
           "[provenance][run_reference]") {
   const auto plain = parse_run_reference("5ea1f0");
   CHECK(plain.run == "5ea1f0");

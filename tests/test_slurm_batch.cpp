@@ -133,7 +133,7 @@ TEST_CASE("requests Chute cannot honour are refused before anything is written",
   CHECK_FALSE(fs::exists(store.root()));
 }
 
-TEST_CASE("a point over several tasks runs as MPI ranks under srun; one task runs chute itself",
+TEST_CASE("a point over several tasks runs as MPI ranks under srun, and one task runs chute itself",
           "[slurm_batch]") {
   test::ScratchDir dir;
   const storage::RunStore store(dir.path() / "store");
