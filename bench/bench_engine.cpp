@@ -4,12 +4,15 @@
 //   bench_engine --alpha 2 --fc 0.5 --length 40 --width 40 --height 20 --tile 4x4
 //                [--settle T] [--flow N] [-o DIR] ...                build one first
 //   --phases: also print the seconds spent in each phase of the step (PHASES line)
+//   mpirun -np P bench_engine --data state.data --threads 1   the same over P ranks
 //
 // The model is the paper's (contact defaults, dt 5e-5, 22 degrees) unless overridden; it
 // must match the in.chute the state is run with in LAMMPS (bench/engine_vs_lammps.sh).
 // Every thread count starts from the same state, and the final digests are compared: the
 // trajectory must not depend on the thread count. Output lines starting with "RESULT" are
-// for scripts: `RESULT threads=1 particles=20482 steps=2000 seconds=8.1 rate=5.06e6`.
+// for scripts: `RESULT ranks=1 threads=1 particles=20482 steps=2000 seconds=8.1 rate=5.06e6`.
+// Under an MPI launcher rank 0 times the engine over all ranks (the others follow it, as
+// `chute` does), so the digests of every P and T can be compared too.
 #include <omp.h>
 
 #include <chrono>
@@ -25,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_ranks.hpp"
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
@@ -215,7 +219,7 @@ core::State build_start(const Options& o) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int lead(int argc, char** argv) {
   try {
     const Options o = parse(argc, argv);
     core::State start = o.data.empty() ? build_start(o) : storage::read_lammps_data(o.data, {});
@@ -252,9 +256,9 @@ int main(int argc, char** argv) {
       if (!first) first = d;
       const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / s;
       std::printf(
-          "RESULT threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
+          "RESULT ranks=%d threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
           "neighbor_builds=%llu candidates=%zu touching=%zu digest=%s%s\n",
-          t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
+          sim.ranks(), t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
           static_cast<unsigned long long>(sim.stats().neighbor_builds), sim.stats().candidate_pairs,
           sim.stats().touching_pairs, core::to_hex(d).substr(0, 16).c_str(),
           same ? "" : " DIFFERS");
@@ -271,4 +275,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_engine: %s\n", e.what());
     return 1;
   }
+}
+
+int main(int argc, char** argv) {
+  return bench::run_on_ranks(argc, argv, lead);
 }

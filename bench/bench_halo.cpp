@@ -19,10 +19,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/comm.hpp"
-#ifdef CHUTE_WITH_MPI
-#include "core/comm_mpi.hpp"
-#endif
+#include "bench_ranks.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
@@ -112,29 +109,14 @@ int lead(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#ifdef CHUTE_WITH_MPI
-  const bool mpi = core::launched_by_mpi();
-  if (mpi) core::set_world_comm(core::start_mpi(&argc, &argv));
-#endif
-  const Options o = parse(argc, argv);
-  omp_set_num_threads(o.threads);
-  auto world = core::world_comm();
-  int code = 0;
-  if (world->rank() == 0) {
+  return bench::run_on_ranks(argc, argv, [](int argc, char** argv) {
+    const Options o = parse(argc, argv);
+    omp_set_num_threads(o.threads);
     try {
-      code = lead(o);
+      return lead(o);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench_halo: %s\n", e.what());
-      code = 1;
+      return 1;
     }
-    core::stop_simulation_service(*world);
-  } else {
-    core::serve_simulations(world);
-  }
-  core::set_world_comm(nullptr);
-  world.reset();
-#ifdef CHUTE_WITH_MPI
-  if (mpi) core::finish_mpi();
-#endif
-  return code;
+  });
 }

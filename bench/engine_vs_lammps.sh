@@ -11,7 +11,8 @@
 # the ratios within a repetition share the machine's state of that moment):
 #   Chute 1 thread, Chute 2 threads (and BASELINE's 1 thread, when given);
 #   LAMMPS 1 rank with each of `neighbor 0.15 bin` and `multi`, `newton on` and `off`;
-#   LAMMPS 2 ranks (when mpirun exists) with the setting that was best on 1 rank.
+#   LAMMPS 2 ranks (when mpirun exists) with the setting that was best on 1 rank, and
+#   Chute 2 ranks x 1 thread (mpirun -np 2 bench_engine), whose digest must equal 1 thread's.
 # Ratios are Chute over the best LAMMPS setting of the same repetition; the summary gives
 # their range and median. On a shared machine each process gets only part of a core, so
 # every rate is also divided by the CPU share the run got ("per CPU-second"); the best
@@ -106,6 +107,7 @@ for a in $alphas; do
   fi
   for s in $settings; do lammps_input "$s" "$dir/in.chute" > "$dir/in.$s"; done
   r1s=() r2s=() rbs=() ratios=() ratios_cpu=() ratios_base=() scal=() best_names=() l2s=()
+  rank_vs_thread=() rank_vs_lammps=()
   for rep in $(seq 1 "$reps"); do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
     c1=$(OMP_NUM_THREADS=1 "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
@@ -141,21 +143,34 @@ for a in $alphas; do
         lmp -in "in.$best_name" -var steps "$steps" -log lammps2.log -screen none > /dev/null) || true
       read -r l2 l2cpu <<< "$(lammps_rate "$dir/lammps2.log")"
     fi
+    rr=nan
+    if [ $have_mpi = 1 ]; then
+      echo "== alpha $a, repetition $rep: Chute 2 ranks x 1 thread" >&2
+      cr=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
+        "$bench" --data "$dir/state.data" --steps "$steps" --threads 1) || cr=""
+      rr=$(echo "$cr" | field rate)
+      [ -n "$rr" ] || rr=nan
+      if [ -n "$cr" ] && [ "$(echo "$cr" | field digest)" != "$(echo "$c1" | field digest)" ]; then
+        echo "Chute on 2 ranks ended with another digest than on 1: $cr" >&2
+        exit 1
+      fi
+    fi
     for share in "$(echo "$c2" | field cpu)" "$l2cpu"; do
       if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
     done
     r1c=$(per_cpu "$r1" "$c1cpu") rbc=$(per_cpu "$rb" "$rbcpu")
-    line="$line $(m "$l2") ($l2cpu) | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") |"
+    line="$line $(m "$l2") ($l2cpu) | $(m "$rr") | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") | $(q "$rr" "$r2") | $(q "$rr" "$l2") |"
     [ -n "$baseline" ] && line="$line $(q "$r1c" "$rbc") |"
     rep_rows+=("$line")
     echo "$line" >&2
     r1s+=("$r1") r2s+=("$r2") l2s+=("$l2") best_names+=("$best_name")
     ratios+=("$(q "$r1" "$best")") ratios_cpu+=("$(q "$r1c" "$best_cpu")") scal+=("$(q "$r2" "$r1")")
+    rank_vs_thread+=("$(q "$rr" "$r2")") rank_vs_lammps+=("$(q "$rr" "$l2")")
     [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")")
   done
   med() { printf '%s\n' "$@" | grep -v '^n/a$' | median; }
   range() { printf '%s\n' "$@" | grep -v '^n/a$' | sort -g | awk 'NR==1{lo=$1} {hi=$1} END {printf "%s–%s", lo, hi}'; }
-  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
+  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
   [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) |"
   summary_rows+=("$srow")
 done
@@ -182,14 +197,14 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo
   echo "## Summary (ranges over repetitions)"
   echo
-  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | best LAMMPS setting |$base_sum_head"
-  echo "|---|---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks | best LAMMPS setting |$base_sum_head"
+  echo "|---|---|---|---|---|---|---|---|$base_sum_sep"
   printf '%s\n' "${summary_rows[@]}"
   echo
   echo "## Every repetition"
   echo
-  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 |${base_sum_head}"
-  echo "|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | Chute 2 ranks | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks |${base_sum_head}"
+  echo "|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|---|---|---|$base_sum_sep"
   printf '%s\n' "${rep_rows[@]}"
   echo
   echo "Machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1);"
