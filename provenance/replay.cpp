@@ -60,31 +60,31 @@ struct TempPaths {
   }
 };
 
-}  // namespace
+// Where a replay starts and what it samples: the window in steps (flow times counted from
+// the run's flow start), the nearest stored checkpoint at or before it, and the sampling
+// lattice. Throws for a window the run cannot replay; nothing is written yet.
+struct ReplayPlan {
+  ReplayResult result;  // steps, start checkpoint step, interval, file
+  storage::CheckpointRef start;
+  SampleSeries lattice;
+  std::uint64_t flow_start = 0;
+};
 
-ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
-                           const ReplayCallbacks& callbacks) {
-  auto notice = [&](const std::string& s) {
-    if (callbacks.notice) callbacks.notice(s);
-  };
-  storage::ActiveRun run = store.open_run(request.run_id);
-  if (!run.recovery_warning().empty()) notice(run.recovery_warning());
-  const storage::RunStatus status = run.status();
-  const Manifest m = parse_canonical(status.manifest, "run " + run.id() + " (RunCreated)").manifest;
+ReplayPlan plan_replay(const storage::RunStore& store, const storage::RunStatus& status,
+                       const Manifest& m, const ReplayRequest& request) {
   const double dt = m.run.dt;
-
   // Only checkpoints whose objects are here can start a replay (an imported run carries
   // the ones it was exported with).
   std::vector<storage::CheckpointRef> stored;
   for (const auto& c : status.checkpoints)
     if (store.objects().contains(c.address)) stored.push_back(c);
   if (stored.empty())
-    throw std::runtime_error("run " + run.id() + " has no stored checkpoint to replay from");
+    throw std::runtime_error("run " + status.run_id + " has no stored checkpoint to replay from");
   std::sort(stored.begin(), stored.end(),
             [](const auto& a, const auto& b) { return a.step < b.step; });
   const std::optional<std::uint64_t> recorded_start = storage::recorded_flow_start(store, status);
   if (!recorded_start)
-    throw std::runtime_error("run " + run.id() + " does not say where its flow started " +
+    throw std::runtime_error("run " + status.run_id + " does not say where its flow started " +
                              "(a fork whose parent is not in this store)");
   const std::uint64_t flow_start = *recorded_start;
 
@@ -96,7 +96,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   r.to_step = flow_start + static_cast<std::uint64_t>(std::llround(request.to_time / dt));
   if (r.to_step > status.last_step)
     throw std::invalid_argument("replay window ends at flow time " + time_text(request.to_time) +
-                                " but run " + run.id() +
+                                " but run " + status.run_id +
                                 " has recorded steps only up to flow time " +
                                 time_text(static_cast<double>(status.last_step - flow_start) * dt));
   if (r.to_step <= r.from_step)
@@ -107,7 +107,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
     if (c.step <= r.from_step) start = c;
   if (!start)
     throw std::invalid_argument(
-        "run " + run.id() + " has no stored checkpoint at or before flow time " +
+        "run " + status.run_id + " has no stored checkpoint at or before flow time " +
         time_text(request.from_time) + " (its first stored one is at flow time " +
         time_text(static_cast<double>(stored.front().step - flow_start) * dt) +
         (status.fork ? "; a fork starts at its parent's checkpoint: replay the parent" : "") + ")");
@@ -118,8 +118,28 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   // The slice's samples: the run's nominal-time series at `every`, inside the window.
   const SampleSeries lattice(every, dt, flow_start, r.to_step);
   r.every_steps = steps_of(lattice.every, dt);
+  r.file = "slices/" + std::to_string(r.from_step) + "-" + std::to_string(r.to_step) + ".h5";
+  return {r, *start, lattice, flow_start};
+
+}
+
+}  // namespace
+
+ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
+                           const ReplayCallbacks& callbacks) {
+  auto notice = [&](const std::string& s) {
+    if (callbacks.notice) callbacks.notice(s);
+  };
+  storage::ActiveRun run = store.open_run(request.run_id);
+  if (!run.recovery_warning().empty()) notice(run.recovery_warning());
+  const storage::RunStatus status = run.status();
+  const Manifest m = parse_canonical(status.manifest, "run " + run.id() + " (RunCreated)").manifest;
+
+  const ReplayPlan window = plan_replay(store, status, m, request);
+  ReplayResult r = window.result;
+  const storage::CheckpointRef* start = &window.start;
+  const SampleSeries& lattice = window.lattice;
   const std::string name = std::to_string(r.from_step) + "-" + std::to_string(r.to_step);
-  r.file = "slices/" + name + ".h5";
 
   const fs::path slices = run.directory() / "slices";
   const fs::path final_file = run.directory() / r.file;
@@ -164,7 +184,8 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
       storage::read_verified_checkpoint(store.objects(), start->address, start->digest).state,
       simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
-         time_text(static_cast<double>(start->step - flow_start) * dt) + ", sampling every " +
+         time_text(static_cast<double>(start->step - window.flow_start) * m.run.dt) +
+         ", sampling every " +
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
          " to " + time_text(request.to_time));
 
