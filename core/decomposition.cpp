@@ -120,10 +120,10 @@ int Decomposition::owner(const Vec3& x) const {
   return part(ycut_, x.y()) * px_ + part(xcut_, x.x());
 }
 
-bool Decomposition::near(int r, const Vec3& x) const {
+bool Decomposition::near(int r, const Vec3& x, double width) const {
   const int ix = r % px_, iy = r / px_;
   // a relative margin covers the rounding of the distances computed here
-  const double reach = width_ * (1.0 + 1e-9) + 1e-9;
+  const double reach = width * (1.0 + 1e-9) + 1e-9;
   return distance_to(x.x(), xcut_[ix], xcut_[ix + 1], box_.lx) < reach &&
          distance_to(x.y(), ycut_[iy], ycut_[iy + 1], box_.ly) < reach;
 }

@@ -27,9 +27,9 @@ class Decomposition {
 
   // The rank whose sub-domain holds position x (wrapped into the box).
   int owner(const Vec3& x) const;
-  // True if x lies within ghost_width of rank r's sub-domain along both x and y
-  // (periodically; a little wider than exact, since an extra ghost costs nothing).
-  bool near(int r, const Vec3& x) const;
+  // True if x lies within `width` (at most ghost_width) of rank r's sub-domain along both x
+  // and y (periodically; a little wider than exact, since an extra ghost costs nothing).
+  bool near(int r, const Vec3& x, double width) const;
 
   // Moves the cuts so that each column (x) and row (y) of sub-domains holds about equal
   // cost. `x_cost[b]`, `y_cost[b]`: summed cost of the particles in bin b of bins() equal

@@ -613,12 +613,17 @@ struct Simulation::Impl {
     std::sort(pending_wall.begin(), pending_wall.end(),
               [](const auto& a, const auto& b) { return a.id < b.id; });
 
-    // ghosts, with the histories keyed by them (a local pair's lower id may be a ghost)
+    // ghosts, with the histories keyed by them (a local pair's lower id may be a ghost).
+    // A particle of radius r_k is a candidate partner (distance < r_k + r_j + skin) only of
+    // particles within r_k + largest_radius + skin of it, and every owned particle lies in
+    // its sub-domain now: so it is a ghost only that close to another sub-domain. At large
+    // alpha that halves the halo, whose ghosts are nearly all fine (README, MPI).
     ghost_send.assign(nr, {});
     std::vector<BytePacker> gout(nr);
     for (std::size_t k = 0; k < n_own; ++k)
       for (int r = 0; r < nr; ++r) {
-        if (r == me || !domain->near(r, p.position[k])) continue;
+        const double reach = p.radius[k] + largest_radius + params.skin;
+        if (r == me || !domain->near(r, p.position[k], reach)) continue;
         ghost_send[r].push_back(static_cast<std::uint32_t>(k));
         pack_particle(gout[r], p, k, Record::ghost);
         pack_histories(gout[r], p.id[k], pending_pairs, pending_wall);
