@@ -51,11 +51,11 @@ struct ExportOptions {
 // start `chute run` records for the same manifest (provenance/start_sources.hpp).
 core::Simulation settled_start(const provenance::Manifest& m, const std::string& manifest_path) {
   if (provenance::starts_from_lammps_data(m)) {
-    provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);
+    const provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);
     std::fprintf(stderr, "start: %zu particles from %s (sha256 %s), settling skipped\n",
                  pinned.state.particles.size(), m.initial.lammps_data.c_str(),
                  pinned.manifest.initial.lammps_data_sha256.c_str());
-    return provenance::data_file_start(std::move(pinned.state), m);
+    return provenance::data_file_start(pinned.state, m);
   }
   std::optional<Progress> bar;
   provenance::StartCallbacks callbacks;

@@ -620,14 +620,15 @@ struct Simulation::Impl {
     // alpha that halves the halo, whose ghosts are nearly all fine (README, MPI).
     ghost_send.assign(nr, {});
     std::vector<BytePacker> gout(nr);
-    for (std::size_t k = 0; k < n_own; ++k)
+    for (std::size_t k = 0; k < n_own; ++k) {
+      const double reach = p.radius[k] + largest_radius + params.skin;
       for (int r = 0; r < nr; ++r) {
-        const double reach = p.radius[k] + largest_radius + params.skin;
         if (r == me || !domain->near(r, p.position[k], reach)) continue;
         ghost_send[r].push_back(static_cast<std::uint32_t>(k));
         pack_particle(gout[r], p, k, Record::ghost);
         pack_histories(gout[r], p.id[k], pending_pairs, pending_wall);
       }
+    }
     for (int r = 0; r < nr; ++r) send[r] = std::move(gout[r].str());
     const std::vector<std::string> ghosts = comm->exchange(send);
     std::vector<WallHistory> ghost_walls;  // never used: walls act on owned particles only

@@ -16,9 +16,9 @@
 #include "provenance/keys.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
-#include "storage/flow_start.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
+#include "storage/flow_start.hpp"
 #include "storage/posix_io.hpp"
 #include "storage/profiles_integrity.hpp"
 

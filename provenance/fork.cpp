@@ -7,12 +7,11 @@
 #include "provenance/keys.hpp"
 #include "provenance/run_reference.hpp"
 #include "provenance/run_schedule.hpp"
-#include "storage/checkpoint.hpp"
+#include "storage/flow_start.hpp"
 #include "storage/profiles_integrity.hpp"
 
 namespace chute::provenance {
 namespace {
-
 
 // Why a key may not change at a fork (the key table's rule); empty if it may.
 std::string fixed_reason(const std::string& key) {
@@ -41,11 +40,10 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
   const CanonicalRecord parent_record =
       parse_canonical(parent.manifest, "run " + parent.run_id + " (RunCreated)");
 
-  const std::optional<storage::CheckpointRef> start =
-      checkpoint_at_step(parent, request.parent_step);
-  if (!store.objects().contains(start->address))
-    throw std::runtime_error("checkpoint " + start->address + " of run " + parent.run_id +
-                             " at step " + std::to_string(start->step) +
+  const storage::CheckpointRef start = checkpoint_at_step(parent, request.parent_step);
+  if (!store.objects().contains(start.address))
+    throw std::runtime_error("checkpoint " + start.address + " of run " + parent.run_id +
+                             " at step " + std::to_string(start.step) +
                              " is not in the store (an imported run carries only the "
                              "checkpoints it was exported with)");
 
@@ -62,8 +60,8 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
   ForkPlan plan;
   plan.manifest = with_overrides(parent_record.manifest, request.assignments);
   plan.origin.parent_run = parent.run_id;
-  plan.origin.parent_step = start->step;
-  plan.origin.parent_checkpoint = start->address;
+  plan.origin.parent_step = start.step;
+  plan.origin.parent_checkpoint = start.address;
   for (const auto& k : manifest_keys()) {
     const Value before = get_value(parent_record.manifest, k.key);
     const Value after = get_value(plan.manifest, k.key);
@@ -76,15 +74,18 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
     plan.origin.changes.emplace_back(key, after);
   }
 
-  // The child inherits the flow start its checkpoint carries, and its schedule with it.
-  const RunSchedule schedule(
-      plan.manifest, storage::read_checkpoint(store.objects(), start->address).flow_start_step);
-  if (schedule.end_step <= start->step)
+  // The child inherits the parent's flow start, and its schedule with it.
+  const std::optional<std::uint64_t> flow_start = storage::recorded_flow_start(store, parent);
+  if (!flow_start)
+    throw std::runtime_error("run " + parent.run_id + " does not say where its flow started " +
+                             "(a fork whose parent is not in this store)");
+  const RunSchedule schedule(plan.manifest, *flow_start);
+  if (schedule.end_step <= start.step)
     throw ManifestError(
         "--set run.duration: the fork would end at flow time " +
         format_float(schedule.flow_time(schedule.end_step, plan.manifest.run.dt)) +
         " (run.duration counts from the flow start), not after the fork's flow time " +
-        format_float(schedule.flow_time(start->step, plan.manifest.run.dt)) +
+        format_float(schedule.flow_time(start.step, plan.manifest.run.dt)) +
         "; set a longer run.duration");
 
   plan.canonical = canonical_text(plan.manifest, code, plan.origin);

@@ -29,7 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
 storage::ReadOptions series_only() {
   storage::ReadOptions o;
   o.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
@@ -120,7 +119,6 @@ ReplayPlan plan_replay(const storage::RunStore& store, const storage::RunStatus&
   r.every_steps = steps_of(lattice.every, dt);
   r.file = "slices/" + std::to_string(r.from_step) + "-" + std::to_string(r.to_step) + ".h5";
   return {r, *start, lattice, flow_start};
-
 }
 
 }  // namespace
@@ -137,9 +135,9 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
 
   const ReplayPlan window = plan_replay(store, status, m, request);
   ReplayResult r = window.result;
-  const storage::CheckpointRef* start = &window.start;
+  const storage::CheckpointRef& start = window.start;
   const SampleSeries& lattice = window.lattice;
-  const std::string name = std::to_string(r.from_step) + "-" + std::to_string(r.to_step);
+  const std::string name = fs::path(r.file).stem().string();  // "<from_step>-<to_step>"
 
   const fs::path slices = run.directory() / "slices";
   const fs::path final_file = run.directory() / r.file;
@@ -181,10 +179,10 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   if (request.snapshots) fs::create_directories(temp_snapshots);
 
   core::Simulation sim(
-      storage::read_verified_checkpoint(store.objects(), start->address, start->digest).state,
+      storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state,
       simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
-         time_text(static_cast<double>(start->step - window.flow_start) * m.run.dt) +
+         time_text(static_cast<double>(start.step - window.flow_start) * m.run.dt) +
          ", sampling every " +
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
          " to " + time_text(request.to_time));
@@ -215,7 +213,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
     return lattice.next_after(std::max(now + 1, r.from_step) - 1);
   };
 
-  if (on_lattice(start->step)) sample(start->step);
+  if (on_lattice(start.step)) sample(start.step);
   SteppingPlan plan;
   plan.end = r.to_step;
   plan.next_due = [&](std::uint64_t now) {
@@ -224,7 +222,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   plan.at_step = [&](std::uint64_t, std::uint64_t now) {
     if (callbacks.progress)
       callbacks.progress(
-          {"replaying", now, start->step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
+          {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
     if (const auto recorded_digest = status.digest_at(now)) {
       const std::string digest = core::to_hex(core::state_digest(sim.state()));
       if (digest != *recorded_digest)

@@ -196,11 +196,11 @@ class Execution {
 
   // A data file is taken as a settled (or flowing) start: no settling stage.
   void start_from_lammps_data() {
-    core::State state = lammps_start_state(store_.objects(), m_);
+    const core::State state = lammps_start_state(store_.objects(), m_);
     notice("start: " + std::to_string(state.particles.size()) + " particles from " +
            m_.initial.lammps_data + " (sha256 " + m_.initial.lammps_data_sha256 +
            "), settling skipped");
-    sim_.emplace(data_file_start(std::move(state), m_));
+    sim_.emplace(data_file_start(state, m_));
     begin_flow();
   }
 

@@ -16,7 +16,7 @@ core::Simulation settled_pile(const Manifest& m, const StartCallbacks& callbacks
          std::to_string(pile.base_count) + " base, " + std::to_string(pile.blocks.fine) +
          " fine, " + std::to_string(pile.blocks.coarse) + " coarse), f_c = " +
          std::to_string(experiments::coarse_mass_fraction(pile.blocks, m.particles.alpha)));
-  core::Simulation sim(std::move(pile.state), simulation_params(m, /*tilted=*/false));
+  core::Simulation sim(pile.state, simulation_params(m, /*tilted=*/false));
   sim.evaluate_forces();
   const experiments::SettleSpec spec = settle_spec(m);
   const std::uint64_t max_steps = experiments::settle_max_steps(spec);
@@ -30,8 +30,8 @@ core::Simulation settled_pile(const Manifest& m, const StartCallbacks& callbacks
   return sim;
 }
 
-core::Simulation data_file_start(core::State state, const Manifest& m) {
-  core::Simulation sim(std::move(state), simulation_params(m, /*tilted=*/true));
+core::Simulation data_file_start(const core::State& state, const Manifest& m) {
+  core::Simulation sim(state, simulation_params(m, /*tilted=*/true));
   sim.evaluate_forces();
   return sim;
 }

@@ -33,6 +33,6 @@ core::Simulation settled_pile(const Manifest& m, const StartCallbacks& callbacks
 
 // A data file's state as a flowing start: no settling; its forces are evaluated once under
 // tilted gravity, as LAMMPS's setup does before the first step.
-core::Simulation data_file_start(core::State state, const Manifest& m);
+core::Simulation data_file_start(const core::State& state, const Manifest& m);
 
 }  // namespace chute::provenance

@@ -5,7 +5,7 @@
 #include <kj/exception.h>
 
 #include <algorithm>
-#include <map>
+#include <optional>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -327,20 +327,19 @@ class Decoder {
     }
 
     // Every checkpoint any version wrote has exactly one counter: the flow start.
-    std::map<std::string, std::uint64_t> counters;
+    std::optional<std::uint64_t> flow_start;
     for (auto c : root.getCounters()) {
       auto stored_name = c.getName();
       std::string name(stored_name.begin(), stored_name.size());
       if (name != kFlowStartName) fail("unknown counter '" + name + "'");
-      if (!counters.emplace(name, c.getValue()).second)
-        fail("counter '" + name + "' appears twice");
+      if (flow_start) fail("counter '" + name + "' appears twice");
+      flow_start = c.getValue();
     }
-    if (counters.empty()) fail("no flow start step (counter '" + std::string(kFlowStartName) + "')");
-    const std::uint64_t flow_start = counters.begin()->second;
-    if (flow_start > s.step)
-      fail("flow start step " + std::to_string(flow_start) + " is after the state's step " +
+    if (!flow_start) fail("no flow start step (counter '" + std::string(kFlowStartName) + "')");
+    if (*flow_start > s.step)
+      fail("flow start step " + std::to_string(*flow_start) + " is after the state's step " +
            std::to_string(s.step));
-    return {std::move(s), flow_start};
+    return {std::move(s), *flow_start};
   }
 
  private:
