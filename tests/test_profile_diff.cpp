@@ -55,7 +55,7 @@ TEST_CASE("a profile diffed with itself is exactly zero on z and on z/H", "[prof
 }
 
 TEST_CASE(
-    "differences on z: a constant offset gives L2 = max = the offset; other grids are "
+    "differences on z: a constant offset gives L2 = max = the offset, and other grids are "
     "interpolated",
     "[profile_diff]") {
   const Profile a = linear(0.05, 20.0, 0.6, -0.01, 12.0);

@@ -164,7 +164,7 @@ std::vector<std::string> fork_args(const Parent& p, const fs::path& store) {
 }  // namespace
 
 TEST_CASE(
-    "workflows: export, import into an empty store and reproduce are identical; a bundle "
+    "workflows: export, import into an empty store and reproduce are identical, and a bundle "
     "with any byte changed is refused and the store is left as it was",
     "[workflows]") {
   const Parent& p = parent();
@@ -349,7 +349,7 @@ TEST_CASE(
 
 TEST_CASE(
     "workflows: a fork with less friction gets its own id, starts from the parent's "
-    "checkpoint, then diverges; the parent is untouched; a geometry change is refused",
+    "checkpoint, then diverges, leaves the parent untouched and refuses a geometry change",
     "[workflows]") {
   const Parent& p = parent();
   ScratchDir dir;

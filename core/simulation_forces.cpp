@@ -1,0 +1,303 @@
+// The force computation: the Verlet list and its rebuild, the pair kernel over the list,
+// and the gather that sums each particle's contacts in a fixed order.
+#include "core/simulation_impl.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace chute::core {
+
+void Simulation::Impl::index_ids() {
+  index_of_id_order.resize(n_own);
+  std::iota(index_of_id_order.begin(), index_of_id_order.end(), 0u);
+  std::sort(index_of_id_order.begin(), index_of_id_order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
+}
+
+void Simulation::Impl::collect_histories(std::vector<PairHistory>& pair_out,
+                                         std::vector<WallHistory>& wall_out) const {
+  if (!list_valid) {
+    pair_out = pending_pairs;
+    wall_out = pending_wall;
+    return;
+  }
+  pair_out.clear();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!touching[k]) continue;
+    const auto& pr = pairs[k];
+    PairHistory h;
+    const double* hk = &history[3 * k];
+    const bool flip = p.id[pr.i] > p.id[pr.j];
+    // Over ranks, the owner of the lower id reports the pair (once; the copy on the other
+    // side has the same bits). Alone, every particle is owned.
+    if ((flip ? pr.j : pr.i) >= n_own) continue;
+    h.id_a = flip ? p.id[pr.j] : p.id[pr.i];
+    h.id_b = flip ? p.id[pr.i] : p.id[pr.j];
+    h.displacement = flip ? Vec3(-hk[0], -hk[1], -hk[2]) : Vec3(hk[0], hk[1], hk[2]);
+    pair_out.push_back(h);
+  }
+  std::sort(pair_out.begin(), pair_out.end(), id_pair_less);
+  wall_out.clear();
+  for (std::size_t k = 0; k < n_own; ++k)
+    if (wall_touching[k]) wall_out.push_back({p.id[k], wall_history[k]});
+  std::sort(wall_out.begin(), wall_out.end(),
+            [](const auto& a, const auto& b) { return a.id < b.id; });
+}
+
+void Simulation::Impl::rebuild() {
+  if (list_valid) collect_histories(pending_pairs, pending_wall);
+
+  if (distributed()) {
+    redistribute();
+  } else {
+    // Re-sort particles in memory for locality. Free for determinism: nothing below
+    // depends on memory order except speed.
+    const std::vector<std::size_t> order = neighbors.spatial_order(p, box);
+    p.permute(order);
+    auto reorder = [&](std::vector<double>& v) {
+      std::vector<double> out(v.size());
+      for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+      v.swap(out);
+    };
+    reorder(dtf_over_m);
+    reorder(dtf_rot_over_i);
+    n_own = p.size();
+  }
+  index_ids();
+
+  neighbors.build(p, box, params.skin, n_own);
+  const auto& cand = neighbors.pairs();
+  pairs.resize(cand.size());
+  history.assign(3 * cand.size(), 0.0);
+  touching.assign(cand.size(), 0);
+  slots.resize(cand.size());
+  for (std::size_t k = 0; k < cand.size(); ++k) {
+    // Every pair in one canonical orientation, lower id first: a pair split over two
+    // ranks is then evaluated on both from the same inputs in the same order. (The
+    // kernel's result only changes sign with the orientation, exactly, so this is also
+    // what a single process computed before.)
+    const bool lower_first = p.id[cand[k].i] < p.id[cand[k].j];
+    const std::uint32_t i = lower_first ? cand[k].i : cand[k].j;
+    const std::uint32_t j = lower_first ? cand[k].j : cand[k].i;
+    pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
+    if (pending_pairs.empty()) continue;
+    const bool flip = p.id[i] > p.id[j];
+    PairHistory key;
+    key.id_a = flip ? p.id[j] : p.id[i];
+    key.id_b = flip ? p.id[i] : p.id[j];
+    auto it = std::lower_bound(pending_pairs.begin(), pending_pairs.end(), key, id_pair_less);
+    if (it != pending_pairs.end() && it->id_a == key.id_a && it->id_b == key.id_b) {
+      const Vec3 d = flip ? Vec3(-it->displacement) : it->displacement;
+      history[3 * k] = d.x();
+      history[3 * k + 1] = d.y();
+      history[3 * k + 2] = d.z();
+      touching[k] = 1;
+    }
+  }
+  pending_pairs.clear();
+
+  wall_history.assign(p.size(), Vec3::Zero());
+  wall_touching.assign(p.size(), 0);
+  for (std::size_t k = 0; k < n_own && !pending_wall.empty(); ++k) {
+    auto it = std::lower_bound(pending_wall.begin(), pending_wall.end(), p.id[k],
+                               [](const WallHistory& w, std::uint64_t id) { return w.id < id; });
+    if (it != pending_wall.end() && it->id == p.id[k]) {
+      wall_history[k] = it->displacement;
+      wall_touching[k] = 1;
+    }
+  }
+  pending_wall.clear();
+
+  build_gather_lists();
+  split_work();
+  position_at_build = p.position;
+  list_valid = true;
+  ++stats.neighbor_builds;
+  stats.candidate_pairs = pairs.size();
+}
+
+void Simulation::Impl::build_gather_lists() {
+  const std::size_t n = p.size();
+  gather_start.assign(n + 1, 0);
+  for (const auto& pr : pairs) {
+    ++gather_start[pr.i + 1];
+    ++gather_start[pr.j + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) gather_start[k + 1] += gather_start[k];
+  gather.resize(gather_start[n]);
+  std::vector<std::uint32_t> fill(gather_start.begin(), gather_start.end() - 1);
+  for (std::uint32_t s = 0; s < pairs.size(); ++s) {
+    gather[fill[pairs[s].i]++] = {s, 0};
+    gather[fill[pairs[s].j]++] = {s, 1};
+  }
+  // ghosts' lists are never gathered: only the owned ones need the fixed order
+#pragma omp parallel for schedule(static) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k) {
+    auto partner = [&](const GatherEntry& e) {
+      return p.id[e.is_j ? pairs[e.slot].i : pairs[e.slot].j];
+    };
+    std::sort(
+        gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
+        [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
+  }
+}
+
+void Simulation::Impl::split_work() {
+  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  std::vector<double> cost(pairs.size());
+  std::vector<std::uint8_t> closed(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const Vec3& a = p.position[pairs[k].i];
+    const Vec3& b = p.position[pairs[k].j];
+    const double dx = minimum_image(a.x() - b.x(), box.lx, half_lx);
+    const double dy = minimum_image(a.y() - b.y(), box.ly, half_ly);
+    const double dz = a.z() - b.z();
+    closed[k] = dx * dx + dy * dy + dz * dz < pairs[k].radsum * pairs[k].radsum;
+    cost[k] = closed[k] ? 5.0 : 1.0;
+  }
+  pair_split.assign(cost);
+  cost.assign(n_own, 0.0);
+  for (std::size_t k = 0; k < n_own; ++k) {
+    if (p.frozen[k]) {
+      cost[k] = 0.1;
+      continue;
+    }
+    double c = 2.0;
+    for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
+      c += closed[gather[q].slot] ? 1.0 : 0.25;
+    cost[k] = c;
+  }
+  gather_split.assign(cost);
+  for (std::size_t k = 0; k < n_own; ++k) cost[k] = p.frozen[k] ? 0.1 : 1.0;
+  kick_split.assign(cost);
+}
+
+bool Simulation::Impl::list_needs_rebuild() const {
+  if (!list_valid) return true;
+  const double limit = 0.25 * params.skin * params.skin;  // (skin/2)^2
+  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  int exceeded = 0;
+#pragma omp parallel for schedule(static) reduction(| : exceeded) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k) {
+    const Vec3& a = p.position[k];
+    const Vec3& b = position_at_build[k];
+    const double dx = minimum_image(a.x() - b.x(), box.lx, half_lx);
+    const double dy = minimum_image(a.y() - b.y(), box.ly, half_ly);
+    const double dz = a.z() - b.z();
+    if (dx * dx + dy * dy + dz * dz > limit) exceeded |= 1;
+  }
+  // Over ranks every rank rebuilds when any one must: an exact maximum of a flag, so the
+  // schedule is a function of the whole state, the same for every rank count.
+  if (distributed()) return comm->max(static_cast<std::uint64_t>(exceeded)) != 0;
+  return exceeded != 0;
+}
+
+void Simulation::Impl::evaluate_pairs(bool setup) {
+  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  const Vec3* x = p.position.data();
+  const Vec3* v = p.velocity.data();
+  const Vec3* w = p.angular_velocity.data();
+  const double* rad = p.radius.data();
+  std::size_t touching_count = 0;
+#pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
+  {
+    const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t k = first; k < last; ++k) {
+      const PairRecord& pr = pairs[k];
+      const std::uint32_t i = pr.i, j = pr.j;
+      double d[3] = {minimum_image(x[i].x() - x[j].x(), box.lx, half_lx),
+                     minimum_image(x[i].y() - x[j].y(), box.ly, half_ly), x[i].z() - x[j].z()};
+      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      double* h = &history[3 * k];
+      if (rsq >= pr.radsum * pr.radsum) {
+        // the contact is open: its spring is forgotten
+        touching[k] = 0;
+        h[0] = h[1] = h[2] = 0.0;
+        continue;
+      }
+      touching[k] = 1;
+      ++touching_count;
+      const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
+      const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
+                            rad[i] * w[i].y() + rad[j] * w[j].y(),
+                            rad[i] * w[i].z() + rad[j] * w[j].z()};
+      evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
+    }
+  }
+  stats.touching_pairs = touching_count;
+}
+
+void Simulation::Impl::gather_forces(bool setup) {
+  const Vec3 g = params.gravity;
+  const bool has_wall = params.wall_z.has_value();
+  const double wall_z = has_wall ? *params.wall_z : 0.0;
+  for_each_item(gather_split, [&](std::size_t k) {
+    if (p.frozen[k]) {
+      p.force[k].setZero();
+      p.torque[k].setZero();
+      return;
+    }
+    double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
+    const double rk = p.radius[k];
+    for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q) {
+      const GatherEntry e = gather[q];
+      if (!touching[e.slot]) continue;
+      const ContactResult& c = slots[e.slot];
+      if (e.is_j) {
+        f0 -= c.f[0];
+        f1 -= c.f[1];
+        f2 -= c.f[2];
+      } else {
+        f0 += c.f[0];
+        f1 += c.f[1];
+        f2 += c.f[2];
+      }
+      const double arm = rk - c.half_overlap;
+      t0 -= arm * c.tor[0];
+      t1 -= arm * c.tor[1];
+      t2 -= arm * c.tor[2];
+    }
+    if (has_wall) {
+      const double dz = p.position[k].z() - wall_z;
+      double* h = wall_history[k].data();
+      if (dz < rk) {
+        wall_touching[k] = 1;
+        const double d[3] = {0.0, 0.0, dz};
+        const Vec3& vk = p.velocity[k];
+        const Vec3& wk = p.angular_velocity[k];
+        const double vr[3] = {vk.x(), vk.y(), vk.z()};
+        const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
+        const double eta = coef.damping_factor * std::sqrt(p.mass[k] * coef.k_n);
+        ContactResult c;
+        evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
+        f0 += c.f[0];
+        f1 += c.f[1];
+        f2 += c.f[2];
+        const double arm = rk - c.half_overlap;
+        t0 -= arm * c.tor[0];
+        t1 -= arm * c.tor[1];
+        t2 -= arm * c.tor[2];
+      } else {
+        wall_touching[k] = 0;
+        h[0] = h[1] = h[2] = 0.0;
+      }
+    }
+    const double m = p.mass[k];
+    p.force[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
+    p.torque[k] = Vec3(t0, t1, t2);
+  });
+}
+
+void Simulation::Impl::compute_forces(bool setup, PhaseClock& clock) {
+  if (list_needs_rebuild())
+    rebuild();
+  else if (distributed())
+    update_ghosts();
+  clock.lap(&SimulationStats::PhaseSeconds::neighbor);
+  evaluate_pairs(setup);
+  clock.lap(&SimulationStats::PhaseSeconds::pairs);
+  gather_forces(setup);
+  clock.lap(&SimulationStats::PhaseSeconds::gather);
+}
+
+}  // namespace chute::core
