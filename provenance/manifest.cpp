@@ -117,44 +117,71 @@ void read_limits(const toml::table& table, const std::string& source_name, Limit
   }
 }
 
-}  // namespace
-
-Manifest parse_manifest(const std::string& toml_text, const std::string& source_name) {
-  toml::table doc;
-  try {
-    doc = toml::parse(toml_text, std::string_view(source_name));
-  } catch (const toml::parse_error& e) {
-    throw ManifestError(location(source_name, e.source()) +
-                        ": TOML syntax error: " + std::string(e.description()));
-  }
-
-  Problems problems;
+// What the document says, key by key, before any value is applied.
+struct UserManifest {
   std::optional<std::string> preset;  // `preset = ""` is a mistake, not "no preset"
   std::string preset_where;
-  std::vector<UserValue> user;
-  const std::set<std::string> sections = section_names();
+  std::vector<UserValue> values;
   LimitsSection limits;
+};
 
+void read_preset_name(const toml::key& name, const toml::node& node, const std::string& where,
+                      UserManifest& out, Problems& problems) {
+  if (auto* s = node.as_string()) {
+    out.preset = s->get();
+    out.preset_where = where;
+    return;
+  }
+  auto v = value_of(node, ValueKind::String);
+  const std::string got = std::holds_alternative<Value>(v) ? describe_value(std::get<Value>(v))
+                                                           : std::get<std::string>(v);
+  problems.add(name.source(), where + ": preset: expected a string naming a preset (" +
+                                  join(preset_names()) + "), got " + got);
+}
+
+// One [section]: each key must be known, of its kind and in its range. Ranges are per key,
+// so they are checked here and reported with the unknown keys.
+void read_section(const std::string& top, const toml::table& table,
+                  const std::string& source_name, UserManifest& out, Problems& problems) {
+  for (auto&& [key, value_node] : table) {
+    const std::string full = top + "." + std::string(key.str());
+    const std::string at = location(source_name, key.source());
+    const KeyInfo* info = find_key(full);
+    if (!info) {
+      problems.add(key.source(), at + ": unknown key " + full + " (known in [" + top +
+                                     "]: " + keys_of_section(top) + ")");
+      continue;
+    }
+    auto v = value_of(value_node, info->kind);
+    if (auto* got = std::get_if<std::string>(&v)) {
+      problems.add(key.source(), at + ": " + full + ": expected " + std::string(info->expected) +
+                                     ", got " + *got);
+      continue;
+    }
+    Manifest scratch;
+    if (std::string p = set_value(scratch, full, std::get<Value>(v)); !p.empty()) {
+      problems.add(key.source(), at + ": " + full + ": " + p);
+      continue;
+    }
+    out.values.push_back({full, std::get<Value>(std::move(v)), key.source(), at});
+  }
+}
+
+// Every top-level entry: the preset name, [limits], or one of the key table's sections.
+UserManifest read_document(const toml::table& doc, const std::string& source_name,
+                           Problems& problems) {
+  UserManifest out;
+  const std::set<std::string> sections = section_names();
   for (auto&& [name, node] : doc) {
     const std::string where = location(source_name, name.source());
     const std::string top = std::string(name.str());
     if (top == "preset") {
-      if (auto* s = node.as_string()) {
-        preset = s->get();
-        preset_where = where;
-      } else {
-        auto v = value_of(node, ValueKind::String);
-        const std::string got = std::holds_alternative<Value>(v)
-                                    ? describe_value(std::get<Value>(v))
-                                    : std::get<std::string>(v);
-        problems.add(name.source(), where + ": preset: expected a string naming a preset (" +
-                                        join(preset_names()) + "), got " + got);
-      }
+      read_preset_name(name, node, where, out, problems);
       continue;
     }
     if (top == "limits") {
       if (const toml::table* t = node.as_table())
-        read_limits(*t, source_name, limits, problems);
+        read_limits(*t, source_name, out.limits, problems);
       else
         problems.add(name.source(), where + ": limits: expected a table [limits]");
       continue;
@@ -165,57 +192,54 @@ Manifest parse_manifest(const std::string& toml_text, const std::string& source_
                                       join({sections.begin(), sections.end()}) + "])");
       continue;
     }
-    const toml::table* table = node.as_table();
-    if (!table) {
+    if (const toml::table* table = node.as_table())
+      read_section(top, *table, source_name, out, problems);
+    else
       problems.add(name.source(), where + ": " + top + ": expected a table [" + top + "]");
-      continue;
-    }
-    for (auto&& [key, value_node] : *table) {
-      const std::string full = top + "." + std::string(key.str());
-      const std::string at = location(source_name, key.source());
-      const KeyInfo* info = find_key(full);
-      if (!info) {
-        problems.add(key.source(), at + ": unknown key " + full + " (known in [" + top +
-                                       "]: " + keys_of_section(top) + ")");
-        continue;
-      }
-      auto v = value_of(value_node, info->kind);
-      if (auto* got = std::get_if<std::string>(&v)) {
-        problems.add(key.source(), at + ": " + full + ": expected " + std::string(info->expected) +
-                                       ", got " + *got);
-        continue;
-      }
-      // Ranges are per key, so check them now and report them with the unknown keys.
-      Manifest scratch;
-      if (std::string p = set_value(scratch, full, std::get<Value>(v)); !p.empty()) {
-        problems.add(key.source(), at + ": " + full + ": " + p);
-        continue;
-      }
-      user.push_back({full, std::get<Value>(std::move(v)), key.source(), at});
-    }
   }
-  problems.throw_if_any();
+  return out;
+}
 
+// The defaults, then the preset's values, then the manifest's own.
+Manifest resolve(const UserManifest& user, Problems& problems) {
   Manifest m;
-  if (preset) {
-    const std::string& name = *preset;
+  if (user.preset) {
+    const std::string& name = *user.preset;
     if (!is_preset(name))
-      throw ManifestError(preset_where + ": preset: unknown preset \"" + name +
+      throw ManifestError(user.preset_where + ": preset: unknown preset \"" + name +
                           "\" (known: " + join(preset_names()) + ")");
     m.preset = name;
-    for (const auto& e : preset_overrides(name, alpha_for_preset(name, user))) {
+    for (const auto& e : preset_overrides(name, alpha_for_preset(name, user.values))) {
       // A preset is code, so a bad value is a bug here; still say exactly where.
       if (std::string p = set_value(m, e.key, e.value); !p.empty())
-        throw ManifestError(preset_where + ": preset \"" + name + "\" sets " + e.key + ": " + p);
+        throw ManifestError(user.preset_where + ": preset \"" + name + "\" sets " + e.key +
+                            ": " + p);
     }
   }
-  for (const auto& u : user)
+  for (const auto& u : user.values)
     if (std::string p = set_value(m, u.key, u.value); !p.empty())
       problems.add(u.region, u.where + ": " + u.key + ": " + p);
+  return m;
+}
+
+}  // namespace
+
+Manifest parse_manifest(const std::string& toml_text, const std::string& source_name) {
+  toml::table doc;
+  try {
+    doc = toml::parse(toml_text, std::string_view(source_name));
+  } catch (const toml::parse_error& e) {
+    throw ManifestError(location(source_name, e.source()) +
+                        ": TOML syntax error: " + std::string(e.description()));
+  }
+  Problems problems;
+  const UserManifest user = read_document(doc, source_name, problems);
+  problems.throw_if_any();
+  Manifest m = resolve(user, problems);
   problems.throw_if_any();
 
   validate_manifest(m, source_name);
-  m.limits = limits;
+  m.limits = user.limits;
   check_size_limits(m, source_name);
   return m;
 }

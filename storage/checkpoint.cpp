@@ -252,9 +252,18 @@ class Decoder {
     s.step = root.getStep();
     s.box.lx = root.getBoxLx();
     s.box.ly = root.getBoxLy();
+    decode_particles(root.getParticles(), s.particles);
+    decode_pair_history(root.getPairHistory(), s.pair_history);
+    decode_wall_history(root.getWallHistory(), s.wall_history);
+    const std::uint64_t flow_start = decode_flow_start(root.getCounters());
+    if (flow_start > s.step)
+      fail("flow start step " + std::to_string(flow_start) + " is after the state's step " +
+           std::to_string(s.step));
+    return {std::move(s), flow_start};
+  }
 
-    auto p = root.getParticles();
-    auto& pa = s.particles;
+  template <class Reader>
+  void decode_particles(Reader p, core::Particles& pa) const {
     // Each getter is called once: the traversal limit counts every visit.
     auto ids = p.getId();
     const std::size_t n = ids.size();
@@ -288,47 +297,54 @@ class Decoder {
       if (pa.id[k] <= pa.id[k - 1])
         fail("particle ids not strictly increasing at index " + std::to_string(k));
     }
+  }
 
-    auto pairs = root.getPairHistory();
+  template <class Reader>
+  void decode_pair_history(Reader pairs, std::vector<core::PairHistory>& out) const {
     auto id_a = pairs.getIdA();
     auto id_b = pairs.getIdB();
     auto pair_disp = pairs.getDisplacement();
     const std::size_t np = id_a.size();
     expect_size(id_b.size(), np, "pair history idB list");
     expect_size(pair_disp.size(), 3 * np, "pair history displacement list");
-    s.pair_history.resize(np);
+    out.resize(np);
     for (std::size_t k = 0; k < np; ++k) {
-      auto& h = s.pair_history[k];
+      auto& h = out[k];
       h.id_a = id_a[k];
       h.id_b = id_b[k];
       h.displacement = core::Vec3(pair_disp[3 * k], pair_disp[3 * k + 1], pair_disp[3 * k + 2]);
       if (h.id_a >= h.id_b) fail("pair history " + std::to_string(k) + " has idA >= idB");
       if (k > 0) {
-        const auto& g = s.pair_history[k - 1];
+        const auto& g = out[k - 1];
         if (!(g.id_a < h.id_a || (g.id_a == h.id_a && g.id_b < h.id_b))) {
           fail("pair histories not strictly increasing at index " + std::to_string(k));
         }
       }
     }
+  }
 
-    auto walls = root.getWallHistory();
+  template <class Reader>
+  void decode_wall_history(Reader walls, std::vector<core::WallHistory>& out) const {
     auto wall_id = walls.getId();
     auto wall_disp = walls.getDisplacement();
     const std::size_t nw = wall_id.size();
     expect_size(wall_disp.size(), 3 * nw, "wall history displacement list");
-    s.wall_history.resize(nw);
+    out.resize(nw);
     for (std::size_t k = 0; k < nw; ++k) {
-      auto& h = s.wall_history[k];
+      auto& h = out[k];
       h.id = wall_id[k];
       h.displacement = core::Vec3(wall_disp[3 * k], wall_disp[3 * k + 1], wall_disp[3 * k + 2]);
-      if (k > 0 && h.id <= s.wall_history[k - 1].id) {
+      if (k > 0 && h.id <= out[k - 1].id) {
         fail("wall histories not strictly increasing at index " + std::to_string(k));
       }
     }
+  }
 
-    // Every checkpoint any version wrote has exactly one counter: the flow start.
+  // Every checkpoint any version wrote has exactly one counter: the flow start.
+  template <class Reader>
+  std::uint64_t decode_flow_start(Reader counters) const {
     std::optional<std::uint64_t> flow_start;
-    for (auto c : root.getCounters()) {
+    for (auto c : counters) {
       auto stored_name = c.getName();
       std::string name(stored_name.begin(), stored_name.size());
       if (name != kFlowStartName) fail("unknown counter '" + name + "'");
@@ -336,10 +352,7 @@ class Decoder {
       flow_start = c.getValue();
     }
     if (!flow_start) fail("no flow start step (counter '" + std::string(kFlowStartName) + "')");
-    if (*flow_start > s.step)
-      fail("flow start step " + std::to_string(*flow_start) + " is after the state's step " +
-           std::to_string(s.step));
-    return {std::move(s), *flow_start};
+    return *flow_start;
   }
 
  private:
