@@ -19,6 +19,7 @@ void register_verbs(CLI::App& app) {
   register_digest(app);
   register_log(app);
   register_manifest(app);
+  register_keys(app);
   register_ls(app);
   register_plot(app);
   register_export_lammps(app);

@@ -14,6 +14,7 @@ void register_resume(CLI::App& app);
 void register_digest(CLI::App& app);
 void register_log(CLI::App& app);
 void register_manifest(CLI::App& app);
+void register_keys(CLI::App& app);
 void register_ls(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_export_lammps(CLI::App& app);
