@@ -10,8 +10,6 @@
 
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
-#include "experiments/observables_energy.hpp"
-#include "experiments/observables_sample.hpp"
 #include "experiments/observables_summary.hpp"
 #include "experiments/rdf.hpp"
 #include "provenance/build_info.hpp"
@@ -21,6 +19,7 @@
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/profiles_identity.hpp"
 #include "provenance/published_profiles.hpp"
+#include "provenance/recorders.hpp"
 #include "provenance/run_check.hpp"
 #include "provenance/run_schedule.hpp"
 #include "provenance/run_stepping.hpp"
@@ -62,6 +61,21 @@ storage::SnapshotOptions snapshot_options(const Manifest& m) {
   o.compress = m.output.snapshot_compress;
   return o;
 }
+
+// The run's profiles file as the samplers' sink; the file is re-opened in place when its
+// samples are recomputed, so the sink reads it through the optional each time.
+class RunProfilesSink : public SampleSink {
+ public:
+  explicit RunProfilesSink(std::optional<PublishedProfiles>& writer) : writer_(writer) {}
+  const experiments::ProfileGrid& grid() const override { return writer_->meta().grid; }
+  void append_profile(const experiments::TimedProfile& s) override { writer_->append_profile(s); }
+  void append_kinetic_energy(const experiments::KineticEnergySample& s) override {
+    writer_->append_kinetic_energy(s);
+  }
+
+ private:
+  std::optional<PublishedProfiles>& writer_;
+};
 
 class Execution {
  public:
@@ -135,12 +149,15 @@ class Execution {
     if (options_.on_digest && !options_.on_digest(step, digest)) stop_requested_ = true;
   }
 
-  // The first of options_.digest_steps after `step`, or `limit`.
-  std::uint64_t next_digest_step(std::uint64_t step, std::uint64_t limit) const {
-    std::uint64_t next = limit;
-    for (std::uint64_t s : options_.digest_steps)
-      if (s > step && s < next) next = s;
-    return next;
+  // The schedule of a flow starting at `flow_start`, and the recorders that follow it.
+  void set_schedule(std::uint64_t flow_start) {
+    schedule_.emplace(m_, flow_start);
+    const RunSchedule& sch = *schedule_;
+    samples_.emplace(sch.profiles, sch.kinetic_energy, normalizer_, profiles_sink_);
+    snapshots_.emplace(sch.snapshots, run_.directory() / "snapshots", snapshot_options(m_));
+    samplers_ = {};
+    samplers_.add(*samples_);
+    samplers_.add(*snapshots_);
   }
 
   // A fork's first checkpoint is its parent's checkpoint: the same object (equal state and
@@ -209,11 +226,11 @@ class Execution {
   void begin_flow() {
     guard_state(*sim_);
     record_flow_start(sim_->step_count());
-    schedule_.emplace(m_, sim_->step_count());
+    set_schedule(sim_->step_count());
     const auto path = run_.profiles_path();
     writer_.emplace(path, storage::ProfilesWriter::create(
                               path, profiles_meta(m_, run_, sim_->box(), sim_->step_count())));
-    record(sim_->step_count());
+    samplers_.record(sim_->step_count(), *sim_);
     last_checkpoint_step_ = sim_->step_count();
     checkpoint(sim_->step_count());
   }
@@ -227,7 +244,7 @@ class Execution {
                                       run_.id() + " recorded its flow start at step " +
                                       std::to_string(*logged));
     sim_.emplace(start.state, simulation_params(m_, /*tilted=*/true));
-    schedule_.emplace(m_, start.flow_start_step);
+    set_schedule(start.flow_start_step);
     invocation_start_ = ref.step;
     try {
       writer_.emplace(resume_profiles(run_.profiles_path(), ref, run_.status()));
@@ -265,7 +282,7 @@ class Execution {
     const std::uint64_t flow_start = start.flow_start_step;
     const storage::ProfilesMeta meta = profiles_meta(m_, run_, start.state.box, flow_start);
     sim_.emplace(std::move(start.state), simulation_params(m_, /*tilted=*/true));
-    schedule_.emplace(m_, flow_start);
+    set_schedule(flow_start);
     normalizer_ = {};
     if (fork_) {
       // A fork's samples before its start are its parent's, copied again.
@@ -274,7 +291,7 @@ class Execution {
       normalizer_.reference = writer_->segregation_reference();
     } else {
       writer_.emplace(path, storage::ProfilesWriter::create(path, meta));
-      record(first.step);
+      samplers_.record(first.step, *sim_);
     }
     last_checkpoint_step_ = first.step;
     last_digest_ = first.digest;
@@ -306,25 +323,29 @@ class Execution {
       stop = std::min(stop,
                       std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
+    // Digests a reproduction asks for between checkpoints (a checkpoint reports its own).
+    DigestRecorder digests(
+        options_.digest_steps,
+        [&](std::uint64_t step, const std::string& digest) { report_digest(step, digest); },
+        [&](std::uint64_t step) { return sch.is_checkpoint_step(step); });
     SteppingPlan plan;
     plan.end = stop;
     plan.next_due = [&](std::uint64_t now) {
-      return std::min(sch.next_event(now, stop), next_digest_step(now, stop));
+      return std::min({samplers_.next_due(now), sch.checkpoints.next_after(now), sch.end_step,
+                       digests.next_due(now), stop});
     };
     plan.stop = [&] { return stop_requested_ || stop_signal() != 0; };
-    plan.at_step = [&](std::uint64_t now, std::uint64_t target) {
+    plan.at_step = [&](std::uint64_t, std::uint64_t target) {
       guard_state(*sim_);
       progress("flowing", target, begin, stop, -1.0);
-      bool digested = false;
-      if (target == sch.end_step || target == stop || sch.next_event(now, stop) == target) {
-        record(target);
-        if (sch.is_checkpoint_step(target)) {
-          checkpoint(target);
-          digested = true;
-        }
-      }
-      if (target == next_digest_step(now, stop) && !digested)
-        report_digest(target, core::to_hex(core::state_digest(sim_->state())));
+      const bool checkpoint_due = sch.is_checkpoint_step(target);
+      if (!samplers_.due(target) && !checkpoint_due && !digests.due(target)) return;
+      // One canonical state for every recorder at this step; samples before the checkpoint
+      // that publishes them.
+      const core::State st = sim_->state();
+      samplers_.record(target, st);
+      if (checkpoint_due) checkpoint(target, st);
+      if (digests.due(target)) digests.record(target, st);
     };
     step_through(*sim_, plan);
     const std::uint64_t step = sim_->step_count();
@@ -350,32 +371,10 @@ class Execution {
     return r;
   }
 
-  // Profile, kinetic energy and snapshot samples due at `step`, from the canonical state
-  // (id order), so their bits do not depend on the engine's memory order.
-  void record(std::uint64_t step) {
-    const RunSchedule& sch = *schedule_;
-    const bool profile = sch.is_profile_step(step), energy = sch.is_kinetic_energy_step(step),
-               snapshot = sch.is_snapshot_step(step);
-    if (!profile && !energy && !snapshot) return;
-    const core::State st = sim_->state();
-    // Each sample is labelled with the nominal time of its series (run_schedule.hpp).
-    if (profile)
-      writer_->append_profile(experiments::profile_sample(st, writer_->meta().grid, normalizer_,
-                                                          step, sch.profiles.time_at(step)));
-    if (energy)
-      writer_->append_kinetic_energy(
-          experiments::kinetic_energy(st.particles, step, sch.kinetic_energy.time_at(step)));
-    if (snapshot) {
-      const auto opts = snapshot_options(m_);
-      const auto dir = run_.directory() / "snapshots";
-      std::filesystem::create_directories(dir);
-      storage::write_snapshot(dir / storage::snapshot_file_name(step, opts), st.particles, st.box,
-                              step, sch.snapshots.time_at(step), opts);
-    }
-  }
+  void checkpoint(std::uint64_t step) { checkpoint(step, sim_->state()); }
 
-  void checkpoint(std::uint64_t step) {
-    const core::State st = sim_->state();
+  // Records (or, while recomputing profiles, verifies) the checkpoint of state `st`.
+  void checkpoint(std::uint64_t step, const core::State& st) {
     const std::string digest = core::to_hex(core::state_digest(st));
     // Recomputing profiles (recompute_profiles): this state is on record already.
     if (verify_through_ && step <= *verify_through_) {
@@ -449,6 +448,11 @@ class Execution {
   std::optional<RunSchedule> schedule_;
   std::optional<PublishedProfiles> writer_;
   experiments::SegregationNormalizer normalizer_;
+  RunProfilesSink profiles_sink_{writer_};
+  // The samplers of the profiles file and the snapshots, set with the schedule.
+  std::optional<ProfileRecorder> samples_;
+  std::optional<SnapshotRecorder> snapshots_;
+  Recorders samplers_;
   std::uint64_t last_checkpoint_step_ = 0;
   std::string last_digest_;
   std::uint64_t invocation_start_ = 0;  // the step this invocation resumed from
