@@ -243,8 +243,8 @@ Simulation::RankTotals Simulation::rank_totals() const {
   lead_and_prepare(s, Op::rank_totals, {}, [] {});
   auto local = [&] {
     const CommCounters& c = s.comm->counters();
-    return std::vector<std::uint64_t>{c.exchange_bytes, c.exchanges,         c.gather_bytes,
-                                      c.broadcast_bytes, c.reductions,       s.n_own,
+    return std::vector<std::uint64_t>{c.exchange_bytes,    c.exchanges,  c.gather_bytes,
+                                      c.broadcast_bytes,   c.reductions, s.n_own,
                                       s.p.size() - s.n_own};
   };
   std::vector<std::uint64_t> v = local();

@@ -136,9 +136,8 @@ void Simulation::Impl::build_gather_lists() {
     auto partner = [&](const GatherEntry& e) {
       return p.id[e.is_j ? pairs[e.slot].i : pairs[e.slot].j];
     };
-    std::sort(
-        gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
-        [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
+    std::sort(gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
+              [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
   }
 }
 

@@ -152,10 +152,8 @@ State Simulation::Impl::gather_state() const {
       ByteReader rd(tmp.str());
       unpack_particle(rd, out.particles, Record::owned);
     }
-    out.pair_history.insert(out.pair_history.end(), s.pair_history.begin(),
-                            s.pair_history.end());
-    out.wall_history.insert(out.wall_history.end(), s.wall_history.begin(),
-                            s.wall_history.end());
+    out.pair_history.insert(out.pair_history.end(), s.pair_history.begin(), s.pair_history.end());
+    out.wall_history.insert(out.wall_history.end(), s.wall_history.begin(), s.wall_history.end());
   }
   out.canonicalize();
   return out;

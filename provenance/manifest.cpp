@@ -141,8 +141,8 @@ void read_preset_name(const toml::key& name, const toml::node& node, const std::
 
 // One [section]: each key must be known, of its kind and in its range. Ranges are per key,
 // so they are checked here and reported with the unknown keys.
-void read_section(const std::string& top, const toml::table& table,
-                  const std::string& source_name, UserManifest& out, Problems& problems) {
+void read_section(const std::string& top, const toml::table& table, const std::string& source_name,
+                  UserManifest& out, Problems& problems) {
   for (auto&& [key, value_node] : table) {
     const std::string full = top + "." + std::string(key.str());
     const std::string at = location(source_name, key.source());
@@ -212,8 +212,8 @@ Manifest resolve(const UserManifest& user, Problems& problems) {
     for (const auto& e : preset_overrides(name, alpha_for_preset(name, user.values))) {
       // A preset is code, so a bad value is a bug here; still say exactly where.
       if (std::string p = set_value(m, e.key, e.value); !p.empty())
-        throw ManifestError(user.preset_where + ": preset \"" + name + "\" sets " + e.key +
-                            ": " + p);
+        throw ManifestError(user.preset_where + ": preset \"" + name + "\" sets " + e.key + ": " +
+                            p);
     }
   }
   for (const auto& u : user.values)

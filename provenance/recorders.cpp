@@ -26,8 +26,8 @@ void ProfileRecorder::record(std::uint64_t step, const core::State& state) {
 
 void SnapshotRecorder::record(std::uint64_t step, const core::State& state) {
   if (written_ == 0) std::filesystem::create_directories(directory_);
-  storage::write_snapshot(directory_ / storage::snapshot_file_name(step, options_),
-                          state.particles, state.box, step, series_.time_at(step), options_);
+  storage::write_snapshot(directory_ / storage::snapshot_file_name(step, options_), state.particles,
+                          state.box, step, series_.time_at(step), options_);
   ++written_;
 }
 

@@ -166,7 +166,8 @@ class Execution {
   void start_from_fork() {
     const ForkOrigin& f = *fork_;
     if (!run_.status().fork) run_.append(forked_event(f, fork_note_));
-    const storage::Checkpoint start = storage::read_checkpoint(store_.objects(), f.parent_checkpoint);
+    const storage::Checkpoint start =
+        storage::read_checkpoint(store_.objects(), f.parent_checkpoint);
     if (start.state.step != f.parent_step)
       throw std::runtime_error("fork start " + f.parent_checkpoint + " is a checkpoint at step " +
                                std::to_string(start.state.step) + ", not at step " +

@@ -5,10 +5,10 @@
 #include <kj/exception.h>
 
 #include <algorithm>
-#include <optional>
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 

@@ -38,8 +38,8 @@ class StatusFold {
   }
 
   void operator()(const RunCreated&) const {
-    throw CorruptDataError("event log has a second run-created record (#" +
-                           std::to_string(index_) + ")");
+    throw CorruptDataError("event log has a second run-created record (#" + std::to_string(index_) +
+                           ")");
   }
   void operator()(const Advanced& e) {
     progress(e.to_step);

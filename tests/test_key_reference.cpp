@@ -1,7 +1,7 @@
 // The key reference (`chute keys`): every key's default, preset values and fork rule,
 // read from the one place each lives.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
