@@ -238,6 +238,13 @@ void Simulation::Impl::gather_forces(bool setup) {
     }
     double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
     const double rk = p.radius[k];
+    // The contact's torque on k acts at the contact point, rk - overlap/2 from its centre.
+    auto add_torque = [&](const ContactResult& c) {
+      const double arm = rk - c.half_overlap;
+      t0 -= arm * c.tor[0];
+      t1 -= arm * c.tor[1];
+      t2 -= arm * c.tor[2];
+    };
     for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q) {
       const GatherEntry e = gather[q];
       if (!touching[e.slot]) continue;
@@ -251,10 +258,7 @@ void Simulation::Impl::gather_forces(bool setup) {
         f1 += c.f[1];
         f2 += c.f[2];
       }
-      const double arm = rk - c.half_overlap;
-      t0 -= arm * c.tor[0];
-      t1 -= arm * c.tor[1];
-      t2 -= arm * c.tor[2];
+      add_torque(c);
     }
     if (has_wall) {
       const double dz = p.position[k].z() - wall_z;
@@ -272,10 +276,7 @@ void Simulation::Impl::gather_forces(bool setup) {
         f0 += c.f[0];
         f1 += c.f[1];
         f2 += c.f[2];
-        const double arm = rk - c.half_overlap;
-        t0 -= arm * c.tor[0];
-        t1 -= arm * c.tor[1];
-        t2 -= arm * c.tor[2];
+        add_torque(c);
       } else {
         wall_touching[k] = 0;
         h[0] = h[1] = h[2] = 0.0;

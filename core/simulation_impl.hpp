@@ -166,6 +166,20 @@ struct Simulation::Impl {
 
   void compute_forces(bool setup, PhaseClock& clock);
 
+  // Half a step of force on particle k's velocity, and of torque on its spin (the
+  // expressions of LAMMPS fix nve/sphere).
+  void kick_velocity(std::size_t k) {
+    const double a = dtf_over_m[k];
+    Vec3& v = p.velocity[k];
+    const Vec3& f = p.force[k];
+    v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
+  }
+  void kick_spin(std::size_t k) {
+    const double b = dtf_rot_over_i[k];
+    Vec3& w = p.angular_velocity[k];
+    const Vec3& t = p.torque[k];
+    w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+  }
   void half_kick();
 
   // Half kick and drift together (LAMMPS initial_integrate), then the periodic wrap, which

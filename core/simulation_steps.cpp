@@ -43,14 +43,8 @@ void Simulation::Impl::integration_constants() {
 void Simulation::Impl::half_kick() {
   for_each_item(kick_split, [&](std::size_t k) {
     if (p.frozen[k]) return;
-    const double a = dtf_over_m[k];
-    Vec3& v = p.velocity[k];
-    const Vec3& f = p.force[k];
-    v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
-    const double b = dtf_rot_over_i[k];
-    Vec3& w = p.angular_velocity[k];
-    const Vec3& t = p.torque[k];
-    w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+    kick_velocity(k);
+    kick_spin(k);
   });
 }
 
@@ -59,20 +53,15 @@ void Simulation::Impl::kick_drift_wrap() {
   const double lx = box.lx, ly = box.ly;
   for_each_item(kick_split, [&](std::size_t k) {
     if (p.frozen[k]) return;
-    const double a = dtf_over_m[k];
-    Vec3& v = p.velocity[k];
-    const Vec3& f = p.force[k];
-    v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
+    kick_velocity(k);
+    const Vec3& v = p.velocity[k];
     Vec3& x = p.position[k];
     double px = x.x() + dt * v.x(), py = x.y() + dt * v.y();
     const double pz = x.z() + dt * v.z();
     wrap_once(px, lx, p.image_x[k]);
     wrap_once(py, ly, p.image_y[k]);
     x = Vec3(px, py, pz);
-    const double b = dtf_rot_over_i[k];
-    Vec3& w = p.angular_velocity[k];
-    const Vec3& t = p.torque[k];
-    w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
+    kick_spin(k);
   });
 }
 
