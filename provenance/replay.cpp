@@ -121,6 +121,155 @@ ReplayPlan plan_replay(const storage::RunStore& store, const storage::RunStatus&
   return {r, *start, lattice, flow_start};
 }
 
+// Where a slice's files go: written under temporary names in the run's slices/ folder, and
+// renamed into place once complete.
+struct SlicePaths {
+  fs::path slices;
+  fs::path final_file;  // slices/<from_step>-<to_step>.h5
+  fs::path temp_file;
+  fs::path final_snapshots;  // slices/<from_step>-<to_step>-snapshots
+  fs::path temp_snapshots;
+};
+
+SlicePaths slice_paths(const fs::path& run_directory, const std::string& file) {
+  const std::string name = fs::path(file).stem().string();  // "<from_step>-<to_step>"
+  const std::string temp(storage::TempFile::kPrefix);
+  SlicePaths p;
+  p.slices = run_directory / "slices";
+  p.final_file = run_directory / file;
+  p.temp_file = p.slices / (temp + name + ".h5");
+  p.final_snapshots = p.slices / (name + "-snapshots");
+  p.temp_snapshots = p.slices / (temp + name + "-snapshots");
+  return p;
+}
+
+// The run's log records this window's slice and its file is there: nothing to do.
+bool already_sliced(const storage::RunStatus& status, const ReplayResult& r,
+                    const fs::path& final_file) {
+  for (const auto& s : status.slices)
+    if (s.from_step == r.from_step && s.to_step == r.to_step && fs::is_regular_file(final_file))
+      return true;
+  return false;
+}
+
+// The run's own grid and normalization, so shared samples agree bit for bit: the meta of
+// its verified profile file at the slice's interval, and its first segregation index.
+struct SliceFrame {
+  experiments::SegregationNormalizer normalizer;
+  storage::ProfilesMeta meta;
+};
+
+SliceFrame run_frame(const storage::ActiveRun& run, const storage::RunStatus& status,
+                     double every) {
+  const fs::path run_profiles = run.profiles_path();
+  if (!fs::is_regular_file(run_profiles))
+    throw std::runtime_error("run " + run.id() + " has no profile file " + run_profiles.string());
+  storage::verify_run_profiles(run_profiles, status);
+  const storage::ProfilesData recorded = storage::read_profiles(run_profiles, series_only());
+  SliceFrame frame;
+  if (!recorded.profiles.empty())
+    frame.normalizer.reference = recorded.profiles.front().segregation.index;
+  frame.meta = recorded.meta;
+  frame.meta.profile_every = every;
+  frame.meta.kinetic_energy_every = frame.meta.profile_every;
+  return frame;
+}
+
+// We hold the run's lock, so any temporary here is an interrupted replay's.
+void remove_interrupted_replays(const fs::path& slices) {
+  storage::make_directories_durably(slices);
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(slices))
+    if (storage::is_temp_name(e.path().filename().string())) fs::remove_all(e.path(), ec);
+}
+
+storage::SnapshotOptions snapshot_options_of(const Manifest& m) {
+  storage::SnapshotOptions o;
+  o.format = storage::parse_snapshot_format(m.output.snapshot_format);
+  o.compress = m.output.snapshot_compress;
+  return o;
+}
+
+// Writes one sample of the slice at a lattice step: a profile and a kinetic energy, and a
+// snapshot if asked for, each counted in the result.
+struct SliceSampler {
+  storage::ProfilesWriter& writer;
+  SliceFrame& frame;  // its normalizer is the run's, carried from sample to sample
+  const SampleSeries& lattice;
+  const fs::path* snapshots;  // the temporary snapshot folder; null: no snapshots
+  storage::SnapshotOptions snapshot_options;
+
+  void operator()(const core::Simulation& sim, std::uint64_t step, ReplayResult& r) {
+    const core::State st = sim.state();
+    const double t = lattice.time_at(step);
+    writer.append_profile(
+        experiments::profile_sample(st, frame.meta.grid, frame.normalizer, step, t));
+    writer.append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
+    ++r.profile_samples;
+    ++r.energy_samples;
+    if (snapshots) {
+      storage::write_snapshot(*snapshots / storage::snapshot_file_name(step, snapshot_options),
+                              st.particles, st.box, step, t, snapshot_options);
+      ++r.snapshots;
+    }
+  }
+};
+
+// Steps from the start checkpoint to the window's end, stopping at every lattice step in
+// the window to sample and at every step whose digest the run recorded to compare it:
+// a replay that diverges throws before anything is recorded.
+void resimulate(core::Simulation& sim, const std::string& run_id, const storage::RunStatus& status,
+                const ReplayPlan& window, SliceSampler& sample, const ReplayCallbacks& callbacks,
+                ReplayResult& r) {
+  const storage::CheckpointRef& start = window.start;
+  const SampleSeries& lattice = window.lattice;
+  auto on_lattice = [&](std::uint64_t s) { return s >= r.from_step && lattice.on(s); };
+  auto next_recorded = [&](std::uint64_t now) {
+    std::uint64_t next = r.to_step;
+    for (const auto& d : status.digests)
+      if (d.step > now && d.step < next) next = d.step;
+    return next;
+  };
+
+  // The first sampling step after `now` (checkpoints are flowing states: now >= flow_start).
+  auto next_sample = [&](std::uint64_t now) {
+    return lattice.next_after(std::max(now + 1, r.from_step) - 1);
+  };
+
+  if (on_lattice(start.step)) sample(sim, start.step, r);
+  SteppingPlan plan;
+  plan.end = r.to_step;
+  plan.next_due = [&](std::uint64_t now) {
+    return std::min(next_sample(now), next_recorded(now));
+  };
+  plan.at_step = [&](std::uint64_t, std::uint64_t now) {
+    if (callbacks.progress)
+      callbacks.progress(
+          {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
+    if (const auto recorded_digest = status.digest_at(now)) {
+      const std::string digest = core::to_hex(core::state_digest(sim.state()));
+      if (digest != *recorded_digest)
+        throw std::runtime_error("replay of run " + run_id + " diverged at step " +
+                                 std::to_string(now) + ": recorded digest " + *recorded_digest +
+                                 ", replayed " + digest + "; nothing was recorded");
+      ++r.verified_digests;
+    }
+    if (on_lattice(now)) sample(sim, now, r);
+  };
+  step_through(sim, plan);
+}
+
+// Renames the finished slice file, and its snapshots if any, from their temporary names.
+void publish_slice(const SlicePaths& paths, bool snapshots) {
+  fs::rename(paths.temp_file, paths.final_file);
+  if (snapshots) {
+    std::error_code ec;
+    fs::remove_all(paths.final_snapshots, ec);  // left by a replay killed between its renames
+    fs::rename(paths.temp_snapshots, paths.final_snapshots);
+  }
+  storage::fsync_directory(paths.slices);
+}
+
 }  // namespace
 
 ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
@@ -136,47 +285,20 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   const ReplayPlan window = plan_replay(store, status, m, request);
   ReplayResult r = window.result;
   const storage::CheckpointRef& start = window.start;
-  const SampleSeries& lattice = window.lattice;
-  const std::string name = fs::path(r.file).stem().string();  // "<from_step>-<to_step>"
-
-  const fs::path slices = run.directory() / "slices";
-  const fs::path final_file = run.directory() / r.file;
-  for (const auto& s : status.slices) {
-    if (s.from_step == r.from_step && s.to_step == r.to_step && fs::is_regular_file(final_file)) {
-      r.already_recorded = true;
-      return r;
-    }
+  const SlicePaths paths = slice_paths(run.directory(), r.file);
+  if (already_sliced(status, r, paths.final_file)) {
+    r.already_recorded = true;
+    return r;
   }
+  SliceFrame frame = run_frame(run, status, window.lattice.every);
 
-  // The run's own grid and normalization, so shared samples agree bit for bit.
-  const fs::path run_profiles = run.profiles_path();
-  if (!fs::is_regular_file(run_profiles))
-    throw std::runtime_error("run " + run.id() + " has no profile file " + run_profiles.string());
-  storage::verify_run_profiles(run_profiles, status);
-  const storage::ProfilesData recorded = storage::read_profiles(run_profiles, series_only());
-  experiments::SegregationNormalizer normalizer;
-  if (!recorded.profiles.empty())
-    normalizer.reference = recorded.profiles.front().segregation.index;
-  storage::ProfilesMeta meta = recorded.meta;
-  meta.profile_every = lattice.every;
-  meta.kinetic_energy_every = meta.profile_every;
-
-  // We hold the run's lock, so any temporary here is an interrupted replay's.
-  storage::make_directories_durably(slices);
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(slices))
-    if (storage::is_temp_name(e.path().filename().string())) fs::remove_all(e.path(), ec);
+  remove_interrupted_replays(paths.slices);
   TempPaths temps;
-  const fs::path temp_file = slices / (std::string(storage::TempFile::kPrefix) + name + ".h5");
-  const fs::path temp_snapshots =
-      slices / (std::string(storage::TempFile::kPrefix) + name + "-snapshots");
-  const fs::path final_snapshots = slices / (name + "-snapshots");
-  temps.paths = {temp_file, temp_snapshots};
-  auto writer = storage::ProfilesWriter::create(temp_file, meta);
-  storage::SnapshotOptions snapshot_options;
-  snapshot_options.format = storage::parse_snapshot_format(m.output.snapshot_format);
-  snapshot_options.compress = m.output.snapshot_compress;
-  if (request.snapshots) fs::create_directories(temp_snapshots);
+  temps.paths = {paths.temp_file, paths.temp_snapshots};
+  auto writer = storage::ProfilesWriter::create(paths.temp_file, frame.meta);
+  SliceSampler sample{writer, frame, window.lattice,
+                      request.snapshots ? &paths.temp_snapshots : nullptr, snapshot_options_of(m)};
+  if (request.snapshots) fs::create_directories(paths.temp_snapshots);
 
   core::Simulation sim(
       storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state,
@@ -186,64 +308,13 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
          ", sampling every " +
          std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
          " to " + time_text(request.to_time));
-
-  auto on_lattice = [&](std::uint64_t s) { return s >= r.from_step && lattice.on(s); };
-  auto sample = [&](std::uint64_t step) {
-    const core::State st = sim.state();
-    const double t = lattice.time_at(step);
-    writer.append_profile(experiments::profile_sample(st, meta.grid, normalizer, step, t));
-    writer.append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
-    ++r.profile_samples;
-    ++r.energy_samples;
-    if (request.snapshots) {
-      storage::write_snapshot(temp_snapshots / storage::snapshot_file_name(step, snapshot_options),
-                              st.particles, st.box, step, t, snapshot_options);
-      ++r.snapshots;
-    }
-  };
-  auto next_recorded = [&](std::uint64_t now) {
-    std::uint64_t next = r.to_step;
-    for (const auto& d : status.digests)
-      if (d.step > now && d.step < next) next = d.step;
-    return next;
-  };
-
-  // The first sampling step after `now` (checkpoints are flowing states: now >= flow_start).
-  auto next_sample = [&](std::uint64_t now) {
-    return lattice.next_after(std::max(now + 1, r.from_step) - 1);
-  };
-
-  if (on_lattice(start.step)) sample(start.step);
-  SteppingPlan plan;
-  plan.end = r.to_step;
-  plan.next_due = [&](std::uint64_t now) {
-    return std::min(next_sample(now), next_recorded(now));
-  };
-  plan.at_step = [&](std::uint64_t, std::uint64_t now) {
-    if (callbacks.progress)
-      callbacks.progress(
-          {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
-    if (const auto recorded_digest = status.digest_at(now)) {
-      const std::string digest = core::to_hex(core::state_digest(sim.state()));
-      if (digest != *recorded_digest)
-        throw std::runtime_error("replay of run " + run.id() + " diverged at step " +
-                                 std::to_string(now) + ": recorded digest " + *recorded_digest +
-                                 ", replayed " + digest + "; nothing was recorded");
-      ++r.verified_digests;
-    }
-    if (on_lattice(now)) sample(now);
-  };
-  step_through(sim, plan);
+  resimulate(sim, run.id(), status, window, sample, callbacks, r);
 
   writer.finalize();
-  fs::rename(temp_file, final_file);
-  if (request.snapshots) {
-    fs::remove_all(final_snapshots, ec);  // left by a replay killed between its renames
-    fs::rename(temp_snapshots, final_snapshots);
-  }
-  storage::fsync_directory(slices);
+  publish_slice(paths, request.snapshots);
   temps.published = true;
-  run.append(storage::Sliced{r.from_step, r.to_step, r.file, storage::file_sha256(final_file)});
+  run.append(
+      storage::Sliced{r.from_step, r.to_step, r.file, storage::file_sha256(paths.final_file)});
   return r;
 }
 
