@@ -141,8 +141,10 @@ std::vector<Batch> list_batches(const storage::RunStore& store) {
   return batches;
 }
 
-std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path& chute,
-                       const fs::path& store_root) {
+namespace {
+
+// Refuses a request whose script would not run as asked, before anything is written.
+void check_request(const SlurmRequest& r) {
   if (r.ntasks < 1)
     throw std::invalid_argument("--ntasks " + std::to_string(r.ntasks) +
                                 ": expected 1 or more (MPI ranks per point)");
@@ -166,8 +168,12 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
       throw std::invalid_argument("--sbatch-arg \"" + a +
                                   "\": expected one sbatch option, e.g. --mem=4G");
   }
+}
+
+// The script's header: what it is, how its time limits work, and its #SBATCH options.
+void write_header(std::ostream& s, const Batch& batch, const SlurmRequest& r,
+                  const fs::path& store_root) {
   const std::string dir = batch.directory.string();
-  std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# Chute batch " << batch.name << ": " << batch.points.size()
     << (batch.points.size() == 1 ? " run" : " points") << ", one array task per point.\n"
@@ -191,6 +197,12 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
   if (!r.partition.empty()) s << "#SBATCH --partition=" << r.partition << "\n";
   if (!r.time.empty()) s << "#SBATCH --time=" << r.time << "\n";
   for (const auto& a : r.sbatch_args) s << "#SBATCH " << a << "\n";
+}
+
+// The script's variables, and the task's point (its run id) picked by the array index.
+void write_point_selection(std::ostream& s, const Batch& batch, const fs::path& chute,
+                           const fs::path& store_root) {
+  const std::string dir = batch.directory.string();
   s << "set -u\n"
     << "chute=" << shell_quote(fs::absolute(chute).string()) << "\n"
     << "store=" << shell_quote(fs::absolute(store_root).string()) << "\n"
@@ -202,8 +214,13 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
     s << "  " << p.index << ") run=" << p.run_id << " ;;  # alpha " << format_float(p.alpha)
       << ", f_c " << format_float(p.coarse_mass_fraction) << "\n";
   s << "  *) echo \"chute: batch " << batch.name << " has no point $task\" >&2; exit 2 ;;\n"
-    << "esac\n"
-    << "echo \"chute: task $job (piece $((${SLURM_RESTART_COUNT:-0} + 1))) runs $run on "
+    << "esac\n";
+}
+
+// Runs the point, waits out its checkpoint after a SIGTERM, and requeues the task if the
+// signal was the time limit's warning.
+void write_launch(std::ostream& s, const SlurmRequest& r) {
+  s << "echo \"chute: task $job (piece $((${SLURM_RESTART_COUNT:-0} + 1))) runs $run on "
        "$(hostname) at $(date -u +%FT%TZ)\"\n"
     << "# The trap is set first, so a SIGTERM that comes while chute starts is passed on too.\n"
     << "pid=\n"
@@ -238,6 +255,17 @@ std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path
     << "  fi\n"
     << "fi\n"
     << "exit \"$rc\"\n";
+}
+
+}  // namespace
+
+std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path& chute,
+                       const fs::path& store_root) {
+  check_request(r);
+  std::ostringstream s;
+  write_header(s, batch, r, store_root);
+  write_point_selection(s, batch, chute, store_root);
+  write_launch(s, r);
   return s.str();
 }
 
