@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -143,53 +144,108 @@ std::vector<SweepPoint> plan_sweep(const std::filesystem::path& manifest_file,
   return points;
 }
 
-std::vector<SweepRow> run_sweep(const storage::RunStore& store,
-                                const std::vector<SweepPoint>& points,
-                                const SweepOptions& options) {
-  auto notice = [&](const std::string& s) {
-    if (options.notice) options.notice(s);
-  };
-  std::vector<SweepRow> rows(points.size());
-  ScratchDir scratch("sweep");
+namespace {
+
+void notify(const SweepOptions& options, const std::string& s) {
+  if (options.notice) options.notice(s);
+}
+
+// The children a sweep starts, and the row of each: rows[row_of[i]] is commands[i]'s point.
+struct PointCommands {
   std::vector<ChildCommand> commands;
-  std::vector<std::size_t> command_row;
+  std::vector<std::size_t> row_of;
+};
+
+// The outcome of point k if it needs no child: finished in the store before, or the same
+// point earlier in the grid (e.g. a repeated value), which runs once.
+std::optional<PointOutcome> settled_outcome(const storage::RunStore& store,
+                                            const std::vector<SweepPoint>& points, std::size_t k) {
+  const SweepPoint& p = points[k];
+  bool duplicate = false;
+  for (std::size_t j = 0; j < k; ++j) duplicate = duplicate || points[j].run_id == p.run_id;
+  if (store.has_run(p.run_id) && store.status(p.run_id).finished) return PointOutcome::done_before;
+  if (duplicate) return PointOutcome::ran;
+  return std::nullopt;
+}
+
+// The child for point k: `chute resume` of its run if the store has one, else `chute run`
+// of its manifest (written to the scratch folder); the row's outcome says which.
+ChildCommand point_command(const storage::RunStore& store, const SweepPoint& p, std::size_t k,
+                           const std::filesystem::path& scratch, const SweepOptions& options,
+                           SweepRow& row) {
+  ChildCommand c;
+  c.log = scratch / ("point-" + std::to_string(k) + ".log");
+  if (store.has_run(p.run_id)) {
+    row.outcome = PointOutcome::resumed;
+    c.argv = {"chute", "resume", p.run_id};
+  } else {
+    row.outcome = PointOutcome::ran;
+    const auto file = scratch / ("point-" + std::to_string(k) + ".toml");
+    std::ofstream(file, std::ios::binary) << describe(p.manifest);
+    // --continue: a run of this manifest started meanwhile (by hand, by another sweep)
+    // is resumed, not refused.
+    c.argv = {"chute", "run", file.string(), "--continue"};
+  }
+  c.argv.insert(c.argv.end(), {"--store", store.root().string()});
+  if (options.threads > 0)
+    c.argv.insert(c.argv.end(), {"--threads", std::to_string(options.threads)});
+  return c;
+}
+
+// Fills every row's point and the outcome of those that need no child, and returns the
+// children for the others.
+PointCommands point_commands(const storage::RunStore& store, const std::vector<SweepPoint>& points,
+                             const SweepOptions& options, const std::filesystem::path& scratch,
+                             std::vector<SweepRow>& rows) {
+  PointCommands todo;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const SweepPoint& p = points[k];
     SweepRow& row = rows[k];
     row.alpha = p.alpha;
     row.coarse_mass_fraction = p.coarse_mass_fraction;
     row.run_id = p.run_id;
-    // The same point twice in the grid (e.g. a repeated value) runs once.
-    bool duplicate = false;
-    for (std::size_t j = 0; j < k; ++j) duplicate = duplicate || points[j].run_id == p.run_id;
-    if (store.has_run(p.run_id) && store.status(p.run_id).finished) {
-      row.outcome = PointOutcome::done_before;
+    if (const auto settled = settled_outcome(store, points, k)) {
+      row.outcome = *settled;
       continue;
     }
-    if (duplicate) {
-      row.outcome = PointOutcome::ran;
-      continue;
-    }
-    ChildCommand c;
-    c.log = scratch.path() / ("point-" + std::to_string(k) + ".log");
-    if (store.has_run(p.run_id)) {
-      row.outcome = PointOutcome::resumed;
-      c.argv = {"chute", "resume", p.run_id};
-    } else {
-      row.outcome = PointOutcome::ran;
-      const auto file = scratch.path() / ("point-" + std::to_string(k) + ".toml");
-      std::ofstream(file, std::ios::binary) << describe(p.manifest);
-      // --continue: a run of this manifest started meanwhile (by hand, by another sweep)
-      // is resumed, not refused.
-      c.argv = {"chute", "run", file.string(), "--continue"};
-    }
-    c.argv.insert(c.argv.end(), {"--store", store.root().string()});
-    if (options.threads > 0)
-      c.argv.insert(c.argv.end(), {"--threads", std::to_string(options.threads)});
-    commands.push_back(std::move(c));
-    command_row.push_back(k);
+    todo.commands.push_back(point_command(store, p, k, scratch, options, row));
+    todo.row_of.push_back(k);
   }
+  return todo;
+}
 
+// A notice per running point with the last line its log has so far.
+void report_progress(const SweepOptions& options, const std::set<std::size_t>& running,
+                     const PointCommands& todo, const std::vector<SweepRow>& rows) {
+  for (std::size_t i : running) {
+    std::string line = tail_of_file(todo.commands[i].log, 1);
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    const SweepRow& r = rows[todo.row_of[i]];
+    notify(options, "  " + label(r.alpha, r.coarse_mass_fraction) + ": " + line);
+  }
+}
+
+// Records a finished child's exit on its row and returns the notice that reports it.
+std::string record_exit(SweepRow& r, int code, bool stop_sent, const std::filesystem::path& log) {
+  r.exit_code = code;
+  // A run stopped by the SIGTERM we sent exits 128 + SIGTERM after its checkpoint.
+  const bool stopped = code == 128 + SIGTERM && stop_sent;
+  if (stopped) {
+    r.outcome = PointOutcome::stopped;
+  } else if (code != 0) {
+    r.outcome = PointOutcome::failed;
+    r.log_tail = tail_of_file(log, 5);
+  }
+  return "point " + label(r.alpha, r.coarse_mass_fraction) +
+         (code == 0  ? " done"
+          : stopped ? " stopped with a checkpoint"
+                    : " failed with exit status " + std::to_string(code));
+}
+
+// Runs the children, options.jobs at a time, with a notice as each starts and ends (and
+// its progress if asked for); returns their exit codes.
+std::vector<int> run_point_commands(const SweepOptions& options, const PointCommands& todo,
+                                    std::vector<SweepRow>& rows) {
   bool stop_sent = false;
   std::set<std::size_t> running;
   auto last_progress = std::chrono::steady_clock::now();
@@ -199,44 +255,38 @@ std::vector<SweepRow> run_sweep(const storage::RunStore& store,
     if (options.progress_every > 0.0 &&
         std::chrono::duration<double>(now - last_progress).count() >= options.progress_every) {
       last_progress = now;
-      for (std::size_t i : running) {
-        std::string line = tail_of_file(commands[i].log, 1);
-        if (!line.empty() && line.back() == '\n') line.pop_back();
-        const SweepRow& r = rows[command_row[i]];
-        notice("  " + label(r.alpha, r.coarse_mass_fraction) + ": " + line);
-      }
+      report_progress(options, running, todo, rows);
     }
     return stop_sent = stop_sent || (options.stop && options.stop());
   };
-  const auto codes = run_children(
-      options.executable, commands, options.jobs,
+  return run_children(
+      options.executable, todo.commands, options.jobs,
       [&](std::size_t i) {
         running.insert(i);
-        const SweepRow& r = rows[command_row[i]];
-        notice(std::string(r.outcome == PointOutcome::resumed ? "resuming " : "running ") +
-               label(r.alpha, r.coarse_mass_fraction) + " as run " + r.run_id.substr(0, 12));
+        const SweepRow& r = rows[todo.row_of[i]];
+        notify(options, std::string(r.outcome == PointOutcome::resumed ? "resuming " : "running ") +
+                            label(r.alpha, r.coarse_mass_fraction) + " as run " +
+                            r.run_id.substr(0, 12));
       },
       [&](std::size_t i, int code) {
         running.erase(i);
-        SweepRow& r = rows[command_row[i]];
-        r.exit_code = code;
-        // A run stopped by the SIGTERM we sent exits 128 + SIGTERM after its checkpoint.
-        const bool stopped = code == 128 + SIGTERM && stop_sent;
-        if (stopped) {
-          r.outcome = PointOutcome::stopped;
-        } else if (code != 0) {
-          r.outcome = PointOutcome::failed;
-          r.log_tail = tail_of_file(commands[i].log, 5);
-        }
-        notice("point " + label(r.alpha, r.coarse_mass_fraction) +
-               (code == 0  ? " done"
-                : stopped ? " stopped with a checkpoint"
-                          : " failed with exit status " + std::to_string(code)));
+        notify(options, record_exit(rows[todo.row_of[i]], code, stop_sent, todo.commands[i].log));
       },
       options.stop || options.progress_every > 0.0 ? std::function<bool()>(poll)
                                                    : std::function<bool()>{});
+}
+
+}  // namespace
+
+std::vector<SweepRow> run_sweep(const storage::RunStore& store,
+                                const std::vector<SweepPoint>& points,
+                                const SweepOptions& options) {
+  std::vector<SweepRow> rows(points.size());
+  ScratchDir scratch("sweep");
+  const PointCommands todo = point_commands(store, points, options, scratch.path(), rows);
+  const auto codes = run_point_commands(options, todo, rows);
   for (std::size_t i = 0; i < codes.size(); ++i)
-    if (codes[i] == kNotStarted) rows[command_row[i]].outcome = PointOutcome::not_started;
+    if (codes[i] == kNotStarted) rows[todo.row_of[i]].outcome = PointOutcome::not_started;
 
   for (auto& row : rows) read_results(store, row);
   return rows;
