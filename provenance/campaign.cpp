@@ -88,6 +88,99 @@ std::string read_if_exists(const fs::path& file) {
   return s.str();
 }
 
+// A syntax error is reported as FILE:LINE:COLUMN: what it is.
+toml::table parse_toml(const std::string& text, const fs::path& file) {
+  try {
+    return toml::parse(text, file.string());
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ManifestError(file.string() + ":" + std::to_string(b.line) + ":" +
+                        std::to_string(b.column) + ": " + std::string(e.description()));
+  }
+}
+
+// A misspelt top-level key is an error, not a silently ignored table.
+void check_top_keys(const toml::table& doc, const fs::path& file) {
+  for (const auto& [key, value] : doc) {
+    bool known = false;
+    for (const char* k : kTopKeys) known = known || key.str() == k;
+    if (!known)
+      bad(file, std::string(key.str()),
+          "unknown key (expected name, description, results, grid, manifest, per_alpha)");
+  }
+}
+
+struct Grid {
+  std::vector<double> alphas;
+  std::vector<double> fcs;  // coarse_mass_fraction
+};
+
+// [grid]: the alpha and coarse_mass_fraction lists, and no other key.
+Grid read_grid(const toml::table& doc, const fs::path& file) {
+  const toml::table* grid = doc["grid"].as_table();
+  if (!grid) bad(file, "grid", "expected a table with alpha and coarse_mass_fraction arrays");
+  for (const auto& [key, value] : *grid)
+    if (key.str() != "alpha" && key.str() != "coarse_mass_fraction")
+      bad(file, "grid." + std::string(key.str()),
+          "unknown key (expected alpha, coarse_mass_fraction)");
+  Grid g;
+  g.alphas = number_list(*grid, file, "alpha");
+  g.fcs = number_list(*grid, file, "coarse_mass_fraction");
+  return g;
+}
+
+// The per_alpha tables, each with its alpha (one of the grid's), in the file's order.
+std::vector<std::pair<double, const toml::table*>> per_alpha_patches(
+    const toml::table& doc, const fs::path& file, const std::vector<double>& alphas) {
+  std::vector<std::pair<double, const toml::table*>> per_alpha;
+  if (const auto* pa = doc["per_alpha"].as_table()) {
+    for (const auto& [key, value] : *pa) {
+      const auto a = alpha_key(std::string(key.str()));
+      if (!a || !value.as_table())
+        bad(file, "per_alpha." + std::string(key.str()),
+            "expected a table named by an alpha value, e.g. [per_alpha.\"8\".geometry]");
+      bool in_grid = false;
+      for (double x : alphas) in_grid = in_grid || x == *a;
+      if (!in_grid) bad(file, "per_alpha." + std::string(key.str()), "alpha not in grid.alpha");
+      per_alpha.emplace_back(*a, value.as_table());
+    }
+  } else if (doc.contains("per_alpha")) {
+    bad(file, "per_alpha", "expected a table");
+  }
+  return per_alpha;
+}
+
+// One point: the manifest with its alpha's tables merged over it and the point's alpha and
+// f_c set, validated, with its run id and its budget (mobile particles and steps).
+CampaignPoint plan_point(const toml::table& manifest,
+                         const std::vector<std::pair<double, const toml::table*>>& per_alpha,
+                         double alpha, double fc, const fs::path& file) {
+  toml::table point = manifest;
+  for (const auto& [a, patch] : per_alpha)
+    if (a == alpha) merge(point, *patch);
+  if (!point.contains("particles")) point.insert("particles", toml::table{});
+  if (!point["particles"].as_table()) bad(file, "manifest.particles", "expected a table");
+  point["particles"].as_table()->insert_or_assign("alpha", alpha);
+  point["particles"].as_table()->insert_or_assign("coarse_mass_fraction", fc);
+  std::ostringstream point_text;
+  point_text << point;
+  CampaignPoint cp;
+  cp.label = point_label(alpha, fc);
+  cp.point.alpha = alpha;
+  cp.point.coarse_mass_fraction = fc;
+  cp.point.manifest = parse_manifest(point_text.str(), file.string() + " (point " + cp.label + ")");
+  if (!cp.point.manifest.initial.lammps_data.empty())
+    bad(file, "manifest.initial.lammps_data",
+        "a campaign varies alpha and f_c, which a data-file start fixes");
+  cp.point.run_id = manifest_run_id(cp.point.manifest);
+  const auto blocks = experiments::block_counts(pile_spec(cp.point.manifest));
+  cp.mobile_particles = blocks.fine + blocks.coarse;
+  const auto& run = cp.point.manifest.run;
+  cp.steps =
+      static_cast<std::uint64_t>(std::llround((run.settle_max_time + run.duration) / run.dt));
+  return cp;
+}
+
 }  // namespace
 
 // The canonical text records this point's parameters (whatever build ran it; not a fork).
@@ -121,22 +214,8 @@ fs::path find_campaign(const std::string& name) {
 }
 
 Campaign load_campaign(const fs::path& file) {
-  const std::string text = read_text(file);
-  toml::table doc;
-  try {
-    doc = toml::parse(text, file.string());
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ManifestError(file.string() + ":" + std::to_string(b.line) + ":" +
-                        std::to_string(b.column) + ": " + std::string(e.description()));
-  }
-  for (const auto& [key, value] : doc) {
-    bool known = false;
-    for (const char* k : kTopKeys) known = known || key.str() == k;
-    if (!known)
-      bad(file, std::string(key.str()),
-          "unknown key (expected name, description, results, grid, manifest, per_alpha)");
-  }
+  const toml::table doc = parse_toml(read_text(file), file);
+  check_top_keys(doc, file);
   Campaign c;
   c.file = file;
   const auto name = doc["name"].value<std::string>();
@@ -146,61 +225,15 @@ Campaign load_campaign(const fs::path& file) {
   if (!results || results->empty())
     bad(file, "results", "expected a folder, relative to the campaign file");
   c.results = (file.parent_path() / *results).lexically_normal();
-  const toml::table* grid = doc["grid"].as_table();
-  if (!grid) bad(file, "grid", "expected a table with alpha and coarse_mass_fraction arrays");
-  for (const auto& [key, value] : *grid)
-    if (key.str() != "alpha" && key.str() != "coarse_mass_fraction")
-      bad(file, "grid." + std::string(key.str()),
-          "unknown key (expected alpha, coarse_mass_fraction)");
-  const auto alphas = number_list(*grid, file, "alpha");
-  const auto fcs = number_list(*grid, file, "coarse_mass_fraction");
+  const Grid grid = read_grid(doc, file);
   const toml::table* manifest = doc["manifest"].as_table();
   if (!manifest) bad(file, "manifest", "expected a table: the manifest every point starts from");
-
-  std::vector<std::pair<double, const toml::table*>> per_alpha;
-  if (const auto* pa = doc["per_alpha"].as_table()) {
-    for (const auto& [key, value] : *pa) {
-      const auto a = alpha_key(std::string(key.str()));
-      if (!a || !value.as_table())
-        bad(file, "per_alpha." + std::string(key.str()),
-            "expected a table named by an alpha value, e.g. [per_alpha.\"8\".geometry]");
-      bool in_grid = false;
-      for (double x : alphas) in_grid = in_grid || x == *a;
-      if (!in_grid)
-        bad(file, "per_alpha." + std::string(key.str()), "alpha not in grid.alpha");
-      per_alpha.emplace_back(*a, value.as_table());
-    }
-  } else if (doc.contains("per_alpha")) {
-    bad(file, "per_alpha", "expected a table");
-  }
+  const auto per_alpha = per_alpha_patches(doc, file, grid.alphas);
 
   std::set<std::string> ids;
-  for (double alpha : alphas) {
-    for (double fc : fcs) {
-      toml::table point = *manifest;
-      for (const auto& [a, patch] : per_alpha)
-        if (a == alpha) merge(point, *patch);
-      if (!point.contains("particles")) point.insert("particles", toml::table{});
-      if (!point["particles"].as_table()) bad(file, "manifest.particles", "expected a table");
-      point["particles"].as_table()->insert_or_assign("alpha", alpha);
-      point["particles"].as_table()->insert_or_assign("coarse_mass_fraction", fc);
-      std::ostringstream point_text;
-      point_text << point;
-      CampaignPoint cp;
-      cp.label = point_label(alpha, fc);
-      cp.point.alpha = alpha;
-      cp.point.coarse_mass_fraction = fc;
-      cp.point.manifest =
-          parse_manifest(point_text.str(), file.string() + " (point " + cp.label + ")");
-      if (!cp.point.manifest.initial.lammps_data.empty())
-        bad(file, "manifest.initial.lammps_data",
-            "a campaign varies alpha and f_c, which a data-file start fixes");
-      cp.point.run_id = manifest_run_id(cp.point.manifest);
-      const auto blocks = experiments::block_counts(pile_spec(cp.point.manifest));
-      cp.mobile_particles = blocks.fine + blocks.coarse;
-      const auto& run = cp.point.manifest.run;
-      cp.steps = static_cast<std::uint64_t>(std::llround((run.settle_max_time + run.duration) /
-                                                         run.dt));
+  for (double alpha : grid.alphas) {
+    for (double fc : grid.fcs) {
+      CampaignPoint cp = plan_point(*manifest, per_alpha, alpha, fc, file);
       if (!ids.insert(cp.point.run_id).second)
         bad(file, "grid", "point " + cp.label + " appears twice");
       c.points.push_back(std::move(cp));
@@ -325,6 +358,40 @@ std::vector<std::string> publish_points(const storage::RunStore& store, const Ca
   return changes;
 }
 
+namespace {
+
+// A row's results from its point's verified profile file: the final index and, from the
+// file's summary if it has one, the steady state, bursts, flow height and window mean index.
+void read_profile_results(const fs::path& profiles, const storage::RunStatus& s, CampaignRow& row) {
+  storage::ReadOptions series_only;
+  series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
+  storage::verify_run_profiles(profiles, s);
+  const auto data = storage::read_profiles(profiles, series_only);
+  if (!data.profiles.empty()) {
+    row.index_final = data.profiles.back().segregation.index_normalized;
+    row.index_final_raw = data.profiles.back().segregation.index;
+  }
+  if (data.summary) {
+    const auto& sum = *data.summary;
+    row.steady = std::isfinite(sum.steady.kinetic_energy_tolerance)
+                     ? (sum.steady.steady ? "yes" : "no")
+                     : "-";
+    row.bursts = sum.bursts.size();
+    row.flow_height = sum.flow_height;
+    double total = 0.0;
+    std::size_t n = 0;
+    for (const auto& tp : data.profiles)
+      if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
+          std::isfinite(tp.segregation.index_normalized)) {
+        total += tp.segregation.index_normalized;
+        ++n;
+      }
+    if (n > 0) row.index_window_mean = total / static_cast<double>(n);
+  }
+}
+
+}  // namespace
+
 std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Campaign& c) {
   std::vector<CampaignRow> rows;
   for (const auto& p : c.points) {
@@ -355,35 +422,7 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
     row.state = s.finished ? "finished" : s.failure ? "failed" : s.stop ? "stopped" : "unfinished";
     if (const auto start = storage::recorded_flow_start(store, s); start && s.last_step >= *start)
       row.flow_time = static_cast<double>(s.last_step - *start) * p.point.manifest.run.dt;
-    if (s.checkpoints.empty()) {
-      rows.push_back(row);
-      continue;
-    }
-    storage::ReadOptions series_only;
-    series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
-    storage::verify_run_profiles(profiles, s);
-    const auto data = storage::read_profiles(profiles, series_only);
-    if (!data.profiles.empty()) {
-      row.index_final = data.profiles.back().segregation.index_normalized;
-      row.index_final_raw = data.profiles.back().segregation.index;
-    }
-    if (data.summary) {
-      const auto& sum = *data.summary;
-      row.steady = std::isfinite(sum.steady.kinetic_energy_tolerance)
-                       ? (sum.steady.steady ? "yes" : "no")
-                       : "-";
-      row.bursts = sum.bursts.size();
-      row.flow_height = sum.flow_height;
-      double total = 0.0;
-      std::size_t n = 0;
-      for (const auto& tp : data.profiles)
-        if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
-            std::isfinite(tp.segregation.index_normalized)) {
-          total += tp.segregation.index_normalized;
-          ++n;
-        }
-      if (n > 0) row.index_window_mean = total / static_cast<double>(n);
-    }
+    if (!s.checkpoints.empty()) read_profile_results(profiles, s, row);
     rows.push_back(row);
   }
   return rows;
