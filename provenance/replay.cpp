@@ -7,13 +7,11 @@
 #include <limits>
 #include <stdexcept>
 
-#include "core/digest.hpp"
 #include "core/simulation.hpp"
 #include "experiments/bursts.hpp"
-#include "experiments/observables_energy.hpp"
-#include "experiments/observables_sample.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/manifest_adapters.hpp"
+#include "provenance/recorders.hpp"
 #include "provenance/run_schedule.hpp"
 #include "provenance/run_stepping.hpp"
 #include "storage/atomic_file.hpp"
@@ -190,71 +188,77 @@ storage::SnapshotOptions snapshot_options_of(const Manifest& m) {
   return o;
 }
 
-// Writes one sample of the slice at a lattice step: a profile and a kinetic energy, and a
-// snapshot if asked for, each counted in the result.
-struct SliceSampler {
-  storage::ProfilesWriter& writer;
-  SliceFrame& frame;  // its normalizer is the run's, carried from sample to sample
-  const SampleSeries& lattice;
-  const fs::path* snapshots;  // the temporary snapshot folder; null: no snapshots
-  storage::SnapshotOptions snapshot_options;
-
-  void operator()(const core::Simulation& sim, std::uint64_t step, ReplayResult& r) {
-    const core::State st = sim.state();
-    const double t = lattice.time_at(step);
-    writer.append_profile(
-        experiments::profile_sample(st, frame.meta.grid, frame.normalizer, step, t));
-    writer.append_kinetic_energy(experiments::kinetic_energy(st.particles, step, t));
-    ++r.profile_samples;
-    ++r.energy_samples;
-    if (snapshots) {
-      storage::write_snapshot(*snapshots / storage::snapshot_file_name(step, snapshot_options),
-                              st.particles, st.box, step, t, snapshot_options);
-      ++r.snapshots;
-    }
+// The slice file as the samplers' sink, counting what it is given.
+class SliceSink : public SampleSink {
+ public:
+  SliceSink(storage::ProfilesWriter& writer, const storage::ProfilesMeta& meta)
+      : writer_(writer), meta_(meta) {}
+  const experiments::ProfileGrid& grid() const override { return meta_.grid; }
+  void append_profile(const experiments::TimedProfile& s) override {
+    writer_.append_profile(s);
+    ++profiles;
   }
+  void append_kinetic_energy(const experiments::KineticEnergySample& s) override {
+    writer_.append_kinetic_energy(s);
+    ++energies;
+  }
+  std::size_t profiles = 0, energies = 0;
+
+ private:
+  storage::ProfilesWriter& writer_;
+  const storage::ProfilesMeta& meta_;
+};
+
+// Another recorder, from step `first` on: a replay samples its window, not the steps
+// between its start checkpoint and the window.
+class FromStep : public Recorder {
+ public:
+  FromStep(Recorder& inner, std::uint64_t first) : inner_(inner), first_(first) {}
+  std::uint64_t next_due(std::uint64_t now) const override {
+    return inner_.next_due(std::max(now + 1, first_) - 1);
+  }
+  bool due(std::uint64_t step) const override { return step >= first_ && inner_.due(step); }
+  void record(std::uint64_t step, const core::State& state) override { inner_.record(step, state); }
+
+ private:
+  Recorder& inner_;
+  std::uint64_t first_;
 };
 
 // Steps from the start checkpoint to the window's end, stopping at every lattice step in
-// the window to sample and at every step whose digest the run recorded to compare it:
-// a replay that diverges throws before anything is recorded.
+// the window to sample (`samplers`) and at every step whose digest the run recorded to
+// compare it: a replay that diverges throws before anything is recorded.
 void resimulate(core::Simulation& sim, const std::string& run_id, const storage::RunStatus& status,
-                const ReplayPlan& window, SliceSampler& sample, const ReplayCallbacks& callbacks,
-                ReplayResult& r) {
+                const ReplayPlan& window, const Recorders& samplers,
+                const ReplayCallbacks& callbacks, ReplayResult& r) {
   const storage::CheckpointRef& start = window.start;
-  const SampleSeries& lattice = window.lattice;
-  auto on_lattice = [&](std::uint64_t s) { return s >= r.from_step && lattice.on(s); };
-  auto next_recorded = [&](std::uint64_t now) {
-    std::uint64_t next = r.to_step;
-    for (const auto& d : status.digests)
-      if (d.step > now && d.step < next) next = d.step;
-    return next;
-  };
+  std::vector<std::uint64_t> recorded_steps;
+  for (const auto& d : status.digests) recorded_steps.push_back(d.step);
+  DigestRecorder verifier(recorded_steps, [&](std::uint64_t step, const std::string& digest) {
+    const std::string recorded = *status.digest_at(step);
+    if (digest != recorded)
+      throw std::runtime_error("replay of run " + run_id + " diverged at step " +
+                               std::to_string(step) + ": recorded digest " + recorded +
+                               ", replayed " + digest + "; nothing was recorded");
+    ++r.verified_digests;
+  });
+  Recorders recorders;
+  recorders.add(verifier);  // first: nothing is sampled from a diverged state
 
-  // The first sampling step after `now` (checkpoints are flowing states: now >= flow_start).
-  auto next_sample = [&](std::uint64_t now) {
-    return lattice.next_after(std::max(now + 1, r.from_step) - 1);
-  };
-
-  if (on_lattice(start.step)) sample(sim, start.step, r);
+  samplers.record(start.step, sim);  // the start checkpoint's digest was verified on reading
   SteppingPlan plan;
   plan.end = r.to_step;
   plan.next_due = [&](std::uint64_t now) {
-    return std::min(next_sample(now), next_recorded(now));
+    return std::min({samplers.next_due(now), verifier.next_due(now), r.to_step});
   };
   plan.at_step = [&](std::uint64_t, std::uint64_t now) {
     if (callbacks.progress)
       callbacks.progress(
           {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
-    if (const auto recorded_digest = status.digest_at(now)) {
-      const std::string digest = core::to_hex(core::state_digest(sim.state()));
-      if (digest != *recorded_digest)
-        throw std::runtime_error("replay of run " + run_id + " diverged at step " +
-                                 std::to_string(now) + ": recorded digest " + *recorded_digest +
-                                 ", replayed " + digest + "; nothing was recorded");
-      ++r.verified_digests;
-    }
-    if (on_lattice(now)) sample(sim, now, r);
+    if (!recorders.due(now) && !samplers.due(now)) return;
+    const core::State st = sim.state();
+    recorders.record(now, st);
+    samplers.record(now, st);
   };
   step_through(sim, plan);
 }
@@ -296,19 +300,28 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   TempPaths temps;
   temps.paths = {paths.temp_file, paths.temp_snapshots};
   auto writer = storage::ProfilesWriter::create(paths.temp_file, frame.meta);
-  SliceSampler sample{writer, frame, window.lattice,
-                      request.snapshots ? &paths.temp_snapshots : nullptr, snapshot_options_of(m)};
   if (request.snapshots) fs::create_directories(paths.temp_snapshots);
+  // The slice's samplers: profiles and kinetic energy on the window's lattice, labelled
+  // with its nominal times and normalized by the run's own reference; snapshots if asked.
+  SliceSink sink(writer, frame.meta);
+  ProfileRecorder samples(window.lattice, window.lattice, frame.normalizer, sink);
+  SnapshotRecorder snapshots(window.lattice, paths.temp_snapshots, snapshot_options_of(m));
+  FromStep window_samples(samples, r.from_step), window_snapshots(snapshots, r.from_step);
+  Recorders samplers;
+  samplers.add(window_samples);
+  if (request.snapshots) samplers.add(window_snapshots);
 
   core::Simulation sim(
       storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state,
       simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
          time_text(static_cast<double>(start.step - window.flow_start) * m.run.dt) +
-         ", sampling every " +
-         std::to_string(r.every_steps) + " steps from flow time " + time_text(request.from_time) +
-         " to " + time_text(request.to_time));
-  resimulate(sim, run.id(), status, window, sample, callbacks, r);
+         ", sampling every " + std::to_string(r.every_steps) + " steps from flow time " +
+         time_text(request.from_time) + " to " + time_text(request.to_time));
+  resimulate(sim, run.id(), status, window, samplers, callbacks, r);
+  r.profile_samples = sink.profiles;
+  r.energy_samples = sink.energies;
+  r.snapshots = snapshots.written();
 
   writer.finalize();
   publish_slice(paths, request.snapshots);
