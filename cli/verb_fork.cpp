@@ -12,6 +12,7 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/fork.hpp"
+#include "provenance/key_reference.hpp"
 #include "provenance/run_reference.hpp"
 
 namespace chute::cli {
@@ -57,8 +58,8 @@ void register_fork(CLI::App& app) {
   cmd->add_option("point", o->point, "RUN@STEP: the parent run and one of its checkpoint steps")
       ->required();
   cmd->add_option("--set", o->set,
-                  "section.key=value to change (contact.*, output.*, run.angle_deg, "
-                  "run.duration, run.checkpoint_every); repeatable");
+                  "section.key=value to change (" + provenance::forkable_keys_text() +
+                      "); repeatable");
   cmd->add_option("--note", o->note, "Free text recorded in the Forked event (not hashed)");
   add_store_option(cmd, o->store);
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")

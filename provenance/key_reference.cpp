@@ -44,6 +44,33 @@ std::string fork_column(ForkRule rule) {
   return {};
 }
 
+std::string forkable_keys_text() {
+  // Sections in canonical order, each with its forkable keys and whether that is all.
+  std::vector<std::pair<std::string, std::vector<std::string>>> sections;
+  std::vector<bool> whole;
+  for (const auto& k : manifest_keys()) {
+    const std::string key(k.key), section = key.substr(0, key.find('.'));
+    if (sections.empty() || sections.back().first != section) {
+      sections.push_back({section, {}});
+      whole.push_back(true);
+    }
+    if (k.fork == ForkRule::may_change)
+      sections.back().second.push_back(key);
+    else
+      whole.back() = false;
+  }
+  std::string out;
+  auto add = [&](const std::string& s) { out += (out.empty() ? "" : ", ") + s; };
+  for (std::size_t s = 0; s < sections.size(); ++s) {
+    if (sections[s].second.empty()) continue;
+    if (whole[s])
+      add(sections[s].first + ".*");
+    else
+      for (const auto& key : sections[s].second) add(key);
+  }
+  return out;
+}
+
 namespace {
 
 // Columns padded to their widest cell, two spaces apart; the last is not padded.

@@ -41,6 +41,10 @@ std::vector<KeyRules> key_rules(double alpha);
 // "may change", or "no (state)", "no (start)", "no (clock)": the fork column.
 std::string fork_column(ForkRule rule);
 
+// The keys a fork may change, a whole section as "section.*": "contact.*, output.*,
+// run.angle_deg, ..." (the help of `chute fork --set`).
+std::string forkable_keys_text();
+
 // The rules as an aligned text table with a legend: what `chute keys` prints.
 std::string key_reference_text(double alpha);
 

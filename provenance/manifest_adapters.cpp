@@ -44,4 +44,11 @@ experiments::SummaryOptions summary_options(const Manifest& m) {
   return so;
 }
 
+storage::SnapshotOptions snapshot_options(const Manifest& m) {
+  storage::SnapshotOptions o;
+  o.format = storage::parse_snapshot_format(m.output.snapshot_format);
+  o.compress = m.output.snapshot_compress;
+  return o;
+}
+
 }  // namespace chute::provenance

@@ -1,6 +1,7 @@
-// A manifest in the terms of the layers below: the option structs of experiments/ filled
-// from a Manifest. experiments/ knows no manifest, so this is the one place that knows
-// which manifest key feeds which parameter of the pile, the engine, the grid and settling.
+// A manifest in the terms of the layers below: the option structs of experiments/ (and the
+// snapshot options of storage/) filled from a Manifest. Neither knows a manifest, so this
+// is the one place that knows which manifest key feeds which parameter of the pile, the
+// engine, the grid, settling and the snapshots.
 #pragma once
 
 #include "core/simulation.hpp"
@@ -9,6 +10,7 @@
 #include "experiments/observables_summary.hpp"
 #include "experiments/profiles.hpp"
 #include "provenance/manifest.hpp"
+#include "storage/snapshot_writer.hpp"
 
 namespace chute::provenance {
 
@@ -29,5 +31,8 @@ experiments::SettleSpec settle_spec(const Manifest& m);
 // The end-of-run summary's options: the averaging window, dt, alpha, the Bagnold fit's
 // phi0 and angle, the burst threshold.
 experiments::SummaryOptions summary_options(const Manifest& m);
+
+// output.snapshot_format and output.snapshot_compress.
+storage::SnapshotOptions snapshot_options(const Manifest& m);
 
 }  // namespace chute::provenance

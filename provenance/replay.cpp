@@ -181,13 +181,6 @@ void remove_interrupted_replays(const fs::path& slices) {
     if (storage::is_temp_name(e.path().filename().string())) fs::remove_all(e.path(), ec);
 }
 
-storage::SnapshotOptions snapshot_options_of(const Manifest& m) {
-  storage::SnapshotOptions o;
-  o.format = storage::parse_snapshot_format(m.output.snapshot_format);
-  o.compress = m.output.snapshot_compress;
-  return o;
-}
-
 // The slice file as the samplers' sink, counting what it is given.
 class SliceSink : public SampleSink {
  public:
@@ -305,7 +298,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   // with its nominal times and normalized by the run's own reference; snapshots if asked.
   SliceSink sink(writer, frame.meta);
   ProfileRecorder samples(window.lattice, window.lattice, frame.normalizer, sink);
-  SnapshotRecorder snapshots(window.lattice, paths.temp_snapshots, snapshot_options_of(m));
+  SnapshotRecorder snapshots(window.lattice, paths.temp_snapshots, snapshot_options(m));
   FromStep window_samples(samples, r.from_step), window_snapshots(snapshots, r.from_step);
   Recorders samplers;
   samplers.add(window_samples);

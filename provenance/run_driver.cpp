@@ -55,13 +55,6 @@ storage::ProfilesMeta profiles_meta(const Manifest& m, const storage::ActiveRun&
   return meta;
 }
 
-storage::SnapshotOptions snapshot_options(const Manifest& m) {
-  storage::SnapshotOptions o;
-  o.format = storage::parse_snapshot_format(m.output.snapshot_format);
-  o.compress = m.output.snapshot_compress;
-  return o;
-}
-
 // The run's profiles file as the samplers' sink; the file is re-opened in place when its
 // samples are recomputed, so the sink reads it through the optional each time.
 class RunProfilesSink : public SampleSink {

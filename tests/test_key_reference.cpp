@@ -82,3 +82,9 @@ TEST_CASE("the reference text lists every key once with its fork rule", "[keys]"
       CHECK_THAT(line, Contains("no (clock)"));
     }
 }
+
+TEST_CASE("the forkable keys are named from the key table, whole sections as section.*",
+          "[keys]") {
+  CHECK(forkable_keys_text() ==
+        "contact.*, output.*, run.angle_deg, run.checkpoint_every, run.duration");
+}
