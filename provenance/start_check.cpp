@@ -19,6 +19,10 @@ namespace {
 
 // Sides and heights of a start, in fine diameters: far beyond any pile Chute can simulate.
 constexpr double kMaxSide = 1.0e5;
+// Base area per atom, in fine diameters squared: a chute's atoms cover its base (the rough
+// base alone has about one per d^2), and the engine's neighbour grids have a cell per d^2
+// of base, so a nearly empty box would exhaust memory before the first step.
+constexpr double kMaxBaseAreaPerAtom = 100.0;
 
 std::string g(double v) {
   char buf[32];
@@ -90,6 +94,12 @@ void check_start_state(const core::State& s, const Manifest& m,
   if (!(s.box.lx <= kMaxSide) || !(s.box.ly <= kMaxSide))
     refuse("the box (" + g(s.box.lx) + " x " + g(s.box.ly) + ") is larger than " + g(kMaxSide) +
            " fine diameters");
+  const double area_per_atom =
+      s.box.lx * s.box.ly / static_cast<double>(std::max<std::size_t>(1, p.size()));
+  if (!(area_per_atom <= kMaxBaseAreaPerAtom))
+    refuse("the box (" + g(s.box.lx) + " x " + g(s.box.ly) + ") has " + g(area_per_atom) +
+           " fine diameters squared of base per atom, more than " + g(kMaxBaseAreaPerAtom) +
+           ": a chute's atoms cover its base (the rough base alone has about one per d^2)");
   std::size_t mobile = 0;
   const double alpha = m.particles.alpha;
   double m_min = std::numeric_limits<double>::infinity();

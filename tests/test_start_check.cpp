@@ -60,6 +60,16 @@ TEST_CASE("two atoms at one place are refused", "[provenance][start_check][harde
   CHECK_THAT(e, Contains("initial.lammps_data") && Contains("overlap by") && Contains("atom"));
 }
 
+TEST_CASE("a nearly empty box is refused before the engine sizes its grids for it",
+          "[provenance][start_check][hardening]") {
+  // The tiny pile in a box 200 times wider each way: thousands of d^2 of base per atom.
+  const auto e = error_for([](core::State& s) {
+    s.box.lx *= 200.0;
+    s.box.ly *= 200.0;
+  });
+  CHECK_THAT(e, Contains("initial.lammps_data") && Contains("per atom, more than 100"));
+}
+
 TEST_CASE("absurd velocities, densities and diameters are refused",
           "[provenance][start_check][hardening]") {
   CHECK_THAT(error_for([](core::State& s) { s.particles.velocity[mobile(s)].x() = 1e300; }),
