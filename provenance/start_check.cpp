@@ -1,16 +1,17 @@
 #include "provenance/start_check.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
+#include "core/neighbor_list.hpp"
+#include "core/simulation.hpp"
 #include "core/state_check.hpp"
 #include "provenance/keys.hpp"
 
@@ -30,54 +31,34 @@ std::string g(double v) {
   return buf;
 }
 
-// The pair with a mobile member overlapping by more than kMaxStartOverlap of the smaller diameter,
-// as (index a, index b, fraction), found through a cell grid (periodic in x and y).
+// The pair with a mobile member overlapping by more than kMaxStartOverlap of the smaller
+// diameter, as (index a, index b, fraction); of equal overlaps, the lowest indices.
 struct Overlap {
   std::size_t a = 0, b = 0;
   double fraction = 0.0;
 };
 
+// Found among the candidates of the engine's own neighbour search (per-species grids, so a
+// fine atom looks at its neighbours, not at every atom of 27 coarse-sized cells): every
+// pair closer than r_a + r_b + skin is one, so every overlapping pair is. Frozen pairs are
+// not candidates: a rough base may interpenetrate. The reader has put every centre in the
+// box and checked its sides against the interaction range, and check_start_state has
+// bounded the base area per atom, which the search's grids need.
 std::optional<Overlap> worst_overlap(const core::Particles& p, const core::Box& box) {
-  double r_max = 0.0;
-  for (double r : p.radius) r_max = std::max(r_max, r);
-  const double cell = 2.0 * r_max;
-  // Bounded in double before any conversion (check_start_state limits boxes and heights).
-  const auto nx = static_cast<long>(std::clamp(std::floor(box.lx / cell), 1.0, 1.0e6));
-  const auto ny = static_cast<long>(std::clamp(std::floor(box.ly / cell), 1.0, 1.0e6));
-  const double cx = box.lx / static_cast<double>(nx), cy = box.ly / static_cast<double>(ny);
-  auto key = [](long i, long j, long k) {
-    return (static_cast<std::uint64_t>(i) << 42) ^ (static_cast<std::uint64_t>(j) << 21) ^
-           static_cast<std::uint64_t>(k & 0x1fffff);
-  };
-  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;
-  std::vector<std::array<long, 3>> at(p.size());
-  for (std::size_t n = 0; n < p.size(); ++n) {
-    const auto& x = p.position[n];
-    at[n] = {std::clamp(static_cast<long>(x.x() / cx), 0L, nx - 1),
-             std::clamp(static_cast<long>(x.y() / cy), 0L, ny - 1),
-             static_cast<long>(std::clamp(std::floor(x.z() / cell), -1.0e6, 1.0e6))};
-    cells[key(at[n][0], at[n][1], at[n][2])].push_back(n);
-  }
+  core::NeighborList list;
+  list.build(p, box, core::SimulationParams{}.skin);
   std::optional<Overlap> worst;
-  for (std::size_t n = 0; n < p.size(); ++n) {
-    for (long di = -1; di <= 1; ++di)
-      for (long dj = -1; dj <= 1; ++dj)
-        for (long dk = -1; dk <= 1; ++dk) {
-          const long i = (at[n][0] + di + nx) % nx, j = (at[n][1] + dj + ny) % ny;
-          const auto it = cells.find(key(i, j, at[n][2] + dk));
-          if (it == cells.end()) continue;
-          for (std::size_t m : it->second) {
-            // Frozen pairs never interact: a rough base may interpenetrate.
-            if (m <= n || (p.frozen[n] && p.frozen[m])) continue;
-            core::Vec3 d = p.position[n] - p.position[m];
-            d.x() -= box.lx * std::round(d.x() / box.lx);
-            d.y() -= box.ly * std::round(d.y() / box.ly);
-            const double overlap = p.radius[n] + p.radius[m] - d.norm();
-            const double fraction = overlap / (2.0 * std::min(p.radius[n], p.radius[m]));
-            if (fraction > kMaxStartOverlap && (!worst || fraction > worst->fraction))
-              worst = Overlap{n, m, fraction};
-          }
-        }
+  for (const core::CandidatePair& c : list.pairs()) {
+    const std::size_t n = std::min(c.i, c.j), m = std::max(c.i, c.j);
+    core::Vec3 d = p.position[n] - p.position[m];
+    d.x() -= box.lx * std::round(d.x() / box.lx);
+    d.y() -= box.ly * std::round(d.y() / box.ly);
+    const double overlap = p.radius[n] + p.radius[m] - d.norm();
+    const double fraction = overlap / (2.0 * std::min(p.radius[n], p.radius[m]));
+    if (!(fraction > kMaxStartOverlap)) continue;
+    if (!worst || fraction > worst->fraction ||
+        (fraction == worst->fraction && std::pair(n, m) < std::pair(worst->a, worst->b)))
+      worst = Overlap{n, m, fraction};
   }
   return worst;
 }
