@@ -27,6 +27,10 @@
 #   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8")
 #   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B)
 #   SETTINGS="bin_on bin_off multi_on multi_off"  the LAMMPS settings to try
+#   PIN=0          run every 1-thread and 1-rank process on this CPU (taskset; PIN= for none).
+#                  On a VM the two vCPUs' speeds drift apart by up to 1.3x from moment to
+#                  moment (bench/results/round3.md); on one vCPU, back to back, the ratios of a
+#                  repetition compare like with like.
 # Timings on a shared machine drift by tens of percent; the table records the CPU share
 # each run got (Chute: process CPU time / wall time / threads; LAMMPS: its own "% CPU use").
 set -euo pipefail
@@ -39,6 +43,9 @@ reps=${REPS:-3}
 alphas=${ALPHAS:-"1 2 4 8"}
 settings=${SETTINGS:-"bin_on bin_off multi_on multi_off"}
 baseline=${BASELINE:-}
+pin_cpu=${PIN-0}
+pin=()
+if [ -n "$pin_cpu" ] && command -v taskset > /dev/null; then pin=(taskset -c "$pin_cpu"); fi
 read -r length width height <<< "${SIZE:-40 40 22}"
 work=${WORK:-$(mktemp -d -t chute-engine-vs-lammps-XXXXXX)}
 results=$here/results/engine_vs_lammps.md
@@ -110,7 +117,7 @@ for a in $alphas; do
   rank_vs_thread=() rank_vs_lammps=()
   for rep in $(seq 1 "$reps"); do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
-    c1=$(OMP_NUM_THREADS=1 "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
+    c1=$(OMP_NUM_THREADS=1 "${pin[@]}" "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
     # Where another process holds a core, a spinning OpenMP barrier waits a whole time slice
     # for the descheduled thread; passive waiting yields instead.
     c2=$(OMP_WAIT_POLICY=PASSIVE "$bench" --data "$dir/state.data" --steps "$steps" --threads 2)
@@ -118,7 +125,7 @@ for a in $alphas; do
     n=$(echo "$c1" | field particles) touching=$(echo "$c1" | field touching)
     rb=nan rbcpu=nan
     if [ -n "$baseline" ]; then
-      cb=$(OMP_NUM_THREADS=1 "$baseline" --data "$dir/state.data" --steps "$steps" --threads 1)
+      cb=$(OMP_NUM_THREADS=1 "${pin[@]}" "$baseline" --data "$dir/state.data" --steps "$steps" --threads 1)
       rb=$(echo "$cb" | field rate) rbcpu=$(echo "$cb" | field cpu)
     fi
     c1cpu=$(echo "$c1" | field cpu) c2cpu=$(echo "$c2" | field cpu)
@@ -127,7 +134,7 @@ for a in $alphas; do
     best=nan best_name=none best_cpu=nan
     for s in $settings; do
       echo "== alpha $a, repetition $rep: LAMMPS 1 rank, $s" >&2
-      (cd "$dir" && lmp -in "in.$s" -var steps "$steps" -log "lammps1_$s.log" -screen none) ||
+      (cd "$dir" && "${pin[@]}" lmp -in "in.$s" -var steps "$steps" -log "lammps1_$s.log" -screen none) ||
         echo "LAMMPS failed with $s" >&2
       read -r l lcpu <<< "$(lammps_rate "$dir/lammps1_$s.log")"
       line="$line $(m "$l") ($lcpu) |"
@@ -192,6 +199,11 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo "LAMMPS settings: \`neighbor 0.15 bin|multi\` (multi with \`comm_modify mode multi\`), \`newton on|off\`."
   echo "$reps interleaved repetitions; each ratio is within one repetition; LAMMPS 2 ranks use the"
   echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=PASSIVE."
+  if [ ${#pin[@]} -gt 0 ]; then
+    echo "Every 1-thread and 1-rank run is pinned to CPU $pin_cpu (\`taskset -c $pin_cpu\`)."
+  else
+    echo "No run is pinned to a CPU."
+  fi
   echo "In brackets: the CPU share each run got (low values: the cores were shared); \"per CPU-second\""
   echo "divides each rate by it, which removes time slicing by other processes but not their cache traffic."
   echo
