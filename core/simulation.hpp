@@ -111,7 +111,7 @@ class Simulation {
   };
   RankTotals rank_totals() const;
 
-  struct Impl;  // opaque (core/simulation.cpp)
+  struct Impl;  // opaque (core/simulation_impl.hpp)
 
  private:
   void release();  // the leader's engine is gone: the followers drop theirs

@@ -332,7 +332,7 @@ TEST_CASE("on the floor LAMMPS's wall/gran applies torque with the arm r, Chute 
   // case in a chute, where a complete base covers the floor). Forces agree; torques differ
   // by exactly the arm ratio r / (r - delta/2): the one convention the two codes do not
   // share. (Making Chute follow LAMMPS is a one-line change of the wall arm in
-  // core/simulation.cpp; then this test must expect equality.)
+  // core/simulation_forces.cpp (gather_forces); then this test must expect equality.)
   core::SimulationParams p = chute_params();
   p.contact.tangential_damping = 0.5;
   core::State s;
