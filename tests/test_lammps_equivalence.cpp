@@ -331,8 +331,8 @@ TEST_CASE("on the floor LAMMPS's wall/gran applies torque with the arm r, Chute 
   // Mobile spheres pressed into the bare floor with random velocities and spins (never the
   // case in a chute, where a complete base covers the floor). Forces agree; torques differ
   // by exactly the arm ratio r / (r - delta/2): the one convention the two codes do not
-  // share. (Making Chute follow LAMMPS is a one-line change of the wall arm in
-  // core/simulation_forces.cpp (gather_forces); then this test must expect equality.)
+  // share. (Making Chute follow LAMMPS is giving the wall contact its own arm r in
+  // gather_forces, core/simulation_forces.cpp; then this test must expect equality.)
   core::SimulationParams p = chute_params();
   p.contact.tangential_damping = 0.5;
   core::State s;
