@@ -25,18 +25,24 @@ inline CLI::Validator whole_number_at_least(long long min) {
       "INT>=" + std::to_string(min));
 }
 
-// A finite number >= 0 (a flow time, a duration).
-inline CLI::Validator finite_non_negative() {
+// A finite number >= min (a size ratio; a flow time or duration with min 0).
+inline CLI::Validator finite_number_at_least(double min) {
+  char buf[32];
+  const std::string bound(buf, std::to_chars(buf, buf + sizeof buf, min).ptr);
   return CLI::Validator(
-      [](std::string& text) -> std::string {
+      [=](std::string& text) -> std::string {
         double v = 0.0;
         const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
         if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v) ||
-            v < 0.0)
-          return "expected a finite number >= 0, got \"" + text + "\"";
+            v < min)
+          return "expected a finite number >= " + bound + ", got \"" + text + "\"";
         return {};
       },
-      "NUMBER>=0");
+      "NUMBER>=" + bound);
+}
+
+inline CLI::Validator finite_non_negative() {
+  return finite_number_at_least(0.0);
 }
 
 }  // namespace chute::cli

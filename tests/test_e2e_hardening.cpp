@@ -260,6 +260,8 @@ TEST_CASE("numeric options, verbs and paths are checked", "[e2e][hardening][vali
       chute_cmd({"sweep", m, "--alpha", "2", "--fc", "0.5", "--jobs", "0", "--store", s});
   require_refused(jobs, "whole number >= 1");
   CHECK(jobs.err.size() < 400);
+  require_refused(chute_cmd({"keys", "--alpha", "nan"}), "finite number >= 1");
+  require_refused(chute_cmd({"keys", "--alpha", "0.5"}), "finite number >= 1");
   require_refused(chute_cmd({"frobnicate"}), "unknown verb \"frobnicate\"");
   require_refused(chute_cmd({"import", "/dev/zero", "--store", s}), "not a regular file");
   require_refused(chute_cmd({"run", dir.path().string(), "--store", s}), "not a regular file");
