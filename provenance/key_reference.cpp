@@ -45,28 +45,28 @@ std::string fork_column(ForkRule rule) {
 }
 
 std::string forkable_keys_text() {
-  // Sections in canonical order, each with its forkable keys and whether that is all.
-  std::vector<std::pair<std::string, std::vector<std::string>>> sections;
-  std::vector<bool> whole;
+  // Sections in canonical order, each with its forkable keys and whether that is all of them.
+  struct Section {
+    std::string name;
+    std::vector<std::string> forkable;
+    bool all = true;
+  };
+  std::vector<Section> sections;
   for (const auto& k : manifest_keys()) {
     const std::string key(k.key), section = key.substr(0, key.find('.'));
-    if (sections.empty() || sections.back().first != section) {
-      sections.push_back({section, {}});
-      whole.push_back(true);
-    }
+    if (sections.empty() || sections.back().name != section) sections.push_back({section, {}});
     if (k.fork == ForkRule::may_change)
-      sections.back().second.push_back(key);
+      sections.back().forkable.push_back(key);
     else
-      whole.back() = false;
+      sections.back().all = false;
   }
   std::string out;
   auto add = [&](const std::string& s) { out += (out.empty() ? "" : ", ") + s; };
-  for (std::size_t s = 0; s < sections.size(); ++s) {
-    if (sections[s].second.empty()) continue;
-    if (whole[s])
-      add(sections[s].first + ".*");
+  for (const Section& s : sections) {
+    if (s.all)
+      add(s.name + ".*");
     else
-      for (const auto& key : sections[s].second) add(key);
+      for (const auto& key : s.forkable) add(key);
   }
   return out;
 }

@@ -235,9 +235,6 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
                                ", replayed " + digest + "; nothing was recorded");
     ++r.verified_digests;
   });
-  Recorders recorders;
-  recorders.add(verifier);  // first: nothing is sampled from a diverged state
-
   samplers.record(start.step, sim);  // the start checkpoint's digest was verified on reading
   SteppingPlan plan;
   plan.end = r.to_step;
@@ -248,9 +245,10 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
     if (callbacks.progress)
       callbacks.progress(
           {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
-    if (!recorders.due(now) && !samplers.due(now)) return;
+    if (!verifier.due(now) && !samplers.due(now)) return;
     const core::State st = sim.state();
-    recorders.record(now, st);
+    if (verifier.due(now))
+      verifier.record(now, st);  // first: nothing is sampled from a diverged state
     samplers.record(now, st);
   };
   step_through(sim, plan);

@@ -325,8 +325,7 @@ class Execution {
     SteppingPlan plan;
     plan.end = stop;
     plan.next_due = [&](std::uint64_t now) {
-      return std::min({samplers_.next_due(now), sch.checkpoints.next_after(now), sch.end_step,
-                       digests.next_due(now), stop});
+      return std::min(sch.next_event(now, stop), digests.next_due(now));
     };
     plan.stop = [&] { return stop_requested_ || stop_signal() != 0; };
     plan.at_step = [&](std::uint64_t, std::uint64_t target) {

@@ -115,9 +115,6 @@ struct RunSchedule {
   double flow_time(std::uint64_t step, double dt) const {
     return static_cast<double>(step - flow_start_step) * dt;
   }
-  bool is_profile_step(std::uint64_t s) const { return profiles.on(s); }
-  bool is_kinetic_energy_step(std::uint64_t s) const { return kinetic_energy.on(s); }
-  bool is_snapshot_step(std::uint64_t s) const { return snapshots.on(s); }
   bool is_checkpoint_step(std::uint64_t s) const { return s == end_step || checkpoints.on(s); }
 
   // The last step at which a profile is sampled (the summary window ends there).

@@ -55,7 +55,7 @@ TEST_CASE("the tiny preset's last profile sample is taken at the end of the run"
   CHECK_FALSE(sch.is_checkpoint_step(start + 6666));
   CHECK(sch.is_checkpoint_step(sch.end_step));
   // Nothing is sampled before the flow or after its end.
-  CHECK_FALSE(sch.is_profile_step(start - 1));
+  CHECK_FALSE(sch.profiles.on(start - 1));
   CHECK(sch.next_event(sch.end_step, sch.end_step + 100) == sch.end_step);
 }
 
