@@ -58,6 +58,8 @@ struct Options {
   std::string out_dir;            // write the start as state.data + in.chute here
   bool prepare_only = false;      // build and write, time nothing
   bool phases = false;            // also print seconds per phase (a clock read per phase)
+  std::optional<double> skin;     // the Verlet skin, else the engine's default (speed only)
+  core::PairKernel pair_kernel = core::PairKernel::automatic;  // speed only
 };
 
 [[noreturn]] void usage(const char* why) {
@@ -68,7 +70,7 @@ struct Options {
       "--height H [--tile KXxKY] [--coverage C] [--settle T] [--flow N] [--seed S] "
       "[-o DIR] [--prepare-only])\n"
       "                    [--steps N] [--threads 1,2] [--angle DEG] [--dt DT] "
-      "[--kn KN]\n",
+      "[--kn KN] [--skin S] [--pair-kernel auto|fused|batched] [--phases]\n",
       why);
   std::exit(2);
 }
@@ -93,6 +95,19 @@ Options parse(int argc, char** argv) {
       o.model.dt = std::stod(value());
     else if (a == "--kn")
       o.model.contact.k_n = std::stod(value());
+    else if (a == "--skin")
+      o.skin = std::stod(value());
+    else if (a == "--pair-kernel") {
+      const std::string k = value();
+      if (k == "auto")
+        o.pair_kernel = core::PairKernel::automatic;
+      else if (k == "fused")
+        o.pair_kernel = core::PairKernel::fused;
+      else if (k == "batched")
+        o.pair_kernel = core::PairKernel::batched;
+      else
+        usage("--pair-kernel takes auto, fused or batched");
+    }
     else if (a == "--alpha")
       o.tiled.alpha = std::stod(value());
     else if (a == "--fc")
@@ -180,7 +195,10 @@ int lead(int argc, char** argv) {
     std::optional<core::Digest> first;
     for (int t : o.threads) {
       omp_set_num_threads(t);
-      core::Simulation sim(start, experiments::simulation_params(o.model, /*tilted=*/true));
+      core::SimulationParams params = experiments::simulation_params(o.model, /*tilted=*/true);
+      if (o.skin) params.skin = *o.skin;
+      params.pair_kernel = o.pair_kernel;
+      core::Simulation sim(start, params);
       sim.evaluate_forces();  // as LAMMPS's setup, outside the timed loop as there
       sim.time_phases(o.phases);
       const auto t0 = std::chrono::steady_clock::now();
@@ -195,10 +213,11 @@ int lead(int argc, char** argv) {
       const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / s;
       std::printf(
           "RESULT ranks=%d threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
-          "neighbor_builds=%llu candidates=%zu touching=%zu digest=%s%s\n",
+          "neighbor_builds=%llu candidates=%zu touching=%zu pair_kernel=%s digest=%s%s\n",
           sim.ranks(), t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
           static_cast<unsigned long long>(sim.stats().neighbor_builds), sim.stats().candidate_pairs,
-          sim.stats().touching_pairs, core::to_hex(d).substr(0, 16).c_str(),
+          sim.stats().touching_pairs, sim.stats().batched_pairs ? "batched" : "fused",
+          core::to_hex(d).substr(0, 16).c_str(),
           same ? "" : " DIFFERS");
       if (o.phases) {
         const auto& ph = sim.stats().phase_seconds;

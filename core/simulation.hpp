@@ -26,6 +26,13 @@
 
 namespace chute::core {
 
+// How the pair phase evaluates the touching pairs. Both ways give the same bits (the tests
+// compare them): `fused` tests each candidate and evaluates a touching one at once, scalar;
+// `batched` lists a block's touching pairs and evaluates them four at a time in SIMD lanes
+// (core/contact_batch.hpp), which pays where many candidates touch. `automatic` times both
+// after every neighbour-list rebuild and keeps the faster until the next.
+enum class PairKernel : std::uint8_t { automatic = 0, fused = 1, batched = 2 };
+
 struct SimulationParams {
   ContactParams contact;
   Vec3 gravity = Vec3(0.0, 0.0, -1.0);  // acceleration, computed once by the caller
@@ -34,6 +41,8 @@ struct SimulationParams {
   double skin = 0.15;
   // Optional flat frozen wall z = wall_z with normal +z and the same contact law (m_eff = m).
   std::optional<double> wall_z;
+  // Speed only, never the trajectory.
+  PairKernel pair_kernel = PairKernel::automatic;
 };
 
 // Counters for progress displays and benchmarks; not part of the state.
@@ -41,6 +50,7 @@ struct SimulationStats {
   std::uint64_t neighbor_builds = 0;
   std::size_t candidate_pairs = 0;  // pairs in the current Verlet list
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
+  bool batched_pairs = false;       // the last force evaluation used PairKernel::batched
   // Over ranks: particles that changed owner at rebuilds (all ranks, cumulative), ghosts
   // held by this rank, and this rank's touching pairs with a ghost (split over two ranks)
   // at the last force evaluation.

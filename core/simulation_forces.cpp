@@ -3,7 +3,10 @@
 #include "core/simulation_impl.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <numeric>
+
+#include "core/contact_batch.hpp"
 
 namespace chute::core {
 
@@ -110,6 +113,7 @@ void Simulation::Impl::rebuild() {
 
   build_gather_lists();
   split_work();
+  tuner = PairKernelTuner{};
   position_at_build = p.position;
   list_valid = true;
   ++stats.neighbor_builds;
@@ -192,6 +196,24 @@ bool Simulation::Impl::list_needs_rebuild() const {
 }
 
 void Simulation::Impl::evaluate_pairs(bool setup) {
+  bool batched = params.pair_kernel == PairKernel::batched;
+  const bool tuning = params.pair_kernel == PairKernel::automatic &&
+                      tuner.evaluations <= PairKernelTuner::kTimedSteps;
+  if (params.pair_kernel == PairKernel::automatic)
+    batched = tuning ? tuner.evaluations % 2 == 0 : tuner.batched;
+  const auto t0 = std::chrono::steady_clock::now();
+  stats.touching_pairs = batched ? evaluate_pairs_batched(setup) : evaluate_pairs_fused(setup);
+  stats.batched_pairs = batched;
+  if (tuning) {
+    // each path's fastest evaluation: the one least disturbed by anything else running
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (tuner.evaluations > 0) tuner.seconds[batched] = std::min(tuner.seconds[batched], s);
+    if (++tuner.evaluations > PairKernelTuner::kTimedSteps)
+      tuner.batched = tuner.seconds[1] < tuner.seconds[0];
+  }
+}
+
+std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
   const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
   const Vec3* x = p.position.data();
   const Vec3* v = p.velocity.data();
@@ -223,7 +245,80 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
       evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
     }
   }
-  stats.touching_pairs = touching_count;
+  return touching_count;
+}
+
+std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
+  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  const Vec3* x = p.position.data();
+  const Vec3* v = p.velocity.data();
+  const Vec3* w = p.angular_velocity.data();
+  const double* rad = p.radius.data();
+  std::size_t touching_count = 0;
+#pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
+  {
+    const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
+    // Per block of candidates: test every distance and list the touching pairs,
+    // branch-free (which candidates touch is random to a branch predictor); copy the listed
+    // pairs' inputs into lanes, evaluate their contact law four at a time, write their
+    // springs and results back.
+    constexpr std::size_t kBlock = ContactBatch::kCapacity;
+    const auto batch = std::make_unique<ContactBatch>();
+    ContactBatch& b = *batch;
+    std::uint32_t listed[kBlock];
+    for (std::size_t block = first; block < last; block += kBlock) {
+      const std::size_t block_end = std::min(last, block + kBlock);
+      std::size_t n = 0;
+      for (std::size_t k = block; k < block_end; ++k) {
+        const PairRecord& pr = pairs[k];
+        const std::uint32_t i = pr.i, j = pr.j;
+        const double d0 = minimum_image(x[i].x() - x[j].x(), box.lx, half_lx);
+        const double d1 = minimum_image(x[i].y() - x[j].y(), box.ly, half_ly);
+        const double d2 = x[i].z() - x[j].z();
+        const double rsq = d0 * d0 + d1 * d1 + d2 * d2;
+        const bool touches = !(rsq >= pr.radsum * pr.radsum);  // NaN counts, as in fused
+        b.d0[n] = d0, b.d1[n] = d1, b.d2[n] = d2, b.rsq[n] = rsq;
+        listed[n] = static_cast<std::uint32_t>(k);
+        n += touches;
+        // It opened: its spring is forgotten. Rare, so one well-predicted branch (the flag
+        // alone, a third of the candidates at random, would be a poor one).
+        const unsigned opened = touching[k] & static_cast<unsigned>(!touches);
+        touching[k] = touches;
+        if (opened) {
+          double* h = &history[3 * k];
+          h[0] = h[1] = h[2] = 0.0;
+        }
+      }
+      touching_count += n;
+      for (std::size_t m = 0; m < n; ++m) {
+        const std::uint32_t k = listed[m];
+        const PairRecord& pr = pairs[k];
+        const std::uint32_t i = pr.i, j = pr.j;
+        b.radsum[m] = pr.radsum;
+        b.eta_n[m] = pr.eta_n;
+        b.vr0[m] = v[i].x() - v[j].x();
+        b.vr1[m] = v[i].y() - v[j].y();
+        b.vr2[m] = v[i].z() - v[j].z();
+        b.wr0[m] = rad[i] * w[i].x() + rad[j] * w[j].x();
+        b.wr1[m] = rad[i] * w[i].y() + rad[j] * w[j].y();
+        b.wr2[m] = rad[i] * w[i].z() + rad[j] * w[j].z();
+        const double* h = &history[3 * k];
+        b.h0[m] = h[0], b.h1[m] = h[1], b.h2[m] = h[2];
+      }
+      const std::size_t lanes = ContactBatch::kLanes;
+      evaluate_contact_batch(coef, b, (n + lanes - 1) / lanes * lanes, setup);
+      for (std::size_t m = 0; m < n; ++m) {
+        const std::uint32_t k = listed[m];
+        double* h = &history[3 * k];
+        h[0] = b.h0[m], h[1] = b.h1[m], h[2] = b.h2[m];
+        ContactResult& out = slots[k];
+        out.f[0] = b.f0[m], out.f[1] = b.f1[m], out.f[2] = b.f2[m];
+        out.tor[0] = b.t0[m], out.tor[1] = b.t1[m], out.tor[2] = b.t2[m];
+        out.half_overlap = b.half_overlap[m];
+      }
+    }
+  }
+  return touching_count;
 }
 
 void Simulation::Impl::gather_forces(bool setup) {

@@ -143,7 +143,22 @@ struct Simulation::Impl {
 
   bool list_needs_rebuild() const;
 
+  // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
   void evaluate_pairs(bool setup);
+  // Returns the touching pairs' count. Both keep the list's invariant: an open pair's
+  // spring is zero.
+  std::size_t evaluate_pairs_fused(bool setup);
+  std::size_t evaluate_pairs_batched(bool setup);
+
+  // PairKernel::automatic: after each rebuild, the first evaluations alternate the two
+  // paths and are timed (the very first, on caches the rebuild has stirred, is not);
+  // then the path with the faster best evaluation runs until the next rebuild.
+  struct PairKernelTuner {
+    static constexpr int kTimedSteps = 16;
+    int evaluations = 0;  // since the rebuild
+    double seconds[2] = {1e300, 1e300};  // fastest evaluation: fused, batched
+    bool batched = false;
+  } tuner;
 
   // Sums each particle's contacts in partner-id order, then the wall, then gravity.
   void gather_forces(bool setup);

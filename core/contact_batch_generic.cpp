@@ -1,0 +1,28 @@
+// evaluate_contact_batch's body built for the compiler's baseline target (SSE2 on
+// x86-64), and the choice between it and the AVX2 build at run time.
+#define CHUTE_BATCH_NAMESPACE generic
+#include "core/contact_batch_lanes.hpp"
+
+namespace chute::core {
+
+bool batch_has_avx2() {
+#if defined(CHUTE_BATCH_AVX2)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+namespace {
+using BatchFunction = void (*)(const ContactCoefficients&, ContactBatch&, std::size_t, bool);
+
+BatchFunction pick() { return batch_has_avx2() ? avx2::evaluate : generic::evaluate; }
+}  // namespace
+
+void evaluate_contact_batch(const ContactCoefficients& c, ContactBatch& b, std::size_t n,
+                            bool setup) {
+  static const BatchFunction f = pick();
+  f(c, b, n, setup);
+}
+
+}  // namespace chute::core
