@@ -5,7 +5,7 @@ usage: bench/roofline.py ENGINE_OUTPUT STREAM_OUTPUT
   ENGINE_OUTPUT: `bench_engine --data STATE --steps N --threads 1 --phases` (RESULT + PHASES)
   STREAM_OUTPUT: `bench_stream` (RESULT kernel=... lines)
 
-The byte counts are the compulsory traffic of the data layout in core/simulation.cpp: each
+The byte counts are the compulsory traffic of the data layout in core/simulation_impl.hpp: each
 array element a phase touches, moved once between memory and the core per step (reads +
 writes; a write-allocate is not counted, as in STREAM). Caches can only do better than
 this when the working set stays resident from one phase to the next, and the scattered
@@ -41,14 +41,18 @@ def main(engine_path, stream_path):
     touching = float(result["touching"])
     steps = float(result["steps"])
     builds = float(result["neighbor_builds"])
+    fused = result.get("pair_kernel", "fused") == "fused"
+    open_zeroed = pairs - touching if fused else 0.0
 
     # per step, bytes (reads + writes)
     model = {
         # frozen 1, dtf 2x8, v/x/w read+write 3x48, image 8+8, f/t 2x24, position_at_build 24
         "integrate": n * (1 + 16 + 144 + 16 + 48 + 24),
         # PairRecord 24 + touching 1 per candidate; x 24, v 24, w 24, radius 8 per particle;
-        # per touching pair: history read + write 48, result slot written 56
-        "pairs": pairs * 25 + n * 80 + touching * (48 + 56),
+        # per touching pair: history read + write 48, result slot written 56; the fused path
+        # also writes each open pair's spring as zeros (24), the batched one only where a
+        # pair opens
+        "pairs": pairs * 25 + n * 80 + touching * (48 + 56) + open_zeroed * 24,
         # gather entries 8 per pair side, touching flag 1 per pair, slot read 56 per touching
         # pair (once if the second side hits in cache); per particle: start 4, frozen 1,
         # radius and mass 16, x 24, force/torque written 48, v/w read + written 96, dtf 16
@@ -72,7 +76,8 @@ def main(engine_path, stream_path):
     print(f"particles {n:.0f}, candidate pairs {pairs:.0f} ({pairs / n:.2f}/particle), touching "
           f"{touching:.0f} ({touching / n:.2f}/particle), {builds:.0f} neighbour builds in "
           f"{steps:.0f} steps")
-    print(f"CPU share of the run {share:.0%}: phase times scaled by it")
+    print(f"CPU share of the run {share:.0%}: phase times scaled by it; pair kernel "
+          f"{'fused' if fused else 'batched'}")
     print(f"stream, 1 thread: {dram:.1f} GB/s (arrays >= 64 MiB), {cache:.1f} GB/s (small set)")
     print()
     print("| phase | share of time | bytes / particle-step (compulsory) | with a line per scattered "
