@@ -6,7 +6,10 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "core/contact_batch.hpp"
 
@@ -61,14 +64,14 @@ void fill(ContactBatch& b, std::size_t n, std::mt19937_64& rng) {
 // must have the same bits.
 void compare(BatchFunction f, const ContactCoefficients& c, bool setup, unsigned seed,
              Branches& seen) {
-  constexpr std::size_t n = ContactBatch::kCapacity;
+  constexpr std::size_t lanes = ContactBatch::kCapacity;
   auto batch = std::make_unique<ContactBatch>();
   ContactBatch& b = *batch;
   std::mt19937_64 rng(seed);
-  fill(b, n, rng);
+  fill(b, lanes, rng);
   ContactBatch before = b;
-  f(c, b, n, setup);
-  for (std::size_t l = 0; l < n; ++l) {
+  f(c, b, lanes, setup);
+  for (std::size_t l = 0; l < lanes; ++l) {
     const double d[3] = {before.d0[l], before.d1[l], before.d2[l]};
     const double vr[3] = {before.vr0[l], before.vr1[l], before.vr2[l]};
     const double wr[3] = {before.wr0[l], before.wr1[l], before.wr2[l]};
@@ -90,11 +93,12 @@ void compare(BatchFunction f, const ContactCoefficients& c, bool setup, unsigned
     CHECK(bits(b.h2[l]) == bits(h[2]));
     // which branches the scalar law took, from its inputs and results
     const double r = std::sqrt(before.rsq[l]);
-    const double n[3] = {d[0] / r, d[1] / r, d[2] / r};
-    const double vnnr = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+    const double normal[3] = {d[0] / r, d[1] / r, d[2] / r};
+    const double vnnr = vr[0] * normal[0] + vr[1] * normal[1] + vr[2] * normal[2];
     const double fs_crit = c.friction * std::fabs(c.k_n * (before.radsum[l] - r) -
                                                   before.eta_n[l] * vnnr);
-    const double rsht = before.h0[l] * n[0] + before.h1[l] * n[1] + before.h2[l] * n[2];
+    const double rsht =
+        before.h0[l] * normal[0] + before.h1[l] * normal[1] + before.h2[l] * normal[2];
     if (!setup && std::fabs(rsht) * c.k_t > chute::core::kFrameUpdateEpsilon * fs_crit)
       ++seen.reprojected;
     // in the setup evaluation only the cap changes a spring
