@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "core/byte_pack.hpp"
 #include "core/digest.hpp"
 #include "core/particle_records.hpp"
 #include "core/simulation.hpp"
