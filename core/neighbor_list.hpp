@@ -28,6 +28,21 @@ inline double minimum_image(double dx, double length, double half_length) {
   return dx;
 }
 
+// The separation a - b in the periodic box (minimum image in x and y, open in z), written to
+// d; returns |d|^2 = (dx dx + dy dy) + dz dz. Made once per loop, so that the box's lengths
+// stay in registers however the loop's stores alias.
+struct PeriodicSeparation {
+  double lx, ly, half_lx, half_ly;
+  explicit PeriodicSeparation(const Box& box)
+      : lx(box.lx), ly(box.ly), half_lx(0.5 * box.lx), half_ly(0.5 * box.ly) {}
+  double operator()(const Vec3& a, const Vec3& b, double d[3]) const {
+    d[0] = minimum_image(a.x() - b.x(), lx, half_lx);
+    d[1] = minimum_image(a.y() - b.y(), ly, half_ly);
+    d[2] = a.z() - b.z();
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  }
+};
+
 // Brings x into [0, length) by at most one period, counting the crossing in `image`;
 // returns false if x was more than one period outside. The engine calls it every step, so
 // positions are always in their canonical image.

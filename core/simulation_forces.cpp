@@ -146,16 +146,13 @@ void Simulation::Impl::build_gather_lists() {
 }
 
 void Simulation::Impl::split_work() {
-  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  const PeriodicSeparation separation(box);
   std::vector<double> cost(pairs.size());
   std::vector<std::uint8_t> closed(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const Vec3& a = p.position[pairs[k].i];
-    const Vec3& b = p.position[pairs[k].j];
-    const double dx = minimum_image(a.x() - b.x(), box.lx, half_lx);
-    const double dy = minimum_image(a.y() - b.y(), box.ly, half_ly);
-    const double dz = a.z() - b.z();
-    closed[k] = dx * dx + dy * dy + dz * dz < pairs[k].radsum * pairs[k].radsum;
+    double d[3];
+    const double rsq = separation(p.position[pairs[k].i], p.position[pairs[k].j], d);
+    closed[k] = rsq < pairs[k].radsum * pairs[k].radsum;
     cost[k] = closed[k] ? 5.0 : 1.0;
   }
   pair_split.assign(cost);
@@ -178,16 +175,12 @@ void Simulation::Impl::split_work() {
 bool Simulation::Impl::list_needs_rebuild() const {
   if (!list_valid) return true;
   const double limit = 0.25 * params.skin * params.skin;  // (skin/2)^2
-  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
+  const PeriodicSeparation displacement(box);
   int exceeded = 0;
 #pragma omp parallel for schedule(static) reduction(| : exceeded) if (n_own > kParallelMin)
   for (std::size_t k = 0; k < n_own; ++k) {
-    const Vec3& a = p.position[k];
-    const Vec3& b = position_at_build[k];
-    const double dx = minimum_image(a.x() - b.x(), box.lx, half_lx);
-    const double dy = minimum_image(a.y() - b.y(), box.ly, half_ly);
-    const double dz = a.z() - b.z();
-    if (dx * dx + dy * dy + dz * dz > limit) exceeded |= 1;
+    double d[3];
+    if (displacement(p.position[k], position_at_build[k], d) > limit) exceeded |= 1;
   }
   // Over ranks every rank rebuilds when any one must: an exact maximum of a flag, so the
   // schedule is a function of the whole state, the same for every rank count.
@@ -214,21 +207,19 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
 }
 
 std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
-  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
-  const Vec3* x = p.position.data();
-  const Vec3* v = p.velocity.data();
-  const Vec3* w = p.angular_velocity.data();
-  const double* rad = p.radius.data();
   std::size_t touching_count = 0;
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
+    // each thread's own copies: kept in registers, never reloaded after a flag's store
+    const PeriodicSeparation separation(box);
+    const RelativeMotion relative_motion(p);
+    const Vec3* x = p.position.data();
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
       const PairRecord& pr = pairs[k];
       const std::uint32_t i = pr.i, j = pr.j;
-      double d[3] = {minimum_image(x[i].x() - x[j].x(), box.lx, half_lx),
-                     minimum_image(x[i].y() - x[j].y(), box.ly, half_ly), x[i].z() - x[j].z()};
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      double d[3];
+      const double rsq = separation(x[i], x[j], d);
       double* h = &history[3 * k];
       if (rsq >= pr.radsum * pr.radsum) {
         // the contact is open: its spring is forgotten
@@ -238,10 +229,8 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
       }
       touching[k] = 1;
       ++touching_count;
-      const double vr[3] = {v[i].x() - v[j].x(), v[i].y() - v[j].y(), v[i].z() - v[j].z()};
-      const double wr[3] = {rad[i] * w[i].x() + rad[j] * w[j].x(),
-                            rad[i] * w[i].y() + rad[j] * w[j].y(),
-                            rad[i] * w[i].z() + rad[j] * w[j].z()};
+      double vr[3], wr[3];
+      relative_motion(i, j, vr, wr);
       evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
     }
   }
@@ -249,14 +238,13 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
 }
 
 std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
-  const double half_lx = 0.5 * box.lx, half_ly = 0.5 * box.ly;
-  const Vec3* x = p.position.data();
-  const Vec3* v = p.velocity.data();
-  const Vec3* w = p.angular_velocity.data();
-  const double* rad = p.radius.data();
   std::size_t touching_count = 0;
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
+    // each thread's own copies: kept in registers, never reloaded after a flag's store
+    const PeriodicSeparation separation(box);
+    const RelativeMotion relative_motion(p);
+    const Vec3* x = p.position.data();
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
@@ -271,13 +259,10 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
       std::size_t n = 0;
       for (std::size_t k = block; k < block_end; ++k) {
         const PairRecord& pr = pairs[k];
-        const std::uint32_t i = pr.i, j = pr.j;
-        const double d0 = minimum_image(x[i].x() - x[j].x(), box.lx, half_lx);
-        const double d1 = minimum_image(x[i].y() - x[j].y(), box.ly, half_ly);
-        const double d2 = x[i].z() - x[j].z();
-        const double rsq = d0 * d0 + d1 * d1 + d2 * d2;
+        double d[3];
+        const double rsq = separation(x[pr.i], x[pr.j], d);
         const bool touches = !(rsq >= pr.radsum * pr.radsum);  // NaN counts, as in fused
-        b.d0[n] = d0, b.d1[n] = d1, b.d2[n] = d2, b.rsq[n] = rsq;
+        b.d0[n] = d[0], b.d1[n] = d[1], b.d2[n] = d[2], b.rsq[n] = rsq;
         listed[n] = static_cast<std::uint32_t>(k);
         n += touches;
         // It opened: its spring is forgotten. Rare, so one well-predicted branch (the flag
@@ -293,15 +278,12 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
       for (std::size_t m = 0; m < n; ++m) {
         const std::uint32_t k = listed[m];
         const PairRecord& pr = pairs[k];
-        const std::uint32_t i = pr.i, j = pr.j;
         b.radsum[m] = pr.radsum;
         b.eta_n[m] = pr.eta_n;
-        b.vr0[m] = v[i].x() - v[j].x();
-        b.vr1[m] = v[i].y() - v[j].y();
-        b.vr2[m] = v[i].z() - v[j].z();
-        b.wr0[m] = rad[i] * w[i].x() + rad[j] * w[j].x();
-        b.wr1[m] = rad[i] * w[i].y() + rad[j] * w[j].y();
-        b.wr2[m] = rad[i] * w[i].z() + rad[j] * w[j].z();
+        double vr[3], wr[3];
+        relative_motion(pr.i, pr.j, vr, wr);
+        b.vr0[m] = vr[0], b.vr1[m] = vr[1], b.vr2[m] = vr[2];
+        b.wr0[m] = wr[0], b.wr1[m] = wr[1], b.wr2[m] = wr[2];
         const double* h = &history[3 * k];
         b.h0[m] = h[0], b.h1[m] = h[1], b.h2[m] = h[2];
       }
