@@ -158,7 +158,7 @@ void Simulation::evaluate_forces() {
   lead_and_prepare(s, Op::evaluate, {}, [] {});
   collective(s, [&] {
     Impl::PhaseClock untimed(nullptr);
-    s.compute_forces(/*setup=*/true, untimed);
+    s.compute_forces(/*setup=*/true, s.moved_past_half_skin(), untimed);
   });
 }
 

@@ -58,7 +58,8 @@ struct SimulationStats {
   std::size_t ghosts = 0;
   std::size_t split_touching_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
-  // drift and both half kicks, neighbour rebuilds (with their check), pair kernel, gather.
+  // the first half kick, drift and rebuild check; neighbour rebuilds; pair kernel; gather
+  // with the closing half kick.
   struct PhaseSeconds {
     double integrate = 0, neighbor = 0, pairs = 0, gather = 0;
   } phase_seconds;

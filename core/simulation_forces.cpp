@@ -112,6 +112,9 @@ void Simulation::Impl::rebuild() {
   pending_wall.clear();
 
   build_gather_lists();
+  gather_touching.resize(gather.size());
+  touching_entries.assign(p.size(), 0);
+  stale_entries.assign(p.size(), 1);
   split_work();
   tuner = PairKernelTuner{};
   position_at_build = p.position;
@@ -162,9 +165,10 @@ void Simulation::Impl::split_work() {
       cost[k] = 0.1;
       continue;
     }
+    // the gather reads only the touching entries (and all of them when a list is refilled)
     double c = 2.0;
     for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
-      c += closed[gather[q].slot] ? 1.0 : 0.25;
+      c += closed[gather[q].slot] ? 1.0 : 0.0;
     cost[k] = c;
   }
   gather_split.assign(cost);
@@ -172,20 +176,21 @@ void Simulation::Impl::split_work() {
   kick_split.assign(cost);
 }
 
-bool Simulation::Impl::list_needs_rebuild() const {
+bool Simulation::Impl::moved_past_half_skin() const {
+  if (!list_valid) return false;
+  const SkinCheck skin(box, params.skin);
+  int moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k) moved |= skin.moved_past(p.position[k], position_at_build[k]);
+  return moved != 0;
+}
+
+bool Simulation::Impl::list_needs_rebuild(bool moved) const {
   if (!list_valid) return true;
-  const double limit = 0.25 * params.skin * params.skin;  // (skin/2)^2
-  const PeriodicSeparation displacement(box);
-  int exceeded = 0;
-#pragma omp parallel for schedule(static) reduction(| : exceeded) if (n_own > kParallelMin)
-  for (std::size_t k = 0; k < n_own; ++k) {
-    double d[3];
-    if (displacement(p.position[k], position_at_build[k], d) > limit) exceeded |= 1;
-  }
   // Over ranks every rank rebuilds when any one must: an exact maximum of a flag, so the
   // schedule is a function of the whole state, the same for every rank count.
-  if (distributed()) return comm->max(static_cast<std::uint64_t>(exceeded)) != 0;
-  return exceeded != 0;
+  if (distributed()) return comm->max(static_cast<std::uint64_t>(moved)) != 0;
+  return moved;
 }
 
 void Simulation::Impl::evaluate_pairs(bool setup) {
@@ -194,6 +199,9 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
                       tuner.evaluations <= PairKernelTuner::kTimedSteps;
   if (params.pair_kernel == PairKernel::automatic)
     batched = tuning ? tuner.evaluations % 2 == 0 : tuner.batched;
+  const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
+  if (changed_pairs.size() < team) changed_pairs.resize(team);
+  for (auto& c : changed_pairs) c.clear();
   const auto t0 = std::chrono::steady_clock::now();
   stats.touching_pairs = batched ? evaluate_pairs_batched(setup) : evaluate_pairs_fused(setup);
   stats.batched_pairs = batched;
@@ -204,6 +212,21 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
     if (++tuner.evaluations > PairKernelTuner::kTimedSteps)
       tuner.batched = tuner.seconds[1] < tuner.seconds[0];
   }
+  mark_stale_entries();
+}
+
+void Simulation::Impl::mark_stale_entries() {
+  for (const auto& changed : changed_pairs)
+    for (const std::uint32_t k : changed) stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1;
+}
+
+void Simulation::Impl::refill_touching_entries(std::size_t k) {
+  std::uint32_t n = 0;
+  GatherEntry* out = gather_touching.data() + gather_start[k];
+  for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
+    if (touching[gather[q].slot]) out[n++] = gather[q];
+  touching_entries[k] = n;
+  stale_entries[k] = 0;
 }
 
 std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
@@ -213,25 +236,39 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
     const RelativeMotion relative_motion(p);
+    const ContactCoefficients c = coef;
     const Vec3* x = p.position.data();
+    const PairRecord* pair = pairs.data();
+    double* spring = history.data();
+    std::uint8_t* touches = touching.data();
+    ContactResult* slot = slots.data();
+    std::vector<std::uint32_t>& changed = changed_pairs[omp_get_thread_num()];
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
-      const PairRecord& pr = pairs[k];
+      const PairRecord& pr = pair[k];
       const std::uint32_t i = pr.i, j = pr.j;
       double d[3];
       const double rsq = separation(x[i], x[j], d);
-      double* h = &history[3 * k];
+      double* h = spring + 3 * k;
+      const std::uint8_t was_touching = touches[k];
       if (rsq >= pr.radsum * pr.radsum) {
-        // the contact is open: its spring is forgotten
-        touching[k] = 0;
-        h[0] = h[1] = h[2] = 0.0;
+        // The contact is open. If it just opened, its spring is forgotten (an open pair's
+        // spring is already zero).
+        if (was_touching) {
+          touches[k] = 0;
+          h[0] = h[1] = h[2] = 0.0;
+          changed.push_back(static_cast<std::uint32_t>(k));
+        }
         continue;
       }
-      touching[k] = 1;
+      if (!was_touching) {
+        touches[k] = 1;
+        changed.push_back(static_cast<std::uint32_t>(k));
+      }
       ++touching_count;
       double vr[3], wr[3];
       relative_motion(i, j, vr, wr);
-      evaluate_contact(coef, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slots[k]);
+      evaluate_contact(c, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slot[k]);
     }
   }
   return touching_count;
@@ -239,61 +276,73 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
 
 std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   std::size_t touching_count = 0;
+  // each thread's lane buffer, made once (zeroed, so lanes past the last pair hold numbers)
+  const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
+  while (batches.size() < team) batches.push_back(std::make_unique<ContactBatch>());
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
     const RelativeMotion relative_motion(p);
+    const ContactCoefficients c = coef;
     const Vec3* x = p.position.data();
+    const PairRecord* pair = pairs.data();
+    double* spring = history.data();
+    std::uint8_t* touches_now = touching.data();
+    ContactResult* slot = slots.data();
+    ContactBatch& b = *batches[omp_get_thread_num()];
+    std::vector<std::uint32_t>& changed = changed_pairs[omp_get_thread_num()];
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
     // pairs' inputs into lanes, evaluate their contact law four at a time, write their
     // springs and results back.
     constexpr std::size_t kBlock = ContactBatch::kCapacity;
-    const auto batch = std::make_unique<ContactBatch>();
-    ContactBatch& b = *batch;
     std::uint32_t listed[kBlock];
     for (std::size_t block = first; block < last; block += kBlock) {
       const std::size_t block_end = std::min(last, block + kBlock);
       std::size_t n = 0;
       for (std::size_t k = block; k < block_end; ++k) {
-        const PairRecord& pr = pairs[k];
+        const PairRecord& pr = pair[k];
         double d[3];
         const double rsq = separation(x[pr.i], x[pr.j], d);
         const bool touches = !(rsq >= pr.radsum * pr.radsum);  // NaN counts, as in fused
         b.d0[n] = d[0], b.d1[n] = d[1], b.d2[n] = d[2], b.rsq[n] = rsq;
         listed[n] = static_cast<std::uint32_t>(k);
         n += touches;
-        // It opened: its spring is forgotten. Rare, so one well-predicted branch (the flag
-        // alone, a third of the candidates at random, would be a poor one).
-        const unsigned opened = touching[k] & static_cast<unsigned>(!touches);
-        touching[k] = touches;
-        if (opened) {
-          double* h = &history[3 * k];
-          h[0] = h[1] = h[2] = 0.0;
+        // It opened or closed: rare, so one well-predicted branch (the flag alone, a third
+        // of the candidates at random, would be a poor one). If it opened, its spring is
+        // forgotten.
+        const unsigned was_touching = touches_now[k];
+        if (was_touching != static_cast<unsigned>(touches)) {
+          touches_now[k] = touches;
+          changed.push_back(static_cast<std::uint32_t>(k));
+          if (was_touching) {
+            double* h = spring + 3 * k;
+            h[0] = h[1] = h[2] = 0.0;
+          }
         }
       }
       touching_count += n;
       for (std::size_t m = 0; m < n; ++m) {
         const std::uint32_t k = listed[m];
-        const PairRecord& pr = pairs[k];
+        const PairRecord& pr = pair[k];
         b.radsum[m] = pr.radsum;
         b.eta_n[m] = pr.eta_n;
         double vr[3], wr[3];
         relative_motion(pr.i, pr.j, vr, wr);
         b.vr0[m] = vr[0], b.vr1[m] = vr[1], b.vr2[m] = vr[2];
         b.wr0[m] = wr[0], b.wr1[m] = wr[1], b.wr2[m] = wr[2];
-        const double* h = &history[3 * k];
+        const double* h = spring + 3 * k;
         b.h0[m] = h[0], b.h1[m] = h[1], b.h2[m] = h[2];
       }
       const std::size_t lanes = ContactBatch::kLanes;
-      evaluate_contact_batch(coef, b, (n + lanes - 1) / lanes * lanes, setup);
+      evaluate_contact_batch(c, b, (n + lanes - 1) / lanes * lanes, setup);
       for (std::size_t m = 0; m < n; ++m) {
         const std::uint32_t k = listed[m];
-        double* h = &history[3 * k];
+        double* h = spring + 3 * k;
         h[0] = b.h0[m], h[1] = b.h1[m], h[2] = b.h2[m];
-        ContactResult& out = slots[k];
+        ContactResult& out = slot[k];
         out.f[0] = b.f0[m], out.f[1] = b.f1[m], out.f[2] = b.f2[m];
         out.tor[0] = b.t0[m], out.tor[1] = b.t1[m], out.tor[2] = b.t2[m];
         out.half_overlap = b.half_overlap[m];
@@ -303,77 +352,92 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   return touching_count;
 }
 
-void Simulation::Impl::gather_forces(bool setup) {
+void Simulation::Impl::gather_forces(bool setup, bool closing_kick) {
   const Vec3 g = params.gravity;
   const bool has_wall = params.wall_z.has_value();
   const double wall_z = has_wall ? *params.wall_z : 0.0;
-  for_each_item(gather_split, [&](std::size_t k) {
-    if (p.frozen[k]) {
-      p.force[k].setZero();
-      p.torque[k].setZero();
-      return;
-    }
-    double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
-    const double rk = p.radius[k];
-    // The contact's torque on k acts at the contact point, rk - overlap/2 from its centre.
-    auto add_torque = [&](const ContactResult& c) {
-      const double arm = rk - c.half_overlap;
-      t0 -= arm * c.tor[0];
-      t1 -= arm * c.tor[1];
-      t2 -= arm * c.tor[2];
-    };
-    for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q) {
-      const GatherEntry e = gather[q];
-      if (!touching[e.slot]) continue;
-      const ContactResult& c = slots[e.slot];
-      if (e.is_j) {
-        f0 -= c.f[0];
-        f1 -= c.f[1];
-        f2 -= c.f[2];
-      } else {
-        f0 += c.f[0];
-        f1 += c.f[1];
-        f2 += c.f[2];
+#pragma omp parallel if (gather_split.size() > kParallelMin)
+  {
+    // each thread's own copies: kept in registers, never reloaded after a store
+    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
+    const std::uint32_t* start = gather_start.data();
+    const GatherEntry* entry = gather_touching.data();
+    const std::uint32_t* count = touching_entries.data();
+    const std::uint8_t* stale = stale_entries.data();
+    const ContactResult* slot = slots.data();
+    const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t k = first; k < last; ++k) {
+      if (a.frozen[k]) {
+        a.f[k].setZero();
+        a.t[k].setZero();
+        continue;
       }
-      add_torque(c);
-    }
-    if (has_wall) {
-      const double dz = p.position[k].z() - wall_z;
-      double* h = wall_history[k].data();
-      if (dz < rk) {
-        wall_touching[k] = 1;
-        const double d[3] = {0.0, 0.0, dz};
-        const Vec3& vk = p.velocity[k];
-        const Vec3& wk = p.angular_velocity[k];
-        const double vr[3] = {vk.x(), vk.y(), vk.z()};
-        const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
-        const double eta = coef.damping_factor * std::sqrt(p.mass[k] * coef.k_n);
-        ContactResult c;
-        evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
-        f0 += c.f[0];
-        f1 += c.f[1];
-        f2 += c.f[2];
+      double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
+      const double rk = a.radius[k];
+      // The contact's torque on k acts at the contact point, rk - overlap/2 from its centre.
+      auto add_torque = [&](const ContactResult& c) {
+        const double arm = rk - c.half_overlap;
+        t0 -= arm * c.tor[0];
+        t1 -= arm * c.tor[1];
+        t2 -= arm * c.tor[2];
+      };
+      if (stale[k]) refill_touching_entries(k);
+      for (std::uint32_t q = start[k], end = start[k] + count[k]; q < end; ++q) {
+        const GatherEntry e = entry[q];
+        const ContactResult& c = slot[e.slot];
+        if (e.is_j) {
+          f0 -= c.f[0];
+          f1 -= c.f[1];
+          f2 -= c.f[2];
+        } else {
+          f0 += c.f[0];
+          f1 += c.f[1];
+          f2 += c.f[2];
+        }
         add_torque(c);
-      } else {
-        wall_touching[k] = 0;
-        h[0] = h[1] = h[2] = 0.0;
+      }
+      if (has_wall) {
+        const double dz = a.x[k].z() - wall_z;
+        double* h = wall_history[k].data();
+        if (dz < rk) {
+          wall_touching[k] = 1;
+          const double d[3] = {0.0, 0.0, dz};
+          const Vec3& vk = a.v[k];
+          const Vec3& wk = a.w[k];
+          const double vr[3] = {vk.x(), vk.y(), vk.z()};
+          const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
+          const double eta = coef.damping_factor * std::sqrt(a.mass[k] * coef.k_n);
+          ContactResult c;
+          evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
+          f0 += c.f[0];
+          f1 += c.f[1];
+          f2 += c.f[2];
+          add_torque(c);
+        } else {
+          wall_touching[k] = 0;
+          h[0] = h[1] = h[2] = 0.0;
+        }
+      }
+      const double m = a.mass[k];
+      a.f[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
+      a.t[k] = Vec3(t0, t1, t2);
+      if (closing_kick) {
+        a.kick_velocity(k);
+        a.kick_spin(k);
       }
     }
-    const double m = p.mass[k];
-    p.force[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
-    p.torque[k] = Vec3(t0, t1, t2);
-  });
+  }
 }
 
-void Simulation::Impl::compute_forces(bool setup, PhaseClock& clock) {
-  if (list_needs_rebuild())
+void Simulation::Impl::compute_forces(bool setup, bool moved, PhaseClock& clock) {
+  if (list_needs_rebuild(moved))
     rebuild();
   else if (distributed())
     update_ghosts();
   clock.lap(&SimulationStats::PhaseSeconds::neighbor);
   evaluate_pairs(setup);
   clock.lap(&SimulationStats::PhaseSeconds::pairs);
-  gather_forces(setup);
+  gather_forces(setup, /*closing_kick=*/!setup);
   clock.lap(&SimulationStats::PhaseSeconds::gather);
 }
 

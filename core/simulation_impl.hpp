@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/comm.hpp"
+#include "core/contact_batch.hpp"
 #include "core/contact_kernel.hpp"
 #include "core/decomposition.hpp"
 #include "core/neighbor_list.hpp"
@@ -58,19 +59,56 @@ struct RelativeMotion {
   }
 };
 
+// Whether a particle at x has moved more than skin/2 from `built`, where the last rebuild
+// saw it: then the list may miss a pair. Made once per loop, like PeriodicSeparation.
+struct SkinCheck {
+  PeriodicSeparation displacement;
+  double limit;  // (skin/2)^2
+  SkinCheck(const Box& box, double skin) : displacement(box), limit(0.25 * skin * skin) {}
+  bool moved_past(const Vec3& x, const Vec3& built) const {
+    double d[3];
+    return displacement(x, built, d) > limit;
+  }
+};
+
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
 inline constexpr std::size_t kParallelMin = 2048;
 
-// Runs body(k) for every item of `split`, each thread over its own contiguous range.
-template <class Body>
-void for_each_item(const WorkSplit& split, Body&& body) {
-#pragma omp parallel if (split.size() > kParallelMin)
-  {
-    const auto [first, last] = split.range(omp_get_thread_num(), omp_get_num_threads());
-    for (std::size_t k = first; k < last; ++k) body(k);
+// The particle arrays the integrator and the gather use, as raw pointers, with the half
+// kick on them. Made per thread inside each parallel region: Eigen's vector stores are
+// declared to alias anything, so arrays reached through the engine's members would be
+// reloaded after every store, while these local pointers stay in registers.
+struct ParticleArrays {
+  const std::uint8_t* frozen;
+  const double* radius;
+  const double* mass;
+  const double* dtf_over_m;      // dt/2 / m
+  const double* dtf_rot_over_i;  // dt/2 / I
+  Vec3* x;
+  Vec3* v;
+  Vec3* w;
+  Vec3* f;
+  Vec3* t;
+  std::int32_t* image_x;
+  std::int32_t* image_y;
+  ParticleArrays(Particles& p, const std::vector<double>& dtf_m, const std::vector<double>& dtf_i)
+      : frozen(p.frozen.data()), radius(p.radius.data()), mass(p.mass.data()),
+        dtf_over_m(dtf_m.data()), dtf_rot_over_i(dtf_i.data()), x(p.position.data()),
+        v(p.velocity.data()), w(p.angular_velocity.data()), f(p.force.data()),
+        t(p.torque.data()), image_x(p.image_x.data()), image_y(p.image_y.data()) {}
+
+  // Half a step of force on particle k's velocity, and of torque on its spin (the
+  // expressions of LAMMPS fix nve/sphere).
+  // (Component by component: Eigen's whole-vector copies went through the stack.)
+  void kick_velocity(std::size_t k) const { kick(v[k].data(), dtf_over_m[k], f[k].data()); }
+  void kick_spin(std::size_t k) const { kick(w[k].data(), dtf_rot_over_i[k], t[k].data()); }
+  static void kick(double* u, double a, const double* g) {
+    u[0] = u[0] + a * g[0];
+    u[1] = u[1] + a * g[1];
+    u[2] = u[2] + a * g[2];
   }
-}
+};
 
 // Throws std::invalid_argument naming the first bad parameter.
 void check_params(const SimulationParams& sp);
@@ -116,6 +154,15 @@ struct Simulation::Impl {
   std::vector<ContactResult> slots;
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
+  // Per particle k, its touching entries of `gather`, in the same order:
+  // gather_touching[gather_start[k] .. + touching_entries[k]). A contact opens or closes
+  // for a pair only every few hundred steps, so the gather reads these instead of testing
+  // every candidate's flag; a particle's list is refilled before its gather when one of its
+  // pairs changed (stale_entries[k]), which the pair phase reports in changed_pairs.
+  std::vector<GatherEntry> gather_touching;
+  std::vector<std::uint32_t> touching_entries;
+  std::vector<std::uint8_t> stale_entries;
+  std::vector<std::vector<std::uint32_t>> changed_pairs;  // per thread, this pair phase's
   std::vector<Vec3> position_at_build;
   bool list_valid = false;
 
@@ -158,7 +205,12 @@ struct Simulation::Impl {
   // times an open one; a frozen particle is skipped by the integrator and the gather.
   void split_work();
 
-  bool list_needs_rebuild() const;
+  // Whether a particle of this rank has moved more than skin/2 since the last rebuild (the
+  // check kick_drift_wrap makes on the fly, for a force evaluation outside a step).
+  bool moved_past_half_skin() const;
+  // Whether the list must be rebuilt before the pair phase, `moved` being this rank's
+  // moved_past_half_skin(): over ranks, every rank rebuilds when any one must.
+  bool list_needs_rebuild(bool moved) const;
 
   // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
   void evaluate_pairs(bool setup);
@@ -176,9 +228,17 @@ struct Simulation::Impl {
     double seconds[2] = {1e300, 1e300};  // fastest evaluation: fused, batched
     bool batched = false;
   } tuner;
+  std::vector<std::unique_ptr<ContactBatch>> batches;  // the batched path's, one per thread
 
-  // Sums each particle's contacts in partner-id order, then the wall, then gravity.
-  void gather_forces(bool setup);
+  // After a pair phase: marks the particles of every pair whose contact opened or closed.
+  void mark_stale_entries();
+  // Refills particle k's touching entries from its candidates' flags.
+  void refill_touching_entries(std::size_t k);
+
+  // Sums each particle's contacts in partner-id order, then the wall, then gravity; with
+  // closing_kick, then gives the particle its step's closing half kick (LAMMPS
+  // final_integrate) while the new force is in registers.
+  void gather_forces(bool setup, bool closing_kick);
 
   // The step's phases, timed into stats.phase_seconds when time_phases is set (benchmarks)
   // and otherwise a branch per phase: one sequence of calls serves both.
@@ -196,27 +256,15 @@ struct Simulation::Impl {
     }
   };
 
-  void compute_forces(bool setup, PhaseClock& clock);
-
-  // Half a step of force on particle k's velocity, and of torque on its spin (the
-  // expressions of LAMMPS fix nve/sphere).
-  void kick_velocity(std::size_t k) {
-    const double a = dtf_over_m[k];
-    Vec3& v = p.velocity[k];
-    const Vec3& f = p.force[k];
-    v = Vec3(v.x() + a * f.x(), v.y() + a * f.y(), v.z() + a * f.z());
-  }
-  void kick_spin(std::size_t k) {
-    const double b = dtf_rot_over_i[k];
-    Vec3& w = p.angular_velocity[k];
-    const Vec3& t = p.torque[k];
-    w = Vec3(w.x() + b * t.x(), w.y() + b * t.y(), w.z() + b * t.z());
-  }
-  void half_kick();
+  // The forces of the current positions; `moved` as for list_needs_rebuild. A step's
+  // evaluation (not setup) ends with the closing half kick.
+  void compute_forces(bool setup, bool moved, PhaseClock& clock);
 
   // Half kick and drift together (LAMMPS initial_integrate), then the periodic wrap, which
-  // happens every step so that positions are always in their canonical image.
-  void kick_drift_wrap();
+  // happens every step so that positions are always in their canonical image. Returns
+  // whether some particle of this rank has moved more than skin/2 since the last rebuild
+  // (false while there is no list).
+  bool kick_drift_wrap();
 
   // One velocity-Verlet step; the phases are timed into stats.phase_seconds when
   // time_phases is set (benchmarks) and otherwise a branch per phase.

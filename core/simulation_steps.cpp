@@ -40,39 +40,42 @@ void Simulation::Impl::integration_constants() {
   }
 }
 
-void Simulation::Impl::half_kick() {
-  for_each_item(kick_split, [&](std::size_t k) {
-    if (p.frozen[k]) return;
-    kick_velocity(k);
-    kick_spin(k);
-  });
-}
-
-void Simulation::Impl::kick_drift_wrap() {
+bool Simulation::Impl::kick_drift_wrap() {
   const double dt = params.dt;
   const double lx = box.lx, ly = box.ly;
-  for_each_item(kick_split, [&](std::size_t k) {
-    if (p.frozen[k]) return;
-    kick_velocity(k);
-    const Vec3& v = p.velocity[k];
-    Vec3& x = p.position[k];
-    double px = x.x() + dt * v.x(), py = x.y() + dt * v.y();
-    const double pz = x.z() + dt * v.z();
-    wrap_once(px, lx, p.image_x[k]);
-    wrap_once(py, ly, p.image_y[k]);
-    x = Vec3(px, py, pz);
-    kick_spin(k);
-  });
+  // The rebuild check, made here while the new position is in registers: has any particle
+  // moved more than skin/2 from where the list was built? (Frozen ones never move.)
+  const bool check = list_valid;
+  int moved = 0;
+#pragma omp parallel reduction(| : moved) if (kick_split.size() > kParallelMin)
+  {
+    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
+    const SkinCheck skin(box, params.skin);
+    const Vec3* built = position_at_build.data();
+    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t k = first; k < last; ++k) {
+      if (a.frozen[k]) continue;
+      a.kick_velocity(k);
+      const double* v = a.v[k].data();
+      double* x = a.x[k].data();
+      double px = x[0] + dt * v[0], py = x[1] + dt * v[1];
+      const double pz = x[2] + dt * v[2];
+      wrap_once(px, lx, a.image_x[k]);
+      wrap_once(py, ly, a.image_y[k]);
+      x[0] = px, x[1] = py, x[2] = pz;
+      a.kick_spin(k);
+      if (check) moved |= skin.moved_past(Vec3(px, py, pz), built[k]);
+    }
+  }
+  return moved != 0;
 }
 
 void Simulation::Impl::step_once() {
   test_fault(comm->rank(), step, 1, FaultPoint::step);  // tests only (core/test_fault.hpp)
   PhaseClock clock(time_phases ? &stats.phase_seconds : nullptr);
-  kick_drift_wrap();
+  const bool moved = kick_drift_wrap();
   clock.lap(&SimulationStats::PhaseSeconds::integrate);
-  compute_forces(/*setup=*/false, clock);
-  half_kick();
-  clock.lap(&SimulationStats::PhaseSeconds::integrate);
+  compute_forces(/*setup=*/false, moved, clock);
   ++step;
 }
 
