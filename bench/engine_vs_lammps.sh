@@ -27,6 +27,11 @@
 #   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8")
 #   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B)
 #   SETTINGS="bin_on bin_off multi_on multi_off"  the LAMMPS settings to try
+#   WAIT_POLICY=PASSIVE  OMP_WAIT_POLICY of Chute's 2-thread runs. PASSIVE sleeps at once in
+#                  a barrier, which a shared machine needs (a spinning thread waits a whole
+#                  time slice for a descheduled one); on free cores ACTIVE (spinning) is the
+#                  fair setting: on a VM every wake-up is an inter-processor interrupt, and
+#                  the engine meets three barriers per step (bench/results/round5.md).
 #   PIN=0          run every 1-thread and 1-rank process on this CPU (taskset; PIN= for none).
 #                  On a VM the two vCPUs' speeds drift apart by up to 1.3x from moment to
 #                  moment (bench/results/round3.md); on one vCPU, back to back, the ratios of a
@@ -43,6 +48,7 @@ reps=${REPS:-3}
 alphas=${ALPHAS:-"1 2 4 8"}
 settings=${SETTINGS:-"bin_on bin_off multi_on multi_off"}
 baseline=${BASELINE:-}
+wait_policy=${WAIT_POLICY:-PASSIVE}
 pin_cpu=${PIN-0}
 pin=()
 if [ -n "$pin_cpu" ] && command -v taskset > /dev/null; then pin=(taskset -c "$pin_cpu"); fi
@@ -119,8 +125,8 @@ for a in $alphas; do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
     c1=$(OMP_NUM_THREADS=1 "${pin[@]}" "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
     # Where another process holds a core, a spinning OpenMP barrier waits a whole time slice
-    # for the descheduled thread; passive waiting yields instead.
-    c2=$(OMP_WAIT_POLICY=PASSIVE "$bench" --data "$dir/state.data" --steps "$steps" --threads 2)
+    # for the descheduled thread; passive waiting yields instead (WAIT_POLICY above).
+    c2=$(OMP_WAIT_POLICY=$wait_policy "$bench" --data "$dir/state.data" --steps "$steps" --threads 2)
     r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate)
     n=$(echo "$c1" | field particles) touching=$(echo "$c1" | field touching)
     rb=nan rbcpu=nan
@@ -198,7 +204,7 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo "k_t = 2/7 k_n, dt 5e-5, flat floor; $length x $width base, resting height $height."
   echo "LAMMPS settings: \`neighbor 0.15 bin|multi\` (multi with \`comm_modify mode multi\`), \`newton on|off\`."
   echo "$reps interleaved repetitions; each ratio is within one repetition; LAMMPS 2 ranks use the"
-  echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=PASSIVE."
+  echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=$wait_policy."
   if [ ${#pin[@]} -gt 0 ]; then
     echo "Every 1-thread and 1-rank run is pinned to CPU $pin_cpu (\`taskset -c $pin_cpu\`)."
   else

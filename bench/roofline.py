@@ -42,21 +42,23 @@ def main(engine_path, stream_path):
     steps = float(result["steps"])
     builds = float(result["neighbor_builds"])
     fused = result.get("pair_kernel", "fused") == "fused"
-    open_zeroed = pairs - touching if fused else 0.0
 
     # per step, bytes (reads + writes)
     model = {
-        # frozen 1, dtf 2x8, v/x/w read+write 3x48, image 8+8, f/t 2x24, position_at_build 24
+        # the first half kick, drift, wrap and rebuild check: frozen 1, dtf 2x8, v/x/w
+        # read+write 3x48, image 8+8, f/t read 2x24, position_at_build 24
         "integrate": n * (1 + 16 + 144 + 16 + 48 + 24),
         # PairRecord 24 + touching 1 per candidate; x 24, v 24, w 24, radius 8 per particle;
-        # per touching pair: history read + write 48, result slot written 56; the fused path
-        # also writes each open pair's spring as zeros (24), the batched one only where a
-        # pair opens
-        "pairs": pairs * 25 + n * 80 + touching * (48 + 56) + open_zeroed * 24,
-        # gather entries 8 per pair side, touching flag 1 per pair, slot read 56 per touching
-        # pair (once if the second side hits in cache); per particle: start 4, frozen 1,
-        # radius and mass 16, x 24, force/torque written 48, v/w read + written 96, dtf 16
-        "gather": pairs * (16 + 1) + touching * 56 + n * (4 + 1 + 16 + 24 + 48 + 96 + 16),
+        # per touching pair: history read + write 48, result slot written 56 (both paths
+        # write an open pair's flag and spring only where it opens: rare, not counted)
+        "pairs": pairs * 25 + n * 80 + touching * (48 + 56),
+        # per touching pair side its touching entry 8; slot read 56 per touching pair (once
+        # if the second side hits in cache); per particle: start, count 8, stale flag 1,
+        # frozen 1, radius and mass 16, x 24 (the wall test), force/torque written 48, and
+        # the closing half kick: v/w read + written 96, dtf 16. (A particle's touching
+        # entries are refilled from all its candidates only when one of its contacts opened
+        # or closed, every few hundred steps: not counted.)
+        "gather": touching * (2 * 8 + 56) + n * (8 + 1 + 1 + 16 + 24 + 48 + 96 + 16),
     }
     # one line per scattered access instead: partner j's x/v/w (3 lines per candidate's j
     # for x, per touching pair for v and w), each side's slot read
