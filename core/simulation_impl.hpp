@@ -155,10 +155,11 @@ struct Simulation::Impl {
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
   // Per particle k, its touching entries of `gather`, in the same order:
-  // gather_touching[gather_start[k] .. + touching_entries[k]). A contact opens or closes
-  // for a pair only every few hundred steps, so the gather reads these instead of testing
-  // every candidate's flag; a particle's list is refilled before its gather when one of its
-  // pairs changed (stale_entries[k]), which the pair phase reports in changed_pairs.
+  // gather_touching[gather_start[k] .. + touching_entries[k]). A contact lasts at least a
+  // collision time (about 70 steps in the paper's model), so few pairs open or close in a
+  // step: the gather reads these instead of testing every candidate's flag, and a
+  // particle's list is refilled before its gather when one of its pairs changed
+  // (stale_entries[k]), which the pair phase reports in changed_pairs.
   std::vector<GatherEntry> gather_touching;
   std::vector<std::uint32_t> touching_entries;
   std::vector<std::uint8_t> stale_entries;
