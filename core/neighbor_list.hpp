@@ -21,11 +21,15 @@ struct CandidatePair {
   std::uint32_t j;
 };
 
-// Minimum-image separation along one periodic axis.
-inline double minimum_image(double dx, double length, double half_length) {
+// Minimum-image separation along one periodic axis; `low` is -half_length (a hot loop
+// negates it once, not per call).
+inline double minimum_image(double dx, double length, double half_length, double low) {
   if (dx > half_length) return dx - length;
-  if (dx < -half_length) return dx + length;
+  if (dx < low) return dx + length;
   return dx;
+}
+inline double minimum_image(double dx, double length, double half_length) {
+  return minimum_image(dx, length, half_length, -half_length);
 }
 
 // The separation a - b in the periodic box (minimum image in x and y, open in z), written to
@@ -33,21 +37,15 @@ inline double minimum_image(double dx, double length, double half_length) {
 // stay in registers however the loop's stores alias.
 struct PeriodicSeparation {
   double lx, ly, half_lx, half_ly;
-  double low_x, low_y;  // -half_lx, -half_ly: minimum_image's lower bound, negated once here
+  double low_x, low_y;  // -half_lx, -half_ly
   explicit PeriodicSeparation(const Box& box)
       : lx(box.lx), ly(box.ly), half_lx(0.5 * box.lx), half_ly(0.5 * box.ly), low_x(-half_lx),
         low_y(-half_ly) {}
   double operator()(const Vec3& a, const Vec3& b, double d[3]) const {
-    d[0] = image(a.x() - b.x(), lx, half_lx, low_x);
-    d[1] = image(a.y() - b.y(), ly, half_ly, low_y);
+    d[0] = minimum_image(a.x() - b.x(), lx, half_lx, low_x);
+    d[1] = minimum_image(a.y() - b.y(), ly, half_ly, low_y);
     d[2] = a.z() - b.z();
     return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-  }
-  // minimum_image(dx, length, half), with -half given
-  static double image(double dx, double length, double half, double low) {
-    if (dx > half) return dx - length;
-    if (dx < low) return dx + length;
-    return dx;
   }
 };
 

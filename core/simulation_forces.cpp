@@ -200,8 +200,8 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
   if (params.pair_kernel == PairKernel::automatic)
     batched = tuning ? tuner.evaluations % 2 == 0 : tuner.batched;
   const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
-  if (changed_pairs.size() < team) changed_pairs.resize(team);
-  for (auto& c : changed_pairs) c.clear();
+  while (pair_scratch.size() < team) pair_scratch.push_back(std::make_unique<PairScratch>());
+  for (auto& s : pair_scratch) s->changed.clear();
   const auto t0 = std::chrono::steady_clock::now();
   stats.touching_pairs = batched ? evaluate_pairs_batched(setup) : evaluate_pairs_fused(setup);
   stats.batched_pairs = batched;
@@ -216,8 +216,8 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
 }
 
 void Simulation::Impl::mark_stale_entries() {
-  for (const auto& changed : changed_pairs)
-    for (const std::uint32_t k : changed) stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1;
+  for (const auto& s : pair_scratch)
+    for (const std::uint32_t k : s->changed) stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1;
 }
 
 void Simulation::Impl::refill_touching_entries(std::size_t k) {
@@ -240,35 +240,26 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
     const Vec3* x = p.position.data();
     const PairRecord* pair = pairs.data();
     double* spring = history.data();
-    std::uint8_t* touches = touching.data();
     ContactResult* slot = slots.data();
-    std::vector<std::uint32_t>& changed = changed_pairs[omp_get_thread_num()];
+    const ContactFlags flags{touching.data(), spring, &pair_scratch[omp_get_thread_num()]->changed};
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
       const PairRecord& pr = pair[k];
       const std::uint32_t i = pr.i, j = pr.j;
       double d[3];
       const double rsq = separation(x[i], x[j], d);
-      double* h = spring + 3 * k;
-      const std::uint8_t was_touching = touches[k];
+      // NaN counts as touching. (The flag's update is written once per side of the branch,
+      // so that each is compiled for a known side: one shared update cost 5 % more
+      // instructions in this loop.)
       if (rsq >= pr.radsum * pr.radsum) {
-        // The contact is open. If it just opened, its spring is forgotten (an open pair's
-        // spring is already zero).
-        if (was_touching) {
-          touches[k] = 0;
-          h[0] = h[1] = h[2] = 0.0;
-          changed.push_back(static_cast<std::uint32_t>(k));
-        }
+        flags.update(k, false);
         continue;
       }
-      if (!was_touching) {
-        touches[k] = 1;
-        changed.push_back(static_cast<std::uint32_t>(k));
-      }
+      flags.update(k, true);
       ++touching_count;
       double vr[3], wr[3];
       relative_motion(i, j, vr, wr);
-      evaluate_contact(c, d, rsq, pr.radsum, vr, wr, pr.eta_n, h, setup, slot[k]);
+      evaluate_contact(c, d, rsq, pr.radsum, vr, wr, pr.eta_n, spring + 3 * k, setup, slot[k]);
     }
   }
   return touching_count;
@@ -276,9 +267,6 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
 
 std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   std::size_t touching_count = 0;
-  // each thread's lane buffer, made once (zeroed, so lanes past the last pair hold numbers)
-  const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
-  while (batches.size() < team) batches.push_back(std::make_unique<ContactBatch>());
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
@@ -288,10 +276,10 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
     const Vec3* x = p.position.data();
     const PairRecord* pair = pairs.data();
     double* spring = history.data();
-    std::uint8_t* touches_now = touching.data();
     ContactResult* slot = slots.data();
-    ContactBatch& b = *batches[omp_get_thread_num()];
-    std::vector<std::uint32_t>& changed = changed_pairs[omp_get_thread_num()];
+    PairScratch& scratch = *pair_scratch[omp_get_thread_num()];
+    ContactBatch& b = scratch.batch;
+    const ContactFlags flags{touching.data(), spring, &scratch.changed};
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
@@ -310,18 +298,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
         b.d0[n] = d[0], b.d1[n] = d[1], b.d2[n] = d[2], b.rsq[n] = rsq;
         listed[n] = static_cast<std::uint32_t>(k);
         n += touches;
-        // It opened or closed: rare, so one well-predicted branch (the flag alone, a third
-        // of the candidates at random, would be a poor one). If it opened, its spring is
-        // forgotten.
-        const unsigned was_touching = touches_now[k];
-        if (was_touching != static_cast<unsigned>(touches)) {
-          touches_now[k] = touches;
-          changed.push_back(static_cast<std::uint32_t>(k));
-          if (was_touching) {
-            double* h = spring + 3 * k;
-            h[0] = h[1] = h[2] = 0.0;
-          }
-        }
+        flags.update(k, touches);
       }
       touching_count += n;
       for (std::size_t m = 0; m < n; ++m) {
@@ -413,7 +390,8 @@ void Simulation::Impl::gather_forces(bool setup, bool closing_kick) {
           f1 += c.f[1];
           f2 += c.f[2];
           add_torque(c);
-        } else {
+        } else if (wall_touching[k]) {
+          // it opened: its spring is forgotten (an open one is already zero)
           wall_touching[k] = 0;
           h[0] = h[1] = h[2] = 0.0;
         }

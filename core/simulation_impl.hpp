@@ -71,6 +71,27 @@ struct SkinCheck {
   }
 };
 
+// A candidate's touching flag, as both pair paths keep it: rewritten only when the contact
+// opens or closes, which is rare, so one well-predicted branch per candidate (the flag
+// alone, a third of the candidates at random, would be a poor one). The change is
+// recorded for the gather's touching lists, and an opened contact's spring is forgotten:
+// an open pair's spring is always zero.
+struct ContactFlags {
+  std::uint8_t* touching;
+  double* spring;  // three per candidate
+  std::vector<std::uint32_t>* changed;
+  void update(std::size_t k, bool touches) const {
+    const unsigned was_touching = touching[k];
+    if (was_touching == static_cast<unsigned>(touches)) return;
+    touching[k] = touches;
+    changed->push_back(static_cast<std::uint32_t>(k));
+    if (was_touching) {
+      double* h = spring + 3 * k;
+      h[0] = h[1] = h[2] = 0.0;
+    }
+  }
+};
+
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
 inline constexpr std::size_t kParallelMin = 2048;
@@ -155,15 +176,14 @@ struct Simulation::Impl {
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
   // Per particle k, its touching entries of `gather`, in the same order:
-  // gather_touching[gather_start[k] .. + touching_entries[k]). A contact lasts at least a
-  // collision time (about 70 steps in the paper's model), so few pairs open or close in a
-  // step: the gather reads these instead of testing every candidate's flag, and a
+  // gather_touching[gather_start[k] .. + touching_entries[k]). Few pairs open or close in a
+  // step (about 0.5 % of the touching ones in the benchmark's chutes), so the gather reads
+  // these instead of testing every candidate's flag, and a
   // particle's list is refilled before its gather when one of its pairs changed
-  // (stale_entries[k]), which the pair phase reports in changed_pairs.
+  // (stale_entries[k]), which the pair phase reports in pair_scratch[].changed.
   std::vector<GatherEntry> gather_touching;
   std::vector<std::uint32_t> touching_entries;
   std::vector<std::uint8_t> stale_entries;
-  std::vector<std::vector<std::uint32_t>> changed_pairs;  // per thread, this pair phase's
   std::vector<Vec3> position_at_build;
   bool list_valid = false;
 
@@ -229,7 +249,14 @@ struct Simulation::Impl {
     double seconds[2] = {1e300, 1e300};  // fastest evaluation: fused, batched
     bool batched = false;
   } tuner;
-  std::vector<std::unique_ptr<ContactBatch>> batches;  // the batched path's, one per thread
+  // Per thread of the pair phase: the batched path's lanes, and the pairs whose contact
+  // opened or closed in this phase. Made once (zeroed, so lanes past a batch's last pair
+  // hold numbers).
+  struct PairScratch {
+    ContactBatch batch;
+    std::vector<std::uint32_t> changed;
+  };
+  std::vector<std::unique_ptr<PairScratch>> pair_scratch;
 
   // After a pair phase: marks the particles of every pair whose contact opened or closed.
   void mark_stale_entries();
