@@ -31,7 +31,7 @@
 #                  a barrier, which a shared machine needs (a spinning thread waits a whole
 #                  time slice for a descheduled one); on free cores ACTIVE (spinning) is the
 #                  fair setting: on a VM every wake-up is an inter-processor interrupt, and
-#                  the engine meets three barriers per step (bench/results/round5.md).
+#                  the engine has three parallel regions per step (bench/results/round5.md).
 #   PIN=0          run every 1-thread and 1-rank process on this CPU (taskset; PIN= for none).
 #                  On a VM the two vCPUs' speeds drift apart by up to 1.3x from moment to
 #                  moment (bench/results/round3.md); on one vCPU, back to back, the ratios of a

@@ -57,7 +57,7 @@ def main(engine_path, stream_path):
         # frozen 1, radius and mass 16, x 24 (the wall test), force/torque written 48, and
         # the closing half kick: v/w read + written 96, dtf 16. (A particle's touching
         # entries are refilled from all its candidates only when one of its contacts opened
-        # or closed, every few hundred steps: not counted.)
+        # or closed, about 1 % of the particles per step: not counted.)
         "gather": touching * (2 * 8 + 56) + n * (8 + 1 + 1 + 16 + 24 + 48 + 96 + 16),
     }
     # one line per scattered access instead: partner j's x/v/w (3 lines per candidate's j
