@@ -178,9 +178,9 @@ struct Simulation::Impl {
   // Per particle k, its touching entries of `gather`, in the same order:
   // gather_touching[gather_start[k] .. + touching_entries[k]). Few pairs open or close in a
   // step (about 0.5 % of the touching ones in the benchmark's chutes), so the gather reads
-  // these instead of testing every candidate's flag, and a
-  // particle's list is refilled before its gather when one of its pairs changed
-  // (stale_entries[k]), which the pair phase reports in pair_scratch[].changed.
+  // these instead of testing every candidate's flag, and refills a particle's list before
+  // its gather when one of its pairs changed (stale_entries[k]), which the pair phase
+  // reports in pair_scratch[].changed.
   std::vector<GatherEntry> gather_touching;
   std::vector<std::uint32_t> touching_entries;
   std::vector<std::uint8_t> stale_entries;
