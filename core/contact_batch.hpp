@@ -45,4 +45,10 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
 // Whether this build has the AVX2 body and this CPU can run it.
 bool batch_has_avx2();
 
+// Marks a function to compile for AVX2 (never FMA) in a file built for the baseline
+// target: unlike -mavx2 on the whole file, it leaves every inline function the file shares
+// with baseline code (the standard library's, the engine's headers') in baseline
+// instructions, whichever copy the linker keeps.
+#define CHUTE_AVX2 __attribute__((target("avx2")))
+
 }  // namespace chute::core

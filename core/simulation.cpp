@@ -173,6 +173,11 @@ void Simulation::advance(std::uint64_t steps) {
   lead_and_prepare(s, Op::advance, args.str(),
                    [&] { test_fault(s.comm->rank(), s.step, steps, FaultPoint::prepare); });
   collective(s, [&] {
+    // the last step's closing kick is given however the run ends, a throw included
+    struct GiveClosingKick {
+      Impl& s;
+      ~GiveClosingKick() { s.give_closing_kick(); }
+    } at_end{s};
     for (std::uint64_t k = 0; k < steps; ++k) s.step_once();
   });
 }

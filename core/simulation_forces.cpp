@@ -6,6 +6,7 @@
 #include <memory>
 #include <numeric>
 
+#include "core/candidate_scan.hpp"
 #include "core/contact_batch.hpp"
 
 namespace chute::core {
@@ -98,6 +99,15 @@ void Simulation::Impl::rebuild() {
     }
   }
   pending_pairs.clear();
+  // The batched distance test gathers positions by 32-bit index (3 per particle).
+  batched_available = p.size() <= static_cast<std::size_t>(INT32_MAX / 3);
+  pair_offsets.assign(batched_available ? 2 * pairs.size() : 0, 0);
+  reach_sq.assign(batched_available ? pairs.size() : 0, 0.0);
+  for (std::size_t k = 0; batched_available && k < pairs.size(); ++k) {
+    pair_offsets[2 * k] = static_cast<std::int32_t>(3 * pairs[k].i);
+    pair_offsets[2 * k + 1] = static_cast<std::int32_t>(3 * pairs[k].j);
+    reach_sq[k] = pairs[k].radsum * pairs[k].radsum;
+  }
 
   wall_history.assign(p.size(), Vec3::Zero());
   wall_touching.assign(p.size(), 0);
@@ -199,6 +209,7 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
                       tuner.evaluations <= PairKernelTuner::kTimedSteps;
   if (params.pair_kernel == PairKernel::automatic)
     batched = tuning ? tuner.evaluations % 2 == 0 : tuner.batched;
+  batched = batched && batched_available;
   const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
   while (pair_scratch.size() < team) pair_scratch.push_back(std::make_unique<PairScratch>());
   for (auto& s : pair_scratch) s->changed.clear();
@@ -273,13 +284,15 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
     const PeriodicSeparation separation(box);
     const RelativeMotion relative_motion(p);
     const ContactCoefficients c = coef;
-    const Vec3* x = p.position.data();
     const PairRecord* pair = pairs.data();
     double* spring = history.data();
     ContactResult* slot = slots.data();
     PairScratch& scratch = *pair_scratch[omp_get_thread_num()];
     ContactBatch& b = scratch.batch;
-    const ContactFlags flags{touching.data(), spring, &scratch.changed};
+    // positions as three doubles per particle (Vec3 is exactly that: core/kick_drift.hpp)
+    const CandidateScan scan{reinterpret_cast<const double*>(p.position.data()),
+                             pair_offsets.data(), reach_sq.data(), separation,
+                             ContactFlags{touching.data(), spring, &scratch.changed}};
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
@@ -289,17 +302,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
     std::uint32_t listed[kBlock];
     for (std::size_t block = first; block < last; block += kBlock) {
       const std::size_t block_end = std::min(last, block + kBlock);
-      std::size_t n = 0;
-      for (std::size_t k = block; k < block_end; ++k) {
-        const PairRecord& pr = pair[k];
-        double d[3];
-        const double rsq = separation(x[pr.i], x[pr.j], d);
-        const bool touches = !(rsq >= pr.radsum * pr.radsum);  // NaN counts, as in fused
-        b.d0[n] = d[0], b.d1[n] = d[1], b.d2[n] = d[2], b.rsq[n] = rsq;
-        listed[n] = static_cast<std::uint32_t>(k);
-        n += touches;
-        flags.update(k, touches);
-      }
+      const std::size_t n = scan_candidates(scan, block, block_end, b, listed);
       touching_count += n;
       for (std::size_t m = 0; m < n; ++m) {
         const std::uint32_t k = listed[m];
@@ -329,7 +332,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   return touching_count;
 }
 
-void Simulation::Impl::gather_forces(bool setup, bool closing_kick) {
+void Simulation::Impl::gather_forces(bool setup) {
   const Vec3 g = params.gravity;
   const bool has_wall = params.wall_z.has_value();
   const double wall_z = has_wall ? *params.wall_z : 0.0;
@@ -399,10 +402,6 @@ void Simulation::Impl::gather_forces(bool setup, bool closing_kick) {
       const double m = a.mass[k];
       a.f[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
       a.t[k] = Vec3(t0, t1, t2);
-      if (closing_kick) {
-        a.kick_velocity(k);
-        a.kick_spin(k);
-      }
     }
   }
 }
@@ -415,7 +414,7 @@ void Simulation::Impl::compute_forces(bool setup, bool moved, PhaseClock& clock)
   clock.lap(&SimulationStats::PhaseSeconds::neighbor);
   evaluate_pairs(setup);
   clock.lap(&SimulationStats::PhaseSeconds::pairs);
-  gather_forces(setup, /*closing_kick=*/!setup);
+  gather_forces(setup);
   clock.lap(&SimulationStats::PhaseSeconds::gather);
 }
 

@@ -20,9 +20,11 @@
 #include <vector>
 
 #include "core/comm.hpp"
+#include "core/candidate_scan.hpp"
 #include "core/contact_batch.hpp"
 #include "core/contact_kernel.hpp"
 #include "core/decomposition.hpp"
+#include "core/kick_drift.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
@@ -59,77 +61,9 @@ struct RelativeMotion {
   }
 };
 
-// Whether a particle at x has moved more than skin/2 from `built`, where the last rebuild
-// saw it: then the list may miss a pair. Made once per loop, like PeriodicSeparation.
-struct SkinCheck {
-  PeriodicSeparation displacement;
-  double limit;  // (skin/2)^2
-  SkinCheck(const Box& box, double skin) : displacement(box), limit(0.25 * skin * skin) {}
-  bool moved_past(const Vec3& x, const Vec3& built) const {
-    double d[3];
-    return displacement(x, built, d) > limit;
-  }
-};
-
-// A candidate's touching flag, as both pair paths keep it: rewritten only when the contact
-// opens or closes, which is rare, so one well-predicted branch per candidate (the flag
-// alone, a third of the candidates at random, would be a poor one). The change is
-// recorded for the gather's touching lists, and an opened contact's spring is forgotten:
-// an open pair's spring is always zero.
-struct ContactFlags {
-  std::uint8_t* touching;
-  double* spring;  // three per candidate
-  std::vector<std::uint32_t>* changed;
-  void update(std::size_t k, bool touches) const {
-    const unsigned was_touching = touching[k];
-    if (was_touching == static_cast<unsigned>(touches)) return;
-    touching[k] = touches;
-    changed->push_back(static_cast<std::uint32_t>(k));
-    if (was_touching) {
-      double* h = spring + 3 * k;
-      h[0] = h[1] = h[2] = 0.0;
-    }
-  }
-};
-
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
 inline constexpr std::size_t kParallelMin = 2048;
-
-// The particle arrays the integrator and the gather use, as raw pointers, with the half
-// kick on them. Made per thread inside each parallel region: Eigen's vector stores are
-// declared to alias anything, so arrays reached through the engine's members would be
-// reloaded after every store, while these local pointers stay in registers.
-struct ParticleArrays {
-  const std::uint8_t* frozen;
-  const double* radius;
-  const double* mass;
-  const double* dtf_over_m;      // dt/2 / m
-  const double* dtf_rot_over_i;  // dt/2 / I
-  Vec3* x;
-  Vec3* v;
-  Vec3* w;
-  Vec3* f;
-  Vec3* t;
-  std::int32_t* image_x;
-  std::int32_t* image_y;
-  ParticleArrays(Particles& p, const std::vector<double>& dtf_m, const std::vector<double>& dtf_i)
-      : frozen(p.frozen.data()), radius(p.radius.data()), mass(p.mass.data()),
-        dtf_over_m(dtf_m.data()), dtf_rot_over_i(dtf_i.data()), x(p.position.data()),
-        v(p.velocity.data()), w(p.angular_velocity.data()), f(p.force.data()),
-        t(p.torque.data()), image_x(p.image_x.data()), image_y(p.image_y.data()) {}
-
-  // Half a step of force on particle k's velocity, and of torque on its spin (the
-  // expressions of LAMMPS fix nve/sphere).
-  // (Component by component: Eigen's whole-vector copies went through the stack.)
-  void kick_velocity(std::size_t k) const { kick(v[k].data(), dtf_over_m[k], f[k].data()); }
-  void kick_spin(std::size_t k) const { kick(w[k].data(), dtf_rot_over_i[k], t[k].data()); }
-  static void kick(double* u, double a, const double* g) {
-    u[0] = u[0] + a * g[0];
-    u[1] = u[1] + a * g[1];
-    u[2] = u[2] + a * g[2];
-  }
-};
 
 // Throws std::invalid_argument naming the first bad parameter.
 void check_params(const SimulationParams& sp);
@@ -173,6 +107,11 @@ struct Simulation::Impl {
   std::vector<double> history;  // 3 per pair, as seen by pairs[k].i
   std::vector<std::uint8_t> touching;
   std::vector<ContactResult> slots;
+  // The batched path's copy of what its distance test reads (core/candidate_scan.hpp):
+  // per pair 3 i and 3 j, and (r_i + r_j)^2. Made at each rebuild where the indices fit.
+  std::vector<std::int32_t> pair_offsets;
+  std::vector<double> reach_sq;
+  bool batched_available = false;
   std::vector<std::uint32_t> gather_start;
   std::vector<GatherEntry> gather;
   // Per particle k, its touching entries of `gather`, in the same order:
@@ -263,10 +202,8 @@ struct Simulation::Impl {
   // Refills particle k's touching entries from its candidates' flags.
   void refill_touching_entries(std::size_t k);
 
-  // Sums each particle's contacts in partner-id order, then the wall, then gravity; with
-  // closing_kick, then gives the particle its step's closing half kick (LAMMPS
-  // final_integrate) while the new force is in registers.
-  void gather_forces(bool setup, bool closing_kick);
+  // Sums each particle's contacts in partner-id order, then the wall, then gravity.
+  void gather_forces(bool setup);
 
   // The step's phases, timed into stats.phase_seconds when time_phases is set (benchmarks)
   // and otherwise a branch per phase: one sequence of calls serves both.
@@ -284,18 +221,27 @@ struct Simulation::Impl {
     }
   };
 
-  // The forces of the current positions; `moved` as for list_needs_rebuild. A step's
-  // evaluation (not setup) ends with the closing half kick.
+  // The forces of the current positions; `moved` as for list_needs_rebuild.
   void compute_forces(bool setup, bool moved, PhaseClock& clock);
 
-  // Half kick and drift together (LAMMPS initial_integrate), then the periodic wrap, which
-  // happens every step so that positions are always in their canonical image. Returns
-  // whether some particle of this rank has moved more than skin/2 since the last rebuild
-  // (false while there is no list).
+  // A step's closing half kick (LAMMPS final_integrate) needs only the step's new force,
+  // and the next step's opening half kick uses the same force: so within a run of steps
+  // the closing kick waits for the next step's pass over the velocities, which gives both
+  // (core/kick_drift.hpp), and the run's last one is given when the run ends
+  // (give_closing_kick). Between runs no kick is pending: everything that reads the state
+  // sees the velocities of the step's end.
+  bool closing_kick_pending = false;
+  void give_closing_kick();
+
+  // The pending closing kick, half kick and drift together (LAMMPS initial_integrate),
+  // then the periodic wrap, which happens every step so that positions are always in their
+  // canonical image. Returns whether some particle of this rank has moved more than skin/2
+  // since the last rebuild (false while there is no list).
   bool kick_drift_wrap();
 
-  // One velocity-Verlet step; the phases are timed into stats.phase_seconds when
-  // time_phases is set (benchmarks) and otherwise a branch per phase.
+  // One velocity-Verlet step, its closing kick left pending; the phases are timed into
+  // stats.phase_seconds when time_phases is set (benchmarks) and otherwise a branch per
+  // phase.
   void step_once();
 
   // Takes the initial state (the whole pile, on every rank) and keeps this rank's part:

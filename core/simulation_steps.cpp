@@ -41,33 +41,34 @@ void Simulation::Impl::integration_constants() {
 }
 
 bool Simulation::Impl::kick_drift_wrap() {
-  const double dt = params.dt;
-  const double lx = box.lx, ly = box.ly;
-  // The rebuild check, made here while the new position is in registers: has any particle
-  // moved more than skin/2 from where the list was built? (Frozen ones never move.)
-  const bool check = list_valid;
+  // The rebuild check is made in the same pass, while the new position is in registers:
+  // has any particle moved more than skin/2 from where the list was built?
   int moved = 0;
 #pragma omp parallel reduction(| : moved) if (kick_split.size() > kParallelMin)
   {
-    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
-    const SkinCheck skin(box, params.skin);
-    const Vec3* built = position_at_build.data();
+    const KickDrift pass{ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
+                         closing_kick_pending,
+                         params.dt,
+                         box.lx,
+                         box.ly,
+                         list_valid ? position_at_build.data() : nullptr,
+                         SkinCheck(box, params.skin)};
     const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
-    for (std::size_t k = first; k < last; ++k) {
-      if (a.frozen[k]) continue;
-      a.kick_velocity(k);
-      const double* v = a.v[k].data();
-      double* x = a.x[k].data();
-      double px = x[0] + dt * v[0], py = x[1] + dt * v[1];
-      const double pz = x[2] + dt * v[2];
-      wrap_once(px, lx, a.image_x[k]);
-      wrap_once(py, ly, a.image_y[k]);
-      x[0] = px, x[1] = py, x[2] = pz;
-      a.kick_spin(k);
-      if (check) moved |= skin.moved_past(Vec3(px, py, pz), built[k]);
-    }
+    moved |= kick_drift(pass, first, last);
   }
+  closing_kick_pending = false;
   return moved != 0;
+}
+
+void Simulation::Impl::give_closing_kick() {
+  if (!closing_kick_pending) return;
+#pragma omp parallel if (kick_split.size() > kParallelMin)
+  {
+    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
+    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
+    closing_kick(a, first, last);
+  }
+  closing_kick_pending = false;
 }
 
 void Simulation::Impl::step_once() {
@@ -76,6 +77,7 @@ void Simulation::Impl::step_once() {
   const bool moved = kick_drift_wrap();
   clock.lap(&SimulationStats::PhaseSeconds::integrate);
   compute_forces(/*setup=*/false, moved, clock);
+  closing_kick_pending = true;
   ++step;
 }
 

@@ -176,9 +176,10 @@ TEST_CASE(
   ScratchDir dir;
   const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(3.0));
   const fs::path first = dir.path() / "first";
-  // A budget of about two seconds: the first points stop with a checkpoint.
+  // A budget of about half a second, a third of what the whole campaign takes on a fast
+  // machine: the first points stop with a checkpoint.
   const auto stopped = chute_cmd({"campaign", "run", file.string(), "--store", first.string(),
-                                  "--hours", "0.0006", "--threads", "1"});
+                                  "--hours", "0.00015", "--threads", "1"});
   INFO(stopped.describe());
   REQUIRE(stopped.exit_code == 0);
   REQUIRE_THAT(stopped.err, Contains("wall-time budget"));
