@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "storage/atomic_file.hpp"
 #include "storage/crc32c.hpp"
 #include "storage/errors.hpp"
 
@@ -123,6 +124,19 @@ EventLog EventLog::open(const fs::path& file) {
     fsync_or_throw(fd.get(), file);
   }
   return EventLog(file, std::move(fd), std::move(contents));
+}
+
+EventLog EventLog::create(const fs::path& file, EventBody first) {
+  if (fs::exists(file) && !read_event_log(file).events.empty())
+    throw StorageError(file.string() + " already holds events");
+  {
+    const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    TempFile temp(dir);
+    const std::string frame = frame_record(encode_event(Event{0, now_ns(), std::move(first)}));
+    write_all(temp.fd(), frame.data(), frame.size(), temp.path());
+    temp.commit(file, 0644);
+  }
+  return open(file);
 }
 
 const Event& EventLog::append(EventBody body) {

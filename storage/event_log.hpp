@@ -52,6 +52,11 @@ class EventLog {
   // Opens file for appending, creating it if missing. A torn tail is truncated away (and
   // the truncation synced) and described by recovery_warning().
   static EventLog open(const fs::path& file);
+  // Publishes file holding `first` as its only event, atomically (temporary, fsync,
+  // rename): a reader finds no log or one that starts with it, never an empty one. Then
+  // opens it for appending. The caller holds the file's writer lock; an existing file is
+  // replaced only if it holds no event (a creation killed before its first record).
+  static EventLog create(const fs::path& file, EventBody first);
 
   EventLog(EventLog&&) noexcept = default;
   EventLog& operator=(EventLog&&) noexcept = default;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "storage/atomic_file.hpp"
 #include "storage/errors.hpp"
 
 namespace chute::storage {
@@ -144,11 +145,15 @@ RunLock RunStore::lock_run(std::string_view run_id) const {
 
 ActiveRun RunStore::create_run(std::string_view run_id, std::string_view canonical_manifest) {
   RunLock lock = lock_run(run_id);
-  EventLog log = EventLog::open(events_path(run_id));
-  if (!log.events().empty()) {
+  // The log appears with its first record in it: a reader (a status, a sweep's watcher)
+  // never sees a run with an empty log.
+  const fs::path file = events_path(run_id);
+  if (fs::exists(file) && !read_event_log(file).events.empty()) {
     throw StorageError("run " + std::string(run_id) + " already exists in store " + root_.string());
   }
-  log.append(RunCreated{std::string(run_id), std::string(canonical_manifest)});
+  remove_abandoned_temporaries(run_directory(run_id));  // of a creation killed midway
+  EventLog log =
+      EventLog::create(file, RunCreated{std::string(run_id), std::string(canonical_manifest)});
   objects_.remove_abandoned_temporaries();
   return ActiveRun(std::move(lock), std::move(log), run_directory(run_id));
 }

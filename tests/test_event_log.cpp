@@ -1,6 +1,8 @@
 // Event log: CRC32C, framing, torn-tail recovery, corruption detection, fold, formatting.
 #include <catch2/catch.hpp>
 
+#include <fstream>
+
 #include "storage/crc32c.hpp"
 #include "storage/errors.hpp"
 #include "storage/event_format.hpp"
@@ -71,6 +73,31 @@ TEST_CASE("every event kind survives the log", "[storage][event_log]") {
     REQUIRE(log.events()[i].wall_time_ns > 1600000000LL * 1000000000LL);  // a real clock
   }
   REQUIRE(read_event_log(file).events == log.events());
+}
+
+TEST_CASE("a created log appears with its first record, and replaces only an empty one",
+          "[storage][event_log]") {
+  ScratchDir dir;
+  const fs::path file = dir.path() / "events.log";
+  const RunCreated first{"0123456789abcdef", "[run]\n"};
+  {
+    EventLog log = EventLog::create(file, first);
+    REQUIRE(log.events().size() == 1);
+    log.append(Advanced{0, 100, kDigestA});
+  }
+  REQUIRE(read_event_log(file).events.size() == 2);
+  // no temporary is left beside it
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir.path())) entries += e.path() != file;
+  CHECK(entries == 0);
+  // a log with events is never replaced
+  REQUIRE_THROWS_AS(EventLog::create(file, first), StorageError);
+  REQUIRE(read_event_log(file).events.size() == 2);
+  // an empty one (a creation killed before its first record) is
+  { std::ofstream(file, std::ios::trunc); }
+  EventLog again = EventLog::create(file, first);
+  REQUIRE(again.events().size() == 1);
+  CHECK(std::get<RunCreated>(again.events()[0].body) == first);
 }
 
 TEST_CASE("a torn final record is dropped with a warning", "[storage][event_log]") {
