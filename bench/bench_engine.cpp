@@ -213,9 +213,12 @@ int lead(int argc, char** argv) {
       const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / s;
       std::printf(
           "RESULT ranks=%d threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
-          "neighbor_builds=%llu candidates=%zu touching=%zu pair_kernel=%s digest=%s%s\n",
+          "neighbor_builds=%llu inner_builds=%llu inner_skin=%.3g candidates=%zu touching=%zu "
+          "pair_kernel=%s digest=%s%s\n",
           sim.ranks(), t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
-          static_cast<unsigned long long>(sim.stats().neighbor_builds), sim.stats().candidate_pairs,
+          static_cast<unsigned long long>(sim.stats().neighbor_builds),
+          static_cast<unsigned long long>(sim.stats().inner_builds), sim.stats().inner_skin,
+          sim.stats().candidate_pairs,
           sim.stats().touching_pairs, sim.stats().batched_pairs ? "batched" : "fused",
           core::to_hex(d).substr(0, 16).c_str(),
           same ? "" : " DIFFERS");

@@ -19,12 +19,17 @@ namespace {
 
 // For each 4-bit mask of touching lanes, the 32-bit lane indices that move those lanes
 // (in order) to the front: `doubles` for four doubles (two 32-bit halves each), `indices`
-// for four 32-bit values.
+// for four 32-bit values; and the four lanes' touching flags as bytes, in memory order.
 struct PackTables {
   alignas(32) std::int32_t doubles[16][8];
   alignas(32) std::int32_t indices[16][8];
-  PackTables() : doubles{}, indices{} {
+  std::uint32_t flag_bytes[16];
+  PackTables() : doubles{}, indices{}, flag_bytes{} {
     for (int m = 0; m < 16; ++m) {
+      for (int l = 0; l < 4; ++l) {
+        const std::uint8_t flag = m >> l & 1;
+        std::memcpy(reinterpret_cast<std::uint8_t*>(&flag_bytes[m]) + l, &flag, 1);
+      }
       int n = 0;
       for (int l = 0; l < 4; ++l) {
         if (!(m >> l & 1)) continue;
@@ -103,10 +108,9 @@ CHUTE_AVX2 std::size_t scan_candidates(const CandidateScan& s, std::size_t first
     n += static_cast<std::size_t>(__builtin_popcount(mask));
 
     // The four flags as bytes; where one changed (rare), each lane as scan_one does it.
-    std::uint32_t was, now = 0;
+    std::uint32_t was;
     std::memcpy(&was, s.flags.touching + k, 4);
-    for (int l = 0; l < 4; ++l) now |= static_cast<std::uint32_t>(mask >> l & 1) << (8 * l);
-    if (was != now)
+    if (was != tables.flag_bytes[mask])
       for (int l = 0; l < 4; ++l) s.flags.update(k + l, mask >> l & 1);
   }
   for (; k < last; ++k) n = scan_one(s, k, n, b, listed);

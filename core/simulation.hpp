@@ -47,8 +47,10 @@ struct SimulationParams {
 
 // Counters for progress displays and benchmarks; not part of the state.
 struct SimulationStats {
-  std::uint64_t neighbor_builds = 0;
-  std::size_t candidate_pairs = 0;  // pairs in the current Verlet list
+  std::uint64_t neighbor_builds = 0;  // of the outer Verlet list (params.skin)
+  std::uint64_t inner_builds = 0;     // of the list the steps use, chosen from the outer
+  double inner_skin = 0;              // that list's skin, tuned to the flow
+  std::size_t candidate_pairs = 0;    // pairs in that list
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
   bool batched_pairs = false;       // the last force evaluation used PairKernel::batched
   // Over ranks: particles that changed owner at rebuilds (all ranks, cumulative), ghosts
@@ -58,8 +60,8 @@ struct SimulationStats {
   std::size_t ghosts = 0;
   std::size_t split_touching_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
-  // the first half kick, drift and rebuild check; neighbour rebuilds; pair kernel; gather
-  // with the closing half kick.
+  // the closing and the first half kick, drift and rebuild check; neighbour rebuilds; pair
+  // kernel; gather.
   struct PhaseSeconds {
     double integrate = 0, neighbor = 0, pairs = 0, gather = 0;
   } phase_seconds;

@@ -1,4 +1,4 @@
-// The force computation: the Verlet list and its rebuild, the pair kernel over the list,
+// The force computation: the pair kernel over the neighbour list (core/simulation_lists.cpp)
 // and the gather that sums each particle's contacts in a fixed order.
 #include "core/simulation_impl.hpp"
 
@@ -10,198 +10,6 @@
 #include "core/contact_batch.hpp"
 
 namespace chute::core {
-
-void Simulation::Impl::index_ids() {
-  index_of_id_order.resize(n_own);
-  std::iota(index_of_id_order.begin(), index_of_id_order.end(), 0u);
-  std::sort(index_of_id_order.begin(), index_of_id_order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
-}
-
-void Simulation::Impl::collect_histories(std::vector<PairHistory>& pair_out,
-                                         std::vector<WallHistory>& wall_out) const {
-  if (!list_valid) {
-    pair_out = pending_pairs;
-    wall_out = pending_wall;
-    return;
-  }
-  pair_out.clear();
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!touching[k]) continue;
-    const auto& pr = pairs[k];
-    PairHistory h;
-    const double* hk = &history[3 * k];
-    const bool flip = p.id[pr.i] > p.id[pr.j];
-    // Over ranks, the owner of the lower id reports the pair (once; the copy on the other
-    // side has the same bits). Alone, every particle is owned.
-    if ((flip ? pr.j : pr.i) >= n_own) continue;
-    h.id_a = flip ? p.id[pr.j] : p.id[pr.i];
-    h.id_b = flip ? p.id[pr.i] : p.id[pr.j];
-    h.displacement = flip ? Vec3(-hk[0], -hk[1], -hk[2]) : Vec3(hk[0], hk[1], hk[2]);
-    pair_out.push_back(h);
-  }
-  std::sort(pair_out.begin(), pair_out.end(), id_pair_less);
-  wall_out.clear();
-  for (std::size_t k = 0; k < n_own; ++k)
-    if (wall_touching[k]) wall_out.push_back({p.id[k], wall_history[k]});
-  std::sort(wall_out.begin(), wall_out.end(),
-            [](const auto& a, const auto& b) { return a.id < b.id; });
-}
-
-void Simulation::Impl::rebuild() {
-  if (list_valid) collect_histories(pending_pairs, pending_wall);
-
-  if (distributed()) {
-    redistribute();
-  } else {
-    // Re-sort particles in memory for locality. Free for determinism: nothing below
-    // depends on memory order except speed.
-    const std::vector<std::size_t> order = neighbors.spatial_order(p, box);
-    p.permute(order);
-    auto reorder = [&](std::vector<double>& v) {
-      std::vector<double> out(v.size());
-      for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
-      v.swap(out);
-    };
-    reorder(dtf_over_m);
-    reorder(dtf_rot_over_i);
-    n_own = p.size();
-  }
-  index_ids();
-
-  neighbors.build(p, box, params.skin, n_own);
-  const auto& cand = neighbors.pairs();
-  pairs.resize(cand.size());
-  history.assign(3 * cand.size(), 0.0);
-  touching.assign(cand.size(), 0);
-  slots.resize(cand.size());
-  for (std::size_t k = 0; k < cand.size(); ++k) {
-    // Every pair in one canonical orientation, lower id first: a pair split over two
-    // ranks is then evaluated on both from the same inputs in the same order. (The
-    // kernel's result only changes sign with the orientation, exactly, so this is also
-    // what a single process computed before.)
-    const bool lower_first = p.id[cand[k].i] < p.id[cand[k].j];
-    const std::uint32_t i = lower_first ? cand[k].i : cand[k].j;
-    const std::uint32_t j = lower_first ? cand[k].j : cand[k].i;
-    pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
-    if (pending_pairs.empty()) continue;
-    const bool flip = p.id[i] > p.id[j];
-    PairHistory key;
-    key.id_a = flip ? p.id[j] : p.id[i];
-    key.id_b = flip ? p.id[i] : p.id[j];
-    auto it = std::lower_bound(pending_pairs.begin(), pending_pairs.end(), key, id_pair_less);
-    if (it != pending_pairs.end() && it->id_a == key.id_a && it->id_b == key.id_b) {
-      const Vec3 d = flip ? Vec3(-it->displacement) : it->displacement;
-      history[3 * k] = d.x();
-      history[3 * k + 1] = d.y();
-      history[3 * k + 2] = d.z();
-      touching[k] = 1;
-    }
-  }
-  pending_pairs.clear();
-  // The batched distance test gathers positions by 32-bit index (3 per particle).
-  batched_available = p.size() <= static_cast<std::size_t>(INT32_MAX / 3);
-  pair_offsets.assign(batched_available ? 2 * pairs.size() : 0, 0);
-  reach_sq.assign(batched_available ? pairs.size() : 0, 0.0);
-  for (std::size_t k = 0; batched_available && k < pairs.size(); ++k) {
-    pair_offsets[2 * k] = static_cast<std::int32_t>(3 * pairs[k].i);
-    pair_offsets[2 * k + 1] = static_cast<std::int32_t>(3 * pairs[k].j);
-    reach_sq[k] = pairs[k].radsum * pairs[k].radsum;
-  }
-
-  wall_history.assign(p.size(), Vec3::Zero());
-  wall_touching.assign(p.size(), 0);
-  for (std::size_t k = 0; k < n_own && !pending_wall.empty(); ++k) {
-    auto it = std::lower_bound(pending_wall.begin(), pending_wall.end(), p.id[k],
-                               [](const WallHistory& w, std::uint64_t id) { return w.id < id; });
-    if (it != pending_wall.end() && it->id == p.id[k]) {
-      wall_history[k] = it->displacement;
-      wall_touching[k] = 1;
-    }
-  }
-  pending_wall.clear();
-
-  build_gather_lists();
-  gather_touching.resize(gather.size());
-  touching_entries.assign(p.size(), 0);
-  stale_entries.assign(p.size(), 1);
-  split_work();
-  tuner = PairKernelTuner{};
-  position_at_build = p.position;
-  list_valid = true;
-  ++stats.neighbor_builds;
-  stats.candidate_pairs = pairs.size();
-}
-
-void Simulation::Impl::build_gather_lists() {
-  const std::size_t n = p.size();
-  gather_start.assign(n + 1, 0);
-  for (const auto& pr : pairs) {
-    ++gather_start[pr.i + 1];
-    ++gather_start[pr.j + 1];
-  }
-  for (std::size_t k = 0; k < n; ++k) gather_start[k + 1] += gather_start[k];
-  gather.resize(gather_start[n]);
-  std::vector<std::uint32_t> fill(gather_start.begin(), gather_start.end() - 1);
-  for (std::uint32_t s = 0; s < pairs.size(); ++s) {
-    gather[fill[pairs[s].i]++] = {s, 0};
-    gather[fill[pairs[s].j]++] = {s, 1};
-  }
-  // ghosts' lists are never gathered: only the owned ones need the fixed order
-#pragma omp parallel for schedule(static) if (n_own > kParallelMin)
-  for (std::size_t k = 0; k < n_own; ++k) {
-    auto partner = [&](const GatherEntry& e) {
-      return p.id[e.is_j ? pairs[e.slot].i : pairs[e.slot].j];
-    };
-    std::sort(gather.begin() + gather_start[k], gather.begin() + gather_start[k + 1],
-              [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
-  }
-}
-
-void Simulation::Impl::split_work() {
-  const PeriodicSeparation separation(box);
-  std::vector<double> cost(pairs.size());
-  std::vector<std::uint8_t> closed(pairs.size());
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    double d[3];
-    const double rsq = separation(p.position[pairs[k].i], p.position[pairs[k].j], d);
-    closed[k] = rsq < pairs[k].radsum * pairs[k].radsum;
-    cost[k] = closed[k] ? 5.0 : 1.0;
-  }
-  pair_split.assign(cost);
-  cost.assign(n_own, 0.0);
-  for (std::size_t k = 0; k < n_own; ++k) {
-    if (p.frozen[k]) {
-      cost[k] = 0.1;
-      continue;
-    }
-    // the gather reads only the touching entries (and all of them when a list is refilled)
-    double c = 2.0;
-    for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
-      c += closed[gather[q].slot] ? 1.0 : 0.0;
-    cost[k] = c;
-  }
-  gather_split.assign(cost);
-  for (std::size_t k = 0; k < n_own; ++k) cost[k] = p.frozen[k] ? 0.1 : 1.0;
-  kick_split.assign(cost);
-}
-
-bool Simulation::Impl::moved_past_half_skin() const {
-  if (!list_valid) return false;
-  const SkinCheck skin(box, params.skin);
-  int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n_own > kParallelMin)
-  for (std::size_t k = 0; k < n_own; ++k) moved |= skin.moved_past(p.position[k], position_at_build[k]);
-  return moved != 0;
-}
-
-bool Simulation::Impl::list_needs_rebuild(bool moved) const {
-  if (!list_valid) return true;
-  // Over ranks every rank rebuilds when any one must: an exact maximum of a flag, so the
-  // schedule is a function of the whole state, the same for every rank count.
-  if (distributed()) return comm->max(static_cast<std::uint64_t>(moved)) != 0;
-  return moved;
-}
 
 void Simulation::Impl::evaluate_pairs(bool setup) {
   bool batched = params.pair_kernel == PairKernel::batched;
@@ -345,6 +153,10 @@ void Simulation::Impl::gather_forces(bool setup) {
     const std::uint32_t* count = touching_entries.data();
     const std::uint8_t* stale = stale_entries.data();
     const ContactResult* slot = slots.data();
+    // An entry's force on its particle: the slot's on i, minus it on j. Multiplying by -1
+    // and adding is subtracting, bit for bit, and costs no branch on the side, which is
+    // random.
+    static constexpr double kSide[2] = {1.0, -1.0};
     const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
       if (a.frozen[k]) {
@@ -352,6 +164,7 @@ void Simulation::Impl::gather_forces(bool setup) {
         a.t[k].setZero();
         continue;
       }
+      if (stale[k]) refill_touching_entries(k);
       double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
       const double rk = a.radius[k];
       // The contact's torque on k acts at the contact point, rk - overlap/2 from its centre.
@@ -361,19 +174,13 @@ void Simulation::Impl::gather_forces(bool setup) {
         t1 -= arm * c.tor[1];
         t2 -= arm * c.tor[2];
       };
-      if (stale[k]) refill_touching_entries(k);
-      for (std::uint32_t q = start[k], end = start[k] + count[k]; q < end; ++q) {
-        const GatherEntry e = entry[q];
-        const ContactResult& c = slot[e.slot];
-        if (e.is_j) {
-          f0 -= c.f[0];
-          f1 -= c.f[1];
-          f2 -= c.f[2];
-        } else {
-          f0 += c.f[0];
-          f1 += c.f[1];
-          f2 += c.f[2];
-        }
+      const GatherEntry* e = entry + start[k];
+      for (const GatherEntry* end = e + count[k]; e != end; ++e) {
+        const ContactResult& c = slot[e->slot];
+        const double side = kSide[e->is_j];
+        f0 += side * c.f[0];
+        f1 += side * c.f[1];
+        f2 += side * c.f[2];
         add_torque(c);
       }
       if (has_wall) {
@@ -407,10 +214,13 @@ void Simulation::Impl::gather_forces(bool setup) {
 }
 
 void Simulation::Impl::compute_forces(bool setup, bool moved, PhaseClock& clock) {
-  if (list_needs_rebuild(moved))
+  const ListUpdate update = list_update(moved);
+  if (update == ListUpdate::outer) {
     rebuild();
-  else if (distributed())
-    update_ghosts();
+  } else {
+    if (distributed()) update_ghosts();
+    if (update == ListUpdate::inner) build_inner();
+  }
   clock.lap(&SimulationStats::PhaseSeconds::neighbor);
   evaluate_pairs(setup);
   clock.lap(&SimulationStats::PhaseSeconds::pairs);

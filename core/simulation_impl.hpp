@@ -4,7 +4,8 @@
 // core/: the public face is core/simulation.hpp.
 //
 //   simulation_steps.cpp   parameters, start, velocity-Verlet step
-//   simulation_forces.cpp  neighbour list, pair kernel, fixed-order gather
+//   simulation_lists.cpp   the outer Verlet list and the inner list the steps use
+//   simulation_forces.cpp  pair kernel, fixed-order gather
 //   simulation_ranks.cpp   over several ranks: cuts, migration, ghosts, gathers
 //   simulation.cpp         the public class and the calls the leader sends to followers
 #pragma once
@@ -101,8 +102,20 @@ struct Simulation::Impl {
   std::vector<double> dtf_over_m;
   std::vector<double> dtf_rot_over_i;
 
-  // Verlet list and the contact state that lives on it
+  // The outer Verlet list (every pair within params.skin) and each particle's entries of
+  // it in partner-id order, with the positions it was built at (core/simulation_lists.cpp).
   NeighborList neighbors;
+  std::vector<PairRecord> outer_pairs;
+  std::vector<std::uint32_t> outer_gather_start;
+  std::vector<GatherEntry> outer_gather;
+  std::vector<Vec3> position_at_outer_build;
+  double outer_skin = 0.0;  // params.skin when it was built
+
+  // The list the steps use, chosen from the outer one with a thinner skin, and the contact
+  // state that lives on it: pairs[k] is outer_pairs[inner_to_outer[k]].
+  double inner_skin = 0.0;
+  std::uint64_t last_list_step = 0;  // the step of the last build, inner or outer
+  std::vector<std::uint32_t> inner_to_outer;
   std::vector<PairRecord> pairs;
   std::vector<double> history;  // 3 per pair, as seen by pairs[k].i
   std::vector<std::uint8_t> touching;
@@ -123,7 +136,7 @@ struct Simulation::Impl {
   std::vector<GatherEntry> gather_touching;
   std::vector<std::uint32_t> touching_entries;
   std::vector<std::uint8_t> stale_entries;
-  std::vector<Vec3> position_at_build;
+  std::vector<Vec3> position_at_build;  // at the last build, inner or outer
   bool list_valid = false;
 
   // Thread ranges of the per-pair, per-particle gather and integration loops, weighted by
@@ -156,21 +169,29 @@ struct Simulation::Impl {
   void collect_histories(std::vector<PairHistory>& pair_out,
                          std::vector<WallHistory>& wall_out) const;
 
+  // The outer list and everything on it, then the inner list from it.
   void rebuild();
+  // The inner list from the outer one: the pairs within inner_skin, with the springs and
+  // flags of the current list, their gather entries, work split and distance-test copies.
+  void build_inner();
 
-  // Per particle, its pair slots ordered by partner id: the fixed summation order.
+  // Per particle, its outer pair slots ordered by partner id: the fixed summation order.
   void build_gather_lists();
 
   // Relative costs measured on the chute benchmark: a touching pair costs about five
   // times an open one; a frozen particle is skipped by the integrator and the gather.
   void split_work();
 
-  // Whether a particle of this rank has moved more than skin/2 since the last rebuild (the
-  // check kick_drift_wrap makes on the fly, for a force evaluation outside a step).
+  // Whether a particle of this rank has moved more than inner_skin/2 since the last build
+  // (the check kick_drift_wrap makes on the fly, for a force evaluation outside a step).
   bool moved_past_half_skin() const;
-  // Whether the list must be rebuilt before the pair phase, `moved` being this rank's
-  // moved_past_half_skin(): over ranks, every rank rebuilds when any one must.
-  bool list_needs_rebuild(bool moved) const;
+  // What the lists need before the pair phase, `moved` being this rank's
+  // moved_past_half_skin(): nothing, the inner list, or both. Over ranks, every rank
+  // rebuilds when any one must.
+  enum class ListUpdate { none, inner, outer };
+  ListUpdate list_update(bool moved);
+  // The inner skin for the next inner list, from the steps the last one lasted.
+  void adapt_inner_skin();
 
   // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
   void evaluate_pairs(bool setup);
@@ -221,7 +242,7 @@ struct Simulation::Impl {
     }
   };
 
-  // The forces of the current positions; `moved` as for list_needs_rebuild.
+  // The forces of the current positions; `moved` as for list_update.
   void compute_forces(bool setup, bool moved, PhaseClock& clock);
 
   // A step's closing half kick (LAMMPS final_integrate) needs only the step's new force,

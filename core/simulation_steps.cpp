@@ -52,7 +52,7 @@ bool Simulation::Impl::kick_drift_wrap() {
                          box.lx,
                          box.ly,
                          list_valid ? position_at_build.data() : nullptr,
-                         SkinCheck(box, params.skin)};
+                         SkinCheck(box, inner_skin)};
     const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
     moved |= kick_drift(pass, first, last);
   }

@@ -1,0 +1,291 @@
+// The neighbour lists: an outer Verlet list of every pair within the skin, rebuilt (with
+// the particles re-sorted in memory, or over ranks redistributed) when some particle has
+// moved half the skin; and the list the steps use, chosen from the outer one with a
+// thinner, self-tuning skin and rebuilt from it, cheaply, when some particle has moved
+// half of that. Neither list changes a bit of the trajectory: the forces are summed over
+// the touching pairs in partner-id order, whichever list holds them.
+#include "core/simulation_impl.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+
+namespace chute::core {
+
+void Simulation::Impl::index_ids() {
+  index_of_id_order.resize(n_own);
+  std::iota(index_of_id_order.begin(), index_of_id_order.end(), 0u);
+  std::sort(index_of_id_order.begin(), index_of_id_order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
+}
+
+void Simulation::Impl::collect_histories(std::vector<PairHistory>& pair_out,
+                                         std::vector<WallHistory>& wall_out) const {
+  if (!list_valid) {
+    pair_out = pending_pairs;
+    wall_out = pending_wall;
+    return;
+  }
+  pair_out.clear();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!touching[k]) continue;
+    const auto& pr = pairs[k];
+    PairHistory h;
+    const double* hk = &history[3 * k];
+    const bool flip = p.id[pr.i] > p.id[pr.j];
+    // Over ranks, the owner of the lower id reports the pair (once; the copy on the other
+    // side has the same bits). Alone, every particle is owned.
+    if ((flip ? pr.j : pr.i) >= n_own) continue;
+    h.id_a = flip ? p.id[pr.j] : p.id[pr.i];
+    h.id_b = flip ? p.id[pr.i] : p.id[pr.j];
+    h.displacement = flip ? Vec3(-hk[0], -hk[1], -hk[2]) : Vec3(hk[0], hk[1], hk[2]);
+    pair_out.push_back(h);
+  }
+  std::sort(pair_out.begin(), pair_out.end(), id_pair_less);
+  wall_out.clear();
+  for (std::size_t k = 0; k < n_own; ++k)
+    if (wall_touching[k]) wall_out.push_back({p.id[k], wall_history[k]});
+  std::sort(wall_out.begin(), wall_out.end(),
+            [](const auto& a, const auto& b) { return a.id < b.id; });
+}
+
+void Simulation::Impl::rebuild() {
+  if (list_valid) collect_histories(pending_pairs, pending_wall);
+  if (!(inner_skin > 0.0) || inner_skin > params.skin) inner_skin = params.skin / 16;
+
+  if (distributed()) {
+    redistribute();
+  } else {
+    // Re-sort particles in memory for locality. Free for determinism: nothing below
+    // depends on memory order except speed.
+    const std::vector<std::size_t> order = neighbors.spatial_order(p, box);
+    p.permute(order);
+    auto reorder = [&](std::vector<double>& v) {
+      std::vector<double> out(v.size());
+      for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+      v.swap(out);
+    };
+    reorder(dtf_over_m);
+    reorder(dtf_rot_over_i);
+    n_own = p.size();
+  }
+  index_ids();
+
+  neighbors.build(p, box, params.skin, n_own);
+  const auto& cand = neighbors.pairs();
+  pairs.resize(cand.size());
+  history.assign(3 * cand.size(), 0.0);
+  touching.assign(cand.size(), 0);
+  slots.resize(cand.size());
+  for (std::size_t k = 0; k < cand.size(); ++k) {
+    // Every pair in one canonical orientation, lower id first: a pair split over two
+    // ranks is then evaluated on both from the same inputs in the same order. (The
+    // kernel's result only changes sign with the orientation, exactly, so this is also
+    // what a single process computed before.)
+    const bool lower_first = p.id[cand[k].i] < p.id[cand[k].j];
+    const std::uint32_t i = lower_first ? cand[k].i : cand[k].j;
+    const std::uint32_t j = lower_first ? cand[k].j : cand[k].i;
+    pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
+    if (pending_pairs.empty()) continue;
+    const bool flip = p.id[i] > p.id[j];
+    PairHistory key;
+    key.id_a = flip ? p.id[j] : p.id[i];
+    key.id_b = flip ? p.id[i] : p.id[j];
+    auto it = std::lower_bound(pending_pairs.begin(), pending_pairs.end(), key, id_pair_less);
+    if (it != pending_pairs.end() && it->id_a == key.id_a && it->id_b == key.id_b) {
+      const Vec3 d = flip ? Vec3(-it->displacement) : it->displacement;
+      history[3 * k] = d.x();
+      history[3 * k + 1] = d.y();
+      history[3 * k + 2] = d.z();
+      touching[k] = 1;
+    }
+  }
+  pending_pairs.clear();
+
+  wall_history.assign(p.size(), Vec3::Zero());
+  wall_touching.assign(p.size(), 0);
+  for (std::size_t k = 0; k < n_own && !pending_wall.empty(); ++k) {
+    auto it = std::lower_bound(pending_wall.begin(), pending_wall.end(), p.id[k],
+                               [](const WallHistory& w, std::uint64_t id) { return w.id < id; });
+    if (it != pending_wall.end() && it->id == p.id[k]) {
+      wall_history[k] = it->displacement;
+      wall_touching[k] = 1;
+    }
+  }
+  pending_wall.clear();
+
+  // The outer list: every pair within the skin, with its per-particle lists in partner-id
+  // order. The list the steps use is chosen from it (build_inner), starting from all of it.
+  outer_pairs = pairs;
+  build_gather_lists();
+  inner_to_outer.resize(pairs.size());
+  std::iota(inner_to_outer.begin(), inner_to_outer.end(), 0u);
+  position_at_outer_build = p.position;
+  outer_skin = params.skin;
+  tuner = PairKernelTuner{};
+  list_valid = true;
+  ++stats.neighbor_builds;
+  build_inner();
+}
+
+void Simulation::Impl::build_inner() {
+  // The outer candidates closer than r_i + r_j + inner_skin (a NaN distance counts, as in
+  // the pair phase), in the outer list's order.
+  const PeriodicSeparation separation(box);
+  std::vector<std::uint32_t> chosen;
+  chosen.reserve(outer_pairs.size());
+  for (std::uint32_t o = 0; o < outer_pairs.size(); ++o) {
+    const PairRecord& pr = outer_pairs[o];
+    double d[3];
+    const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
+    const double reach = pr.radsum + inner_skin;
+    if (!(rsq >= reach * reach)) chosen.push_back(o);
+  }
+  // Springs and flags carried from the current list by outer index (both lists ascend).
+  // A pair left out is farther apart than it can touch: its spring is forgotten, as the
+  // pair phase would forget it.
+  std::vector<double> new_history(3 * chosen.size(), 0.0);
+  std::vector<std::uint8_t> new_touching(chosen.size(), 0);
+  for (std::size_t m = 0, q = 0; m < chosen.size(); ++m) {
+    while (q < inner_to_outer.size() && inner_to_outer[q] < chosen[m]) ++q;
+    if (q == inner_to_outer.size() || inner_to_outer[q] != chosen[m] || !touching[q]) continue;
+    new_touching[m] = 1;
+    for (int c = 0; c < 3; ++c) new_history[3 * m + c] = history[3 * q + c];
+  }
+  history.swap(new_history);
+  touching.swap(new_touching);
+  inner_to_outer.swap(chosen);
+  const std::size_t n_pairs = inner_to_outer.size();
+  pairs.resize(n_pairs);
+  slots.resize(n_pairs);
+  std::vector<std::uint32_t> outer_to_inner(outer_pairs.size(), UINT32_MAX);
+  for (std::uint32_t m = 0; m < n_pairs; ++m) {
+    pairs[m] = outer_pairs[inner_to_outer[m]];
+    outer_to_inner[inner_to_outer[m]] = m;
+  }
+  // Each particle's entries: the outer ones of the chosen pairs, in the same partner-id
+  // order.
+  const std::size_t n = p.size();
+  gather_start.assign(n + 1, 0);
+  gather.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q) {
+      const std::uint32_t m = outer_to_inner[outer_gather[q].slot];
+      if (m != UINT32_MAX) gather.push_back({m, outer_gather[q].is_j});
+    }
+    gather_start[k + 1] = static_cast<std::uint32_t>(gather.size());
+  }
+  gather_touching.resize(gather.size());
+  touching_entries.assign(n, 0);
+  stale_entries.assign(n, 1);
+  // The batched distance test gathers positions by 32-bit index (3 per particle).
+  batched_available = n <= static_cast<std::size_t>(INT32_MAX / 3);
+  pair_offsets.assign(batched_available ? 2 * n_pairs : 0, 0);
+  reach_sq.assign(batched_available ? n_pairs : 0, 0.0);
+  for (std::size_t k = 0; batched_available && k < n_pairs; ++k) {
+    pair_offsets[2 * k] = static_cast<std::int32_t>(3 * pairs[k].i);
+    pair_offsets[2 * k + 1] = static_cast<std::int32_t>(3 * pairs[k].j);
+    reach_sq[k] = pairs[k].radsum * pairs[k].radsum;
+  }
+  split_work();
+  position_at_build = p.position;
+  last_list_step = step;
+  ++stats.inner_builds;
+  stats.candidate_pairs = n_pairs;
+  stats.inner_skin = inner_skin;
+}
+
+void Simulation::Impl::build_gather_lists() {
+  const std::size_t n = p.size();
+  outer_gather_start.assign(n + 1, 0);
+  for (const auto& pr : outer_pairs) {
+    ++outer_gather_start[pr.i + 1];
+    ++outer_gather_start[pr.j + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) outer_gather_start[k + 1] += outer_gather_start[k];
+  outer_gather.resize(outer_gather_start[n]);
+  std::vector<std::uint32_t> fill(outer_gather_start.begin(), outer_gather_start.end() - 1);
+  for (std::uint32_t s = 0; s < outer_pairs.size(); ++s) {
+    outer_gather[fill[outer_pairs[s].i]++] = {s, 0};
+    outer_gather[fill[outer_pairs[s].j]++] = {s, 1};
+  }
+  // ghosts' lists are never gathered: only the owned ones need the fixed order
+#pragma omp parallel for schedule(static) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k) {
+    auto partner = [&](const GatherEntry& e) {
+      return p.id[e.is_j ? outer_pairs[e.slot].i : outer_pairs[e.slot].j];
+    };
+    std::sort(outer_gather.begin() + outer_gather_start[k],
+              outer_gather.begin() + outer_gather_start[k + 1],
+              [&](const GatherEntry& a, const GatherEntry& b) { return partner(a) < partner(b); });
+  }
+}
+
+void Simulation::Impl::split_work() {
+  const PeriodicSeparation separation(box);
+  std::vector<double> cost(pairs.size());
+  std::vector<std::uint8_t> closed(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    double d[3];
+    const double rsq = separation(p.position[pairs[k].i], p.position[pairs[k].j], d);
+    closed[k] = rsq < pairs[k].radsum * pairs[k].radsum;
+    cost[k] = closed[k] ? 5.0 : 1.0;
+  }
+  pair_split.assign(cost);
+  cost.assign(n_own, 0.0);
+  for (std::size_t k = 0; k < n_own; ++k) {
+    if (p.frozen[k]) {
+      cost[k] = 0.1;
+      continue;
+    }
+    // the gather reads only the touching entries (and all of them when a list is refilled)
+    double c = 2.0;
+    for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
+      c += closed[gather[q].slot] ? 1.0 : 0.0;
+    cost[k] = c;
+  }
+  gather_split.assign(cost);
+  for (std::size_t k = 0; k < n_own; ++k) cost[k] = p.frozen[k] ? 0.1 : 1.0;
+  kick_split.assign(cost);
+}
+
+bool Simulation::Impl::moved_past_half_skin() const {
+  if (!list_valid) return false;
+  const SkinCheck skin(box, inner_skin);
+  int moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k) moved |= skin.moved_past(p.position[k], position_at_build[k]);
+  return moved != 0;
+}
+
+Simulation::Impl::ListUpdate Simulation::Impl::list_update(bool moved) {
+  if (!list_valid) return ListUpdate::outer;
+  // Over ranks every rank rebuilds when any one must: exact maxima of flags, so the
+  // schedule is a function of the whole state, the same for every rank count.
+  if (distributed()) moved = comm->max(static_cast<std::uint64_t>(moved)) != 0;
+  if (!moved) return ListUpdate::none;
+  adapt_inner_skin();
+  // The outer list holds every pair a new inner list needs while no particle has moved
+  // more than (outer_skin - inner_skin)/2 since the outer build (a pair then closer than
+  // r_i + r_j + inner_skin was closer than r_i + r_j + skin at that build). The margin
+  // covers the rounding of the distances.
+  const double allowed = 0.5 * (outer_skin - inner_skin) * (1.0 - 1e-9);
+  const SkinCheck far(box, 2.0 * std::max(allowed, 0.0));
+  int outer = 0;
+#pragma omp parallel for schedule(static) reduction(| : outer) if (n_own > kParallelMin)
+  for (std::size_t k = 0; k < n_own; ++k)
+    outer |= far.moved_past(p.position[k], position_at_outer_build[k]);
+  if (distributed()) outer = comm->max(static_cast<std::uint64_t>(outer)) != 0;
+  return outer ? ListUpdate::outer : ListUpdate::inner;
+}
+
+void Simulation::Impl::adapt_inner_skin() {
+  // A rebuild of the inner list costs two to three steps; a thinner list makes every step
+  // cheaper. Aim at 25-100 steps between rebuilds. The steps between them are the same on
+  // every rank, so every rank picks the same skin.
+  const std::uint64_t interval = step - last_list_step;
+  if (interval < 25) inner_skin = std::min(outer_skin, 1.4 * inner_skin);
+  if (interval > 100) inner_skin = std::max(outer_skin / 64, inner_skin / 1.4);
+}
+
+}  // namespace chute::core
