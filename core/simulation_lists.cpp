@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
+#include <vector>
 
 namespace chute::core {
 
@@ -129,64 +130,89 @@ void Simulation::Impl::rebuild() {
 }
 
 void Simulation::Impl::build_inner() {
-  // The outer candidates closer than r_i + r_j + inner_skin (a NaN distance counts, as in
-  // the pair phase), in the outer list's order.
   const PeriodicSeparation separation(box);
-  std::vector<std::uint32_t> chosen;
-  chosen.reserve(outer_pairs.size());
-  for (std::uint32_t o = 0; o < outer_pairs.size(); ++o) {
-    const PairRecord& pr = outer_pairs[o];
-    double d[3];
-    const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
-    const double reach = pr.radsum + inner_skin;
-    if (!(rsq >= reach * reach)) chosen.push_back(o);
+  const std::size_t n_outer = outer_pairs.size();
+  const bool parallel = n_outer > kParallelMin;
+  // Each outer pair's index in the current list (none: UINT32_MAX).
+  std::vector<std::uint32_t> slot_of(n_outer, UINT32_MAX);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t q = 0; q < inner_to_outer.size(); ++q)
+    slot_of[inner_to_outer[q]] = static_cast<std::uint32_t>(q);
+
+  // The outer pairs closer than r_i + r_j + inner_skin (a NaN distance counts, as in the
+  // pair phase), in the outer list's order: each thread's range, concatenated in order.
+  const int threads = parallel ? omp_get_max_threads() : 1;
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::size_t o = 0; o < n_outer; ++o) {
+      const PairRecord& pr = outer_pairs[o];
+      double d[3];
+      const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
+      const double reach = pr.radsum + inner_skin;
+      if (!(rsq >= reach * reach)) out.push_back(static_cast<std::uint32_t>(o));
+    }
   }
-  // Springs and flags carried from the current list by outer index (both lists ascend).
-  // A pair left out is farther apart than it can touch: its spring is forgotten, as the
-  // pair phase would forget it.
-  std::vector<double> new_history(3 * chosen.size(), 0.0);
-  std::vector<std::uint8_t> new_touching(chosen.size(), 0);
-  for (std::size_t m = 0, q = 0; m < chosen.size(); ++m) {
-    while (q < inner_to_outer.size() && inner_to_outer[q] < chosen[m]) ++q;
-    if (q == inner_to_outer.size() || inner_to_outer[q] != chosen[m] || !touching[q]) continue;
+  std::vector<std::uint32_t> chosen;
+  for (const auto& f : found) chosen.insert(chosen.end(), f.begin(), f.end());
+  const std::size_t n_pairs = chosen.size();
+
+  // Springs and flags carried from the current list by outer index. A pair left out is
+  // farther apart than it can touch: its spring is forgotten, as the pair phase would.
+  std::vector<double> new_history(3 * n_pairs, 0.0);
+  std::vector<std::uint8_t> new_touching(n_pairs, 0);
+  pairs.resize(n_pairs);
+  slots.resize(n_pairs);
+  // The batched distance test gathers positions by 32-bit index (3 per particle).
+  const std::size_t n = p.size();
+  batched_available = n <= static_cast<std::size_t>(INT32_MAX / 3);
+  pair_offsets.resize(batched_available ? 2 * n_pairs : 0);
+  reach_sq.resize(batched_available ? n_pairs : 0);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t m = 0; m < n_pairs; ++m) {
+    const PairRecord& pr = pairs[m] = outer_pairs[chosen[m]];
+    if (batched_available) {
+      pair_offsets[2 * m] = static_cast<std::int32_t>(3 * pr.i);
+      pair_offsets[2 * m + 1] = static_cast<std::int32_t>(3 * pr.j);
+      reach_sq[m] = pr.radsum * pr.radsum;
+    }
+    const std::uint32_t q = slot_of[chosen[m]];
+    if (q == UINT32_MAX || !touching[q]) continue;
     new_touching[m] = 1;
     for (int c = 0; c < 3; ++c) new_history[3 * m + c] = history[3 * q + c];
   }
   history.swap(new_history);
   touching.swap(new_touching);
   inner_to_outer.swap(chosen);
-  const std::size_t n_pairs = inner_to_outer.size();
-  pairs.resize(n_pairs);
-  slots.resize(n_pairs);
-  std::vector<std::uint32_t> outer_to_inner(outer_pairs.size(), UINT32_MAX);
-  for (std::uint32_t m = 0; m < n_pairs; ++m) {
-    pairs[m] = outer_pairs[inner_to_outer[m]];
-    outer_to_inner[inner_to_outer[m]] = m;
-  }
+
   // Each particle's entries: the outer ones of the chosen pairs, in the same partner-id
   // order.
-  const std::size_t n = p.size();
+  std::fill(slot_of.begin(), slot_of.end(), UINT32_MAX);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t m = 0; m < n_pairs; ++m) slot_of[inner_to_outer[m]] = static_cast<std::uint32_t>(m);
   gather_start.assign(n + 1, 0);
-  gather.clear();
+#pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t c = 0;
+    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q)
+      c += slot_of[outer_gather[q].slot] != UINT32_MAX;
+    gather_start[k + 1] = c;
+  }
+  for (std::size_t k = 0; k < n; ++k) gather_start[k + 1] += gather_start[k];
+  gather.resize(gather_start[n]);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t k = 0; k < n; ++k) {
+    GatherEntry* out = gather.data() + gather_start[k];
     for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q) {
-      const std::uint32_t m = outer_to_inner[outer_gather[q].slot];
-      if (m != UINT32_MAX) gather.push_back({m, outer_gather[q].is_j});
+      const std::uint32_t m = slot_of[outer_gather[q].slot];
+      if (m != UINT32_MAX) *out++ = {m, outer_gather[q].is_j};
     }
-    gather_start[k + 1] = static_cast<std::uint32_t>(gather.size());
   }
   gather_touching.resize(gather.size());
   touching_entries.assign(n, 0);
   stale_entries.assign(n, 1);
-  // The batched distance test gathers positions by 32-bit index (3 per particle).
-  batched_available = n <= static_cast<std::size_t>(INT32_MAX / 3);
-  pair_offsets.assign(batched_available ? 2 * n_pairs : 0, 0);
-  reach_sq.assign(batched_available ? n_pairs : 0, 0.0);
-  for (std::size_t k = 0; batched_available && k < n_pairs; ++k) {
-    pair_offsets[2 * k] = static_cast<std::int32_t>(3 * pairs[k].i);
-    pair_offsets[2 * k + 1] = static_cast<std::int32_t>(3 * pairs[k].j);
-    reach_sq[k] = pairs[k].radsum * pairs[k].radsum;
-  }
   split_work();
   position_at_build = p.position;
   last_list_step = step;
@@ -225,6 +251,7 @@ void Simulation::Impl::split_work() {
   const PeriodicSeparation separation(box);
   std::vector<double> cost(pairs.size());
   std::vector<std::uint8_t> closed(pairs.size());
+#pragma omp parallel for schedule(static) if (pairs.size() > kParallelMin)
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     double d[3];
     const double rsq = separation(p.position[pairs[k].i], p.position[pairs[k].j], d);
@@ -233,6 +260,7 @@ void Simulation::Impl::split_work() {
   }
   pair_split.assign(cost);
   cost.assign(n_own, 0.0);
+#pragma omp parallel for schedule(static) if (n_own > kParallelMin)
   for (std::size_t k = 0; k < n_own; ++k) {
     if (p.frozen[k]) {
       cost[k] = 0.1;
@@ -245,8 +273,10 @@ void Simulation::Impl::split_work() {
     cost[k] = c;
   }
   gather_split.assign(cost);
-  for (std::size_t k = 0; k < n_own; ++k) cost[k] = p.frozen[k] ? 0.1 : 1.0;
-  kick_split.assign(cost);
+  // The integrator takes the gather's ranges: each thread then integrates the particles
+  // whose forces it has just written (a split of its own cost 0.084 s against 0.052 s per
+  // 1000 two-thread steps of the integrator at alpha 1).
+  kick_split = gather_split;
 }
 
 bool Simulation::Impl::moved_past_half_skin() const {
