@@ -3,6 +3,7 @@
 #include "core/simulation_impl.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <memory>
 #include <numeric>
 
@@ -10,6 +11,17 @@
 #include "core/contact_batch.hpp"
 
 namespace chute::core {
+
+namespace {
+// Two doubles in one register. Each lane's add, multiply and subtract is the scalar one,
+// so a sum taken two components at a time has the scalar sums' bits.
+using Pair2 = double __attribute__((vector_size(16)));
+Pair2 load_pair(const double* p) {
+  Pair2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+}  // namespace
 
 void Simulation::Impl::evaluate_pairs(bool setup) {
   bool batched = params.pair_kernel == PairKernel::batched;
@@ -165,24 +177,21 @@ void Simulation::Impl::gather_forces(bool setup) {
         continue;
       }
       if (stale[k]) refill_touching_entries(k);
-      double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
+      // x and y of each sum side by side in one register (Pair2), z alone.
+      Pair2 fxy = {0.0, 0.0}, txy = {0.0, 0.0};
+      double fz = 0.0, tz = 0.0;
       const double rk = a.radius[k];
-      // The contact's torque on k acts at the contact point, rk - overlap/2 from its centre.
-      auto add_torque = [&](const ContactResult& c) {
+      // The contact's force times `side`; its torque on k acts at the contact point,
+      // rk - overlap/2 from its centre.
+      auto add = [&](const ContactResult& c, double side) {
+        fxy += side * load_pair(c.f);
+        fz += side * c.f[2];
         const double arm = rk - c.half_overlap;
-        t0 -= arm * c.tor[0];
-        t1 -= arm * c.tor[1];
-        t2 -= arm * c.tor[2];
+        txy -= arm * load_pair(c.tor);
+        tz -= arm * c.tor[2];
       };
       const GatherEntry* e = entry + start[k];
-      for (const GatherEntry* end = e + count[k]; e != end; ++e) {
-        const ContactResult& c = slot[e->slot];
-        const double side = kSide[e->is_j];
-        f0 += side * c.f[0];
-        f1 += side * c.f[1];
-        f2 += side * c.f[2];
-        add_torque(c);
-      }
+      for (const GatherEntry* end = e + count[k]; e != end; ++e) add(slot[e->slot], kSide[e->is_j]);
       if (has_wall) {
         const double dz = a.x[k].z() - wall_z;
         double* h = wall_history[k].data();
@@ -196,10 +205,7 @@ void Simulation::Impl::gather_forces(bool setup) {
           const double eta = coef.damping_factor * std::sqrt(a.mass[k] * coef.k_n);
           ContactResult c;
           evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
-          f0 += c.f[0];
-          f1 += c.f[1];
-          f2 += c.f[2];
-          add_torque(c);
+          add(c, 1.0);
         } else if (wall_touching[k]) {
           // it opened: its spring is forgotten (an open one is already zero)
           wall_touching[k] = 0;
@@ -207,8 +213,8 @@ void Simulation::Impl::gather_forces(bool setup) {
         }
       }
       const double m = a.mass[k];
-      a.f[k] = Vec3(f0 + m * g.x(), f1 + m * g.y(), f2 + m * g.z());
-      a.t[k] = Vec3(t0, t1, t2);
+      a.f[k] = Vec3(fxy[0] + m * g.x(), fxy[1] + m * g.y(), fz + m * g.z());
+      a.t[k] = Vec3(txy[0], txy[1], tz);
     }
   }
 }
