@@ -10,6 +10,9 @@
 # file are timed, REPS times, interleaved (one repetition runs every code and setting once, so
 # the ratios within a repetition share the machine's state of that moment):
 #   Chute 1 thread, Chute 2 threads (and BASELINE's 1 thread, when given);
+#   two Chute 1-thread runs at once, on CPUs 0 and 1: their summed rate over one alone is
+#   the most two threads could give on this machine (the two cores share caches, memory
+#   and, on a VM, whatever the host shares), against which the 2-thread rate is read;
 #   LAMMPS 1 rank with each of `neighbor 0.15 bin` and `multi`, `newton on` and `off`;
 #   LAMMPS 2 ranks (when mpirun exists) with the setting that was best on 1 rank, and
 #   Chute 2 ranks x 1 thread (mpirun -np 2 bench_engine), whose digest must equal 1 thread's.
@@ -120,6 +123,7 @@ for a in $alphas; do
   fi
   for s in $settings; do lammps_input "$s" "$dir/in.chute" > "$dir/in.$s"; done
   r1s=() r2s=() rbs=() ratios=() ratios_cpu=() ratios_base=() scal=() best_names=() l2s=()
+  ceiling=() of_ceiling=()
   rank_vs_thread=() rank_vs_lammps=()
   for rep in $(seq 1 "$reps"); do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
@@ -128,6 +132,19 @@ for a in $alphas; do
     # for the descheduled thread; passive waiting yields instead (WAIT_POLICY above).
     c2=$(OMP_WAIT_POLICY=$wait_policy "$bench" --data "$dir/state.data" --steps "$steps" --threads 2)
     r1=$(echo "$c1" | field rate) r2=$(echo "$c2" | field rate)
+    rp=nan
+    if [ "$(nproc)" -ge 2 ] && command -v taskset > /dev/null; then
+      echo "== alpha $a, repetition $rep: two 1-thread Chute runs at once, on CPUs 0 and 1" >&2
+      pa=$(mktemp) pb=$(mktemp)
+      OMP_NUM_THREADS=1 taskset -c 0 "$bench" --data "$dir/state.data" --steps "$steps" --threads 1 > "$pa" &
+      ja=$!
+      OMP_NUM_THREADS=1 taskset -c 1 "$bench" --data "$dir/state.data" --steps "$steps" --threads 1 > "$pb" &
+      jb=$!
+      wait "$ja" "$jb" || true
+      rp=$(awk -v x="$(field rate < "$pa")" -v y="$(field rate < "$pb")" \
+        'BEGIN { if (x == "" || y == "") print "nan"; else printf "%.6g", x + y }')
+      rm -f "$pa" "$pb"
+    fi
     n=$(echo "$c1" | field particles) touching=$(echo "$c1" | field touching)
     rb=nan rbcpu=nan
     if [ -n "$baseline" ]; then
@@ -135,7 +152,7 @@ for a in $alphas; do
       rb=$(echo "$cb" | field rate) rbcpu=$(echo "$cb" | field cpu)
     fi
     c1cpu=$(echo "$c1" | field cpu) c2cpu=$(echo "$c2" | field cpu)
-    line="| $a | $rep | $n | $touching | $(m "$r1") ($c1cpu) | $(m "$r2") ($c2cpu) |"
+    line="| $a | $rep | $n | $touching | $(m "$r1") ($c1cpu) | $(m "$r2") ($c2cpu) | $(m "$rp") |"
     [ -n "$baseline" ] && line="$line $(m "$rb") ($rbcpu) |"
     best=nan best_name=none best_cpu=nan
     for s in $settings; do
@@ -172,18 +189,19 @@ for a in $alphas; do
       if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
     done
     r1c=$(per_cpu "$r1" "$c1cpu") rbc=$(per_cpu "$rb" "$rbcpu")
-    line="$line $(m "$l2") ($l2cpu) | $(m "$rr") | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") | $(q "$rr" "$r2") | $(q "$rr" "$l2") |"
+    line="$line $(m "$l2") ($l2cpu) | $(m "$rr") | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") | $(q "$rp" "$r1") | $(q "$r2" "$rp") | $(q "$rr" "$r2") | $(q "$rr" "$l2") |"
     [ -n "$baseline" ] && line="$line $(q "$r1c" "$rbc") |"
     rep_rows+=("$line")
     echo "$line" >&2
     r1s+=("$r1") r2s+=("$r2") l2s+=("$l2") best_names+=("$best_name")
     ratios+=("$(q "$r1" "$best")") ratios_cpu+=("$(q "$r1c" "$best_cpu")") scal+=("$(q "$r2" "$r1")")
+    ceiling+=("$(q "$rp" "$r1")") of_ceiling+=("$(q "$r2" "$rp")")
     rank_vs_thread+=("$(q "$rr" "$r2")") rank_vs_lammps+=("$(q "$rr" "$l2")")
     [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")")
   done
   med() { printf '%s\n' "$@" | grep -v '^n/a$' | median; }
   range() { printf '%s\n' "$@" | grep -v '^n/a$' | sort -g | awk 'NR==1{lo=$1} {hi=$1} END {printf "%s–%s", lo, hi}'; }
-  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
+  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${ceiling[@]}") (median $(med "${ceiling[@]}")) | $(range "${of_ceiling[@]}") (median $(med "${of_ceiling[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
   [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) |"
   summary_rows+=("$srow")
 done
@@ -205,6 +223,8 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo "LAMMPS settings: \`neighbor 0.15 bin|multi\` (multi with \`comm_modify mode multi\`), \`newton on|off\`."
   echo "$reps interleaved repetitions; each ratio is within one repetition; LAMMPS 2 ranks use the"
   echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=$wait_policy."
+  echo "\"Two 1-thread runs at once\": two Chute processes on CPUs 0 and 1 together, their rates"
+  echo "summed: the most two threads could reach on this machine, whose cores share caches and memory."
   if [ ${#pin[@]} -gt 0 ]; then
     echo "Every 1-thread and 1-rank run is pinned to CPU $pin_cpu (\`taskset -c $pin_cpu\`)."
   else
@@ -215,14 +235,14 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo
   echo "## Summary (ranges over repetitions)"
   echo
-  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks | best LAMMPS setting |$base_sum_head"
-  echo "|---|---|---|---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | two 1-thread runs at once / one alone | Chute 2 threads / two runs at once | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks | best LAMMPS setting |$base_sum_head"
+  echo "|---|---|---|---|---|---|---|---|---|---|$base_sum_sep"
   printf '%s\n' "${summary_rows[@]}"
   echo
   echo "## Every repetition"
   echo
-  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | Chute 2 ranks | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks |${base_sum_head}"
-  echo "|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads | two 1-thread runs at once (sum) |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | Chute 2 ranks | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 | two runs / one | Chute 2 threads / two runs | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks |${base_sum_head}"
+  echo "|---|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|---|---|---|---|---|$base_sum_sep"
   printf '%s\n' "${rep_rows[@]}"
   echo
   echo "Machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1);"
