@@ -9,6 +9,7 @@
 
 #include "core/candidate_scan.hpp"
 #include "core/contact_batch.hpp"
+#include "core/lane_io.hpp"
 
 namespace chute::core {
 
@@ -66,12 +67,13 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
-    const RelativeMotion relative_motion(p);
+    const LaneIO io{pairs.data(),         p.velocity.data(), p.angular_velocity.data(),
+                    p.radius.data(),      history.data(),    slots.data()};
     const ContactCoefficients c = coef;
     const Vec3* x = p.position.data();
-    const PairRecord* pair = pairs.data();
-    double* spring = history.data();
-    ContactResult* slot = slots.data();
+    const PairRecord* pair = io.pair;
+    double* spring = io.spring;
+    ContactResult* slot = io.slot;
     const ContactFlags flags{touching.data(), spring, &pair_scratch[omp_get_thread_num()]->changed};
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
@@ -89,7 +91,7 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
       flags.update(k, true);
       ++touching_count;
       double vr[3], wr[3];
-      relative_motion(i, j, vr, wr);
+      relative_motion(io, i, j, vr, wr);
       evaluate_contact(c, d, rsq, pr.radsum, vr, wr, pr.eta_n, spring + 3 * k, setup, slot[k]);
     }
   }
@@ -102,11 +104,10 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
-    const RelativeMotion relative_motion(p);
+    const LaneIO io{pairs.data(),         p.velocity.data(), p.angular_velocity.data(),
+                    p.radius.data(),      history.data(),    slots.data()};
     const ContactCoefficients c = coef;
-    const PairRecord* pair = pairs.data();
-    double* spring = history.data();
-    ContactResult* slot = slots.data();
+    double* spring = io.spring;
     PairScratch& scratch = *pair_scratch[omp_get_thread_num()];
     ContactBatch& b = scratch.batch;
     // positions as three doubles per particle (Vec3 is exactly that: core/kick_drift.hpp)
@@ -124,29 +125,10 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
       const std::size_t block_end = std::min(last, block + kBlock);
       const std::size_t n = scan_candidates(scan, block, block_end, b, listed);
       touching_count += n;
-      for (std::size_t m = 0; m < n; ++m) {
-        const std::uint32_t k = listed[m];
-        const PairRecord& pr = pair[k];
-        b.radsum[m] = pr.radsum;
-        b.eta_n[m] = pr.eta_n;
-        double vr[3], wr[3];
-        relative_motion(pr.i, pr.j, vr, wr);
-        b.vr0[m] = vr[0], b.vr1[m] = vr[1], b.vr2[m] = vr[2];
-        b.wr0[m] = wr[0], b.wr1[m] = wr[1], b.wr2[m] = wr[2];
-        const double* h = spring + 3 * k;
-        b.h0[m] = h[0], b.h1[m] = h[1], b.h2[m] = h[2];
-      }
+      fill_lanes(io, listed, n, b);
       const std::size_t lanes = ContactBatch::kLanes;
       evaluate_contact_batch(c, b, (n + lanes - 1) / lanes * lanes, setup);
-      for (std::size_t m = 0; m < n; ++m) {
-        const std::uint32_t k = listed[m];
-        double* h = spring + 3 * k;
-        h[0] = b.h0[m], h[1] = b.h1[m], h[2] = b.h2[m];
-        ContactResult& out = slot[k];
-        out.f[0] = b.f0[m], out.f[1] = b.f1[m], out.f[2] = b.f2[m];
-        out.tor[0] = b.t0[m], out.tor[1] = b.t1[m], out.tor[2] = b.t2[m];
-        out.half_overlap = b.half_overlap[m];
-      }
+      drain_lanes(io, listed, n, b);
     }
   }
   return touching_count;

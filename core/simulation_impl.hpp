@@ -26,6 +26,7 @@
 #include "core/contact_kernel.hpp"
 #include "core/decomposition.hpp"
 #include "core/kick_drift.hpp"
+#include "core/lane_io.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
@@ -37,29 +38,6 @@ namespace chute::core {
 struct GatherEntry {
   std::uint32_t slot;
   std::uint32_t is_j;
-};
-
-struct PairRecord {
-  std::uint32_t i, j;
-  double radsum;  // r_i + r_j
-  double eta_n;   // beta sqrt(k_n m_eff), fixed for the pair's lifetime in the list
-};
-
-// A pair's relative motion as the contact law takes it: vr = v_i - v_j and
-// wr = r_i w_i + r_j w_j. Made once per loop from the particles' arrays, so that their
-// addresses stay in registers however the loop's byte stores alias.
-struct RelativeMotion {
-  const Vec3* v;
-  const Vec3* w;
-  const double* r;
-  explicit RelativeMotion(const Particles& p)
-      : v(p.velocity.data()), w(p.angular_velocity.data()), r(p.radius.data()) {}
-  void operator()(std::uint32_t i, std::uint32_t j, double vr[3], double wr[3]) const {
-    vr[0] = v[i].x() - v[j].x(), vr[1] = v[i].y() - v[j].y(), vr[2] = v[i].z() - v[j].z();
-    wr[0] = r[i] * w[i].x() + r[j] * w[j].x();
-    wr[1] = r[i] * w[i].y() + r[j] * w[j].y();
-    wr[2] = r[i] * w[i].z() + r[j] * w[j].z();
-  }
 };
 
 // Below this many items a loop runs on one thread: a parallel region costs more than it
