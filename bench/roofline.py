@@ -41,24 +41,29 @@ def main(engine_path, stream_path):
     touching = float(result["touching"])
     steps = float(result["steps"])
     builds = float(result["neighbor_builds"])
+    inner_builds = float(result.get("inner_builds", "nan"))
     fused = result.get("pair_kernel", "fused") == "fused"
 
     # per step, bytes (reads + writes)
     model = {
-        # the first half kick, drift, wrap and rebuild check: frozen 1, dtf 2x8, v/x/w
-        # read+write 3x48, image 8+8, f/t read 2x24, position_at_build 24
+        # the previous step's closing half kick, this step's first one, the drift, wrap and
+        # rebuild check, in one pass: frozen 1, dtf 2x8, v/x/w read+write 3x48, image 8+8,
+        # f/t read 2x24, position_at_build 24
         "integrate": n * (1 + 16 + 144 + 16 + 48 + 24),
-        # PairRecord 24 + touching 1 per candidate; x 24, v 24, w 24, radius 8 per particle;
+        # per candidate of the inner list: fused, PairRecord 24 + touching 1; batched, the
+        # distance test's 3i/3j offsets 8, (r_i + r_j)^2 8 and touching 1, and PairRecord
+        # 24 per touching pair (the lanes' copy); x 24, v 24, w 24, radius 8 per particle;
         # per touching pair: history read + write 48, result slot written 56 (both paths
         # write an open pair's flag and spring only where it opens: rare, not counted)
-        "pairs": pairs * 25 + n * 80 + touching * (48 + 56),
+        "pairs": (pairs * 25 if fused else pairs * 17 + touching * 24) + n * 80
+        + touching * (48 + 56),
         # per touching pair side its touching entry 8; slot read 56 per touching pair (once
         # if the second side hits in cache); per particle: start, count 8, stale flag 1,
-        # frozen 1, radius and mass 16, x 24 (the wall test), force/torque written 48, and
-        # the closing half kick: v/w read + written 96, dtf 16. (A particle's touching
-        # entries are refilled from all its candidates only when one of its contacts opened
-        # or closed, about 1 % of the particles per step: not counted.)
-        "gather": touching * (2 * 8 + 56) + n * (8 + 1 + 1 + 16 + 24 + 48 + 96 + 16),
+        # frozen 1, radius and mass 16, x 24 (the wall test), force/torque written 48. (A
+        # particle's touching entries are refilled from all its candidates only when one of
+        # its contacts opened or closed, about 1 % of the particles per step, and after each
+        # rebuild of the inner list: not counted.)
+        "gather": touching * (2 * 8 + 56) + n * (8 + 1 + 1 + 16 + 24 + 48),
     }
     # one line per scattered access instead: partner j's x/v/w (3 lines per candidate's j
     # for x, per touching pair for v and w), each side's slot read
@@ -76,8 +81,8 @@ def main(engine_path, stream_path):
     cache = max((v for (k, t, m), v in stream.items() if t == 1 and m < 64), default=float("nan"))
 
     print(f"particles {n:.0f}, candidate pairs {pairs:.0f} ({pairs / n:.2f}/particle), touching "
-          f"{touching:.0f} ({touching / n:.2f}/particle), {builds:.0f} neighbour builds in "
-          f"{steps:.0f} steps")
+          f"{touching:.0f} ({touching / n:.2f}/particle), {builds:.0f} builds of the Verlet list "
+          f"and {inner_builds:.0f} of the inner list in {steps:.0f} steps")
     print(f"CPU share of the run {share:.0%}: phase times scaled by it; pair kernel "
           f"{'fused' if fused else 'batched'}")
     print(f"stream, 1 thread: {dram:.1f} GB/s (arrays >= 64 MiB), {cache:.1f} GB/s (small set)")
@@ -90,7 +95,7 @@ def main(engine_path, stream_path):
         gbs = model[k] * steps / seconds[k] / 1e9 if seconds[k] > 0 else float("nan")
         print(f"| {k} | {seconds[k] / total_s:.0%} | {bps:.0f} | {lines[k] / n:.0f} | {gbs:.1f} | "
               f"{gbs / dram:.0%} |")
-    print(f"| neighbour builds | {seconds['neighbor'] / total_s:.0%} | (amortised) | | | |")
+    print(f"| neighbour lists | {seconds['neighbor'] / total_s:.0%} | (amortised) | | | |")
     all_b = sum(model.values())
     all_l = sum(lines.values())
     gbs = all_b * steps / total_s / 1e9
