@@ -310,12 +310,13 @@ Simulation::Impl::ListUpdate Simulation::Impl::list_update(bool moved) {
 }
 
 void Simulation::Impl::adapt_inner_skin() {
-  // A rebuild of the inner list costs two to three steps; a thinner list makes every step
-  // cheaper. Aim at 25-100 steps between rebuilds. The steps between them are the same on
-  // every rank, so every rank picks the same skin.
+  // A rebuild of the inner list costs two to four steps; a thinner list makes every step
+  // cheaper. Aim at 50-200 steps between rebuilds (25-100 made alpha = 8 2.7 % slower in
+  // the benchmark's chute). The steps between them are the same on every rank, so every
+  // rank picks the same skin.
   const std::uint64_t interval = step - last_list_step;
-  if (interval < 25) inner_skin = std::min(outer_skin, 1.4 * inner_skin);
-  if (interval > 100) inner_skin = std::max(outer_skin / 64, inner_skin / 1.4);
+  if (interval < 50) inner_skin = std::min(outer_skin, 1.4 * inner_skin);
+  if (interval > 200) inner_skin = std::max(outer_skin / 64, inner_skin / 1.4);
 }
 
 }  // namespace chute::core

@@ -49,6 +49,7 @@ TEST_CASE("the inner list holds every touching pair through inner and outer rebu
           "[core]") {
   core::Simulation sim(test::agitated_pile(), tilted(0.15));
   sim.evaluate_forces();
+  const double first_skin = sim.stats().inner_skin;
   std::size_t checked = 0;
   for (int step = 1; step <= 400; ++step) {
     sim.advance(1);
@@ -58,15 +59,15 @@ TEST_CASE("the inner list holds every touching pair through inner and outer rebu
     ++checked;
   }
   CHECK(checked == 100);
-  // both lists were rebuilt, the inner one more often, and it is thinner
+  // both lists were rebuilt, the inner one more often, and its skin grew with the motion
   CHECK(sim.stats().neighbor_builds > 1);
   CHECK(sim.stats().inner_builds > sim.stats().neighbor_builds + 3);
-  CHECK(sim.stats().inner_skin < 0.15);
+  CHECK(sim.stats().inner_skin > first_skin);
 }
 
 TEST_CASE("the inner skin shrinks where the particles barely move", "[core]") {
   // A cubic lattice of touching-close spheres gliding as one, slowly: its inner list is
-  // rebuilt every few hundred steps at first, then, thinner, about every hundred.
+  // rebuilt about every thousand steps at first, then, thinner, more often.
   core::State s;
   s.box = core::Box{10.02, 10.02};
   const double r = 0.5, spacing = 1.002;
@@ -77,7 +78,7 @@ TEST_CASE("the inner skin shrinks where the particles barely move", "[core]") {
         const core::Vec3 x(0.5 + ix * spacing, 0.5 + iy * spacing, 2.0 + iz * spacing);
         const std::size_t k = s.particles.add(id++, core::Species::fine, false, r,
                                               core::sphere_mass(r), x);
-        s.particles.velocity[k] = core::Vec3(0.25, 0.0, 0.0);
+        s.particles.velocity[k] = core::Vec3(0.1, 0.0, 0.0);
       }
   core::SimulationParams p;
   p.gravity = core::Vec3::Zero();
@@ -85,7 +86,7 @@ TEST_CASE("the inner skin shrinks where the particles barely move", "[core]") {
   core::Simulation sim(s, p);
   sim.evaluate_forces();
   const double first_skin = sim.stats().inner_skin;
-  sim.advance(3000);
+  sim.advance(6000);
   INFO("inner builds " << sim.stats().inner_builds << ", skin " << sim.stats().inner_skin);
   CHECK(sim.stats().neighbor_builds == 1);
   CHECK(sim.stats().inner_builds > 5);
