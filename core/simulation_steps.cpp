@@ -42,7 +42,7 @@ void Simulation::Impl::integration_constants() {
 
 bool Simulation::Impl::kick_drift_wrap() {
   // The rebuild check is made in the same pass, while the new position is in registers:
-  // has any particle moved more than skin/2 from where the list was built?
+  // has any particle moved more than inner_skin/2 from where the list was last built?
   int moved = 0;
 #pragma omp parallel reduction(| : moved) if (kick_split.size() > kParallelMin)
   {
