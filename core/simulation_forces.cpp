@@ -147,6 +147,9 @@ void Simulation::Impl::gather_forces(bool setup) {
     const std::uint32_t* count = touching_entries.data();
     const std::uint8_t* stale = stale_entries.data();
     const ContactResult* slot = slots.data();
+    Vec3* wall_spring = wall_history.data();
+    std::uint8_t* wall_on = wall_touching.data();
+    const double gx = g.x(), gy = g.y(), gz = g.z();
     // An entry's force on its particle: the slot's on i, minus it on j. Multiplying by -1
     // and adding is subtracting, bit for bit, and costs no branch on the side, which is
     // random.
@@ -176,9 +179,9 @@ void Simulation::Impl::gather_forces(bool setup) {
       for (const GatherEntry* end = e + count[k]; e != end; ++e) add(slot[e->slot], kSide[e->is_j]);
       if (has_wall) {
         const double dz = a.x[k].z() - wall_z;
-        double* h = wall_history[k].data();
+        double* h = wall_spring[k].data();
         if (dz < rk) {
-          wall_touching[k] = 1;
+          wall_on[k] = 1;
           const double d[3] = {0.0, 0.0, dz};
           const Vec3& vk = a.v[k];
           const Vec3& wk = a.w[k];
@@ -188,14 +191,14 @@ void Simulation::Impl::gather_forces(bool setup) {
           ContactResult c;
           evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
           add(c, 1.0);
-        } else if (wall_touching[k]) {
+        } else if (wall_on[k]) {
           // it opened: its spring is forgotten (an open one is already zero)
-          wall_touching[k] = 0;
+          wall_on[k] = 0;
           h[0] = h[1] = h[2] = 0.0;
         }
       }
       const double m = a.mass[k];
-      a.f[k] = Vec3(fxy[0] + m * g.x(), fxy[1] + m * g.y(), fz + m * g.z());
+      a.f[k] = Vec3(fxy[0] + m * gx, fxy[1] + m * gy, fz + m * gz);
       a.t[k] = Vec3(txy[0], txy[1], tz);
     }
   }
