@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
-#include <numeric>
 
 #include "core/candidate_scan.hpp"
 #include "core/contact_batch.hpp"
