@@ -10,7 +10,6 @@
 #if defined(CHUTE_BATCH_AVX2)
 #include <immintrin.h>
 
-#include <array>
 #include <cstring>
 
 namespace chute::core::avx2 {

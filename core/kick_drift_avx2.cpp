@@ -11,7 +11,6 @@
 #if defined(CHUTE_BATCH_AVX2)
 #include <immintrin.h>
 
-#include <cmath>
 #include <cstring>
 #include <limits>
 

@@ -13,16 +13,10 @@
 #include <cstdint>
 
 #include "core/contact_batch.hpp"
+#include "core/neighbor_list.hpp"
 #include "core/state.hpp"
 
 namespace chute::core {
-
-// A candidate pair of the neighbour list, in its canonical orientation.
-struct PairRecord {
-  std::uint32_t i, j;
-  double radsum;  // r_i + r_j
-  double eta_n;   // beta sqrt(k_n m_eff), fixed for the pair's lifetime in the list
-};
 
 struct LaneIO {
   const PairRecord* pair;

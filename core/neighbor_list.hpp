@@ -21,6 +21,14 @@ struct CandidatePair {
   std::uint32_t j;
 };
 
+// A candidate pair as the engine keeps it, in its canonical orientation (lower id first),
+// with what the contact law needs of the pair that does not change while it is listed.
+struct PairRecord {
+  std::uint32_t i, j;
+  double radsum;  // r_i + r_j
+  double eta_n;   // beta sqrt(k_n m_eff)
+};
+
 // Minimum-image separation along one periodic axis; `low` is -half_length (a hot loop
 // negates it once, not per call).
 inline double minimum_image(double dx, double length, double half_length, double low) {

@@ -66,8 +66,7 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
-    const LaneIO io{pairs.data(),         p.velocity.data(), p.angular_velocity.data(),
-                    p.radius.data(),      history.data(),    slots.data()};
+    const LaneIO io = lane_io();
     const ContactCoefficients c = coef;
     const Vec3* x = p.position.data();
     const PairRecord* pair = io.pair;
@@ -103,8 +102,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
   {
     // each thread's own copies: kept in registers, never reloaded after a flag's store
     const PeriodicSeparation separation(box);
-    const LaneIO io{pairs.data(),         p.velocity.data(), p.angular_velocity.data(),
-                    p.radius.data(),      history.data(),    slots.data()};
+    const LaneIO io = lane_io();
     const ContactCoefficients c = coef;
     double* spring = io.spring;
     PairScratch& scratch = *pair_scratch[omp_get_thread_num()];

@@ -158,7 +158,8 @@ struct Simulation::Impl {
 
   // Relative costs measured on the chute benchmark: a touching pair costs about five
   // times an open one; a frozen particle is skipped by the integrator and the gather.
-  void split_work();
+  // closed[k]: pair k touches at the current positions.
+  void split_work(const std::vector<std::uint8_t>& closed);
 
   // Whether a particle of this rank has moved more than inner_skin/2 since the last build
   // (the check kick_drift_wrap makes on the fly, for a force evaluation outside a step).
@@ -170,6 +171,12 @@ struct Simulation::Impl {
   ListUpdate list_update(bool moved);
   // The inner skin for the next inner list, from the steps the last one lasted.
   void adapt_inner_skin();
+
+  // The arrays both pair paths read and write, for each thread to copy.
+  LaneIO lane_io() {
+    return {pairs.data(), p.velocity.data(), p.angular_velocity.data(),
+            p.radius.data(), history.data(), slots.data()};
+  }
 
   // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
   void evaluate_pairs(bool setup);

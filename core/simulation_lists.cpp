@@ -74,10 +74,9 @@ void Simulation::Impl::rebuild() {
 
   neighbors.build(p, box, params.skin, n_own);
   const auto& cand = neighbors.pairs();
-  pairs.resize(cand.size());
+  outer_pairs.resize(cand.size());
   history.assign(3 * cand.size(), 0.0);
   touching.assign(cand.size(), 0);
-  slots.resize(cand.size());
   for (std::size_t k = 0; k < cand.size(); ++k) {
     // Every pair in one canonical orientation, lower id first: a pair split over two
     // ranks is then evaluated on both from the same inputs in the same order. (The
@@ -86,7 +85,7 @@ void Simulation::Impl::rebuild() {
     const bool lower_first = p.id[cand[k].i] < p.id[cand[k].j];
     const std::uint32_t i = lower_first ? cand[k].i : cand[k].j;
     const std::uint32_t j = lower_first ? cand[k].j : cand[k].i;
-    pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
+    outer_pairs[k] = {i, j, p.radius[i] + p.radius[j], eta_for(i, j)};
     if (pending_pairs.empty()) continue;
     const bool flip = p.id[i] > p.id[j];
     PairHistory key;
@@ -116,10 +115,10 @@ void Simulation::Impl::rebuild() {
   pending_wall.clear();
 
   // The outer list: every pair within the skin, with its per-particle lists in partner-id
-  // order. The list the steps use is chosen from it (build_inner), starting from all of it.
-  outer_pairs = pairs;
+  // order. The list the steps use is chosen from it (build_inner), starting from all of it:
+  // the springs and flags above are the outer pairs'.
   build_gather_lists();
-  inner_to_outer.resize(pairs.size());
+  inner_to_outer.resize(outer_pairs.size());
   std::iota(inner_to_outer.begin(), inner_to_outer.end(), 0u);
   position_at_outer_build = p.position;
   outer_skin = params.skin;
@@ -141,6 +140,8 @@ void Simulation::Impl::build_inner() {
 
   // The outer pairs closer than r_i + r_j + inner_skin (a NaN distance counts, as in the
   // pair phase), in the outer list's order: each thread's range, concatenated in order.
+  // Whether each is closed now weights the threads' work (split_work).
+  std::vector<std::uint8_t> closed_outer(n_outer);
   const int threads = parallel ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
@@ -153,10 +154,12 @@ void Simulation::Impl::build_inner() {
       const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
       const double reach = pr.radsum + inner_skin;
       if (!(rsq >= reach * reach)) out.push_back(static_cast<std::uint32_t>(o));
+      closed_outer[o] = rsq < pr.radsum * pr.radsum;
     }
   }
   std::vector<std::uint32_t> chosen;
   for (const auto& f : found) chosen.insert(chosen.end(), f.begin(), f.end());
+  std::vector<std::uint8_t> closed(chosen.size());
   const std::size_t n_pairs = chosen.size();
 
   // Springs and flags carried from the current list by outer index. A pair left out is
@@ -173,6 +176,7 @@ void Simulation::Impl::build_inner() {
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t m = 0; m < n_pairs; ++m) {
     const PairRecord& pr = pairs[m] = outer_pairs[chosen[m]];
+    closed[m] = closed_outer[chosen[m]];
     if (batched_available) {
       pair_offsets[2 * m] = static_cast<std::int32_t>(3 * pr.i);
       pair_offsets[2 * m + 1] = static_cast<std::int32_t>(3 * pr.j);
@@ -213,7 +217,7 @@ void Simulation::Impl::build_inner() {
   gather_touching.resize(gather.size());
   touching_entries.assign(n, 0);
   stale_entries.assign(n, 1);
-  split_work();
+  split_work(closed);
   position_at_build = p.position;
   last_list_step = step;
   ++stats.inner_builds;
@@ -247,17 +251,9 @@ void Simulation::Impl::build_gather_lists() {
   }
 }
 
-void Simulation::Impl::split_work() {
-  const PeriodicSeparation separation(box);
+void Simulation::Impl::split_work(const std::vector<std::uint8_t>& closed) {
   std::vector<double> cost(pairs.size());
-  std::vector<std::uint8_t> closed(pairs.size());
-#pragma omp parallel for schedule(static) if (pairs.size() > kParallelMin)
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    double d[3];
-    const double rsq = separation(p.position[pairs[k].i], p.position[pairs[k].j], d);
-    closed[k] = rsq < pairs[k].radsum * pairs[k].radsum;
-    cost[k] = closed[k] ? 5.0 : 1.0;
-  }
+  for (std::size_t k = 0; k < pairs.size(); ++k) cost[k] = closed[k] ? 5.0 : 1.0;
   pair_split.assign(cost);
   cost.assign(n_own, 0.0);
 #pragma omp parallel for schedule(static) if (n_own > kParallelMin)

@@ -4,7 +4,6 @@
 // flags, the changed list and the zeroed springs, for blocks of every length from 1 to
 // the batch's capacity (so the AVX2 build's groups of four and its tail both run).
 #include <catch2/catch.hpp>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "core/candidate_scan.hpp"
+#include "support/simd_builds.hpp"
 
 using chute::core::Box;
 using chute::core::CandidateScan;
@@ -20,6 +20,7 @@ using chute::core::ContactBatch;
 using chute::core::ContactFlags;
 using chute::core::PeriodicSeparation;
 using chute::core::Vec3;
+using chute::test::same_bits;
 
 namespace {
 
@@ -71,14 +72,6 @@ struct Candidates {
   }
 };
 
-std::vector<std::pair<const char*, ScanFunction>> builds() {
-  std::vector<std::pair<const char*, ScanFunction>> b{{"generic", chute::core::generic::scan_candidates}};
-  if (chute::core::batch_has_avx2()) b.emplace_back("avx2", chute::core::avx2::scan_candidates);
-  return b;
-}
-
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-
 }  // namespace
 
 TEST_CASE("candidate scan: both builds list the touching candidates with PeriodicSeparation's bits",
@@ -87,7 +80,8 @@ TEST_CASE("candidate scan: both builds list the touching candidates with Periodi
   const Candidates start(7);
   const PeriodicSeparation separation(start.box);
   std::size_t listed_total = 0, opened = 0, closed = 0, wrapped = 0, nan_listed = 0;
-  for (const auto& [name, scan_function] : builds()) {
+  for (const auto& [name, scan_function] : chute::test::simd_builds<ScanFunction>(
+           chute::core::generic::scan_candidates, chute::core::avx2::scan_candidates)) {
     INFO("build " << name);
     Candidates c = start;
     std::vector<std::uint32_t> changed;

@@ -5,7 +5,6 @@
 // its tail both run), with frozen particles, crossings of every periodic face, a NaN, and
 // particles on both sides of half the skin; and the closing kick alone.
 #include <catch2/catch.hpp>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -14,6 +13,7 @@
 
 #include "core/contact_batch.hpp"
 #include "core/kick_drift.hpp"
+#include "support/simd_builds.hpp"
 
 using chute::core::Box;
 using chute::core::KickDrift;
@@ -21,6 +21,7 @@ using chute::core::ParticleArrays;
 using chute::core::Particles;
 using chute::core::SkinCheck;
 using chute::core::Vec3;
+using chute::test::same_bits;
 
 namespace {
 
@@ -81,10 +82,6 @@ struct Pile {
   }
 };
 
-bool same_bits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
-
 void require_same(const Particles& a, const Particles& b) {
   for (std::size_t k = 0; k < a.size(); ++k) {
     INFO("particle " << k);
@@ -98,20 +95,6 @@ void require_same(const Particles& a, const Particles& b) {
   }
 }
 
-std::vector<std::pair<const char*, KickDriftFunction>> kick_drift_builds() {
-  std::vector<std::pair<const char*, KickDriftFunction>> b{
-      {"generic", chute::core::generic::kick_drift}};
-  if (chute::core::batch_has_avx2()) b.emplace_back("avx2", chute::core::avx2::kick_drift);
-  return b;
-}
-
-std::vector<std::pair<const char*, ClosingKickFunction>> closing_kick_builds() {
-  std::vector<std::pair<const char*, ClosingKickFunction>> b{
-      {"generic", chute::core::generic::closing_kick}};
-  if (chute::core::batch_has_avx2()) b.emplace_back("avx2", chute::core::avx2::closing_kick);
-  return b;
-}
-
 }  // namespace
 
 TEST_CASE("kick and drift: both builds give KickDrift::one's bits, wraps and rebuild flag",
@@ -120,7 +103,8 @@ TEST_CASE("kick and drift: both builds give KickDrift::one's bits, wraps and reb
   std::size_t moved_ranges = 0, still_ranges = 0, wrapped = 0;
   for (const bool closing : {false, true})
     for (const bool check : {false, true})
-      for (const auto& [name, kick_drift] : kick_drift_builds()) {
+      for (const auto& [name, kick_drift] : chute::test::simd_builds<KickDriftFunction>(
+               chute::core::generic::kick_drift, chute::core::avx2::kick_drift)) {
         INFO("build " << name << ", closing kick " << closing << ", check " << check);
         Pile expected(3), got(3);
         const KickDrift e = expected.pass(closing, check), g = got.pass(closing, check);
@@ -148,7 +132,8 @@ TEST_CASE("kick and drift: both builds give KickDrift::one's bits, wraps and reb
 
 TEST_CASE("kick and drift: the closing kick alone is ParticleArrays' kick, frozen ones kept",
           "[core]") {
-  for (const auto& [name, closing_kick] : closing_kick_builds()) {
+  for (const auto& [name, closing_kick] : chute::test::simd_builds<ClosingKickFunction>(
+           chute::core::generic::closing_kick, chute::core::avx2::closing_kick)) {
     INFO("build " << name);
     Pile expected(5), got(5);
     const ParticleArrays e(expected.p, expected.dtf_m, expected.dtf_i);

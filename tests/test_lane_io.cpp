@@ -5,7 +5,6 @@
 // tail both run), listed in a random order.
 #include <catch2/catch.hpp>
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 #include <memory>
 #include <numeric>
@@ -13,12 +12,14 @@
 #include <vector>
 
 #include "core/lane_io.hpp"
+#include "support/simd_builds.hpp"
 
 using chute::core::ContactBatch;
 using chute::core::ContactResult;
 using chute::core::LaneIO;
 using chute::core::PairRecord;
 using chute::core::Vec3;
+using chute::test::same_bits;
 
 namespace {
 
@@ -54,10 +55,6 @@ struct Pile {
   LaneIO io() { return {pairs.data(), v.data(), w.data(), r.data(), spring.data(), slots.data()}; }
 };
 
-bool same_bits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
-
 // Every lane array a fill or the contact law writes, so a drain has something to copy.
 void scribble(ContactBatch& b, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -70,10 +67,10 @@ void scribble(ContactBatch& b, std::uint64_t seed) {
 
 TEST_CASE("lane copies: both builds fill and drain with the scalar copies' bits", "[core]") {
   if (!chute::core::batch_has_avx2()) WARN("this CPU (or build) has no AVX2: the baseline build only");
-  std::vector<std::pair<FillFunction, DrainFunction>> builds{
-      {chute::core::generic::fill_lanes, chute::core::generic::drain_lanes}};
-  if (chute::core::batch_has_avx2())
-    builds.emplace_back(chute::core::avx2::fill_lanes, chute::core::avx2::drain_lanes);
+  const auto fills = chute::test::simd_builds<FillFunction>(chute::core::generic::fill_lanes,
+                                                             chute::core::avx2::fill_lanes);
+  const auto drains = chute::test::simd_builds<DrainFunction>(chute::core::generic::drain_lanes,
+                                                               chute::core::avx2::drain_lanes);
   std::mt19937_64 rng(11);
   for (std::size_t n = 1; n <= ContactBatch::kCapacity; ++n) {
     INFO(n << " listed");
@@ -81,7 +78,10 @@ TEST_CASE("lane copies: both builds fill and drain with the scalar copies' bits"
     std::iota(listed.begin(), listed.end(), 0u);
     std::shuffle(listed.begin(), listed.end(), rng);
     listed.resize(n);
-    for (const auto& [fill, drain] : builds) {
+    for (std::size_t build = 0; build < fills.size(); ++build) {
+      INFO("build " << fills[build].first);
+      const FillFunction fill = fills[build].second;
+      const DrainFunction drain = drains[build].second;
       Pile expected(5), got(5);
       auto want = std::make_unique<ContactBatch>(), have = std::make_unique<ContactBatch>();
       for (std::size_t m = 0; m < n; ++m) chute::core::fill_lane(expected.io(), listed.data(), m, *want);
