@@ -10,9 +10,10 @@
 # file are timed, REPS times, interleaved (one repetition runs every code and setting once, so
 # the ratios within a repetition share the machine's state of that moment):
 #   Chute 1 thread, Chute 2 threads (and BASELINE's 1 thread, when given);
-#   two Chute 1-thread runs at once, on CPUs 0 and 1: their summed rate over one alone is
-#   the most two threads could give on this machine (the two cores share caches, memory
-#   and, on a VM, whatever the host shares), against which the 2-thread rate is read;
+#   two Chute 1-thread runs at once, on CPUs 0 and 1: their summed rate over one alone says
+#   what two independent processes get from this machine's two cores (which share caches,
+#   memory and, on a VM, whatever the host shares), a reference for the 2-thread rate (two
+#   threads share one copy of the data, and can do somewhat better);
 #   LAMMPS 1 rank with each of `neighbor 0.15 bin` and `multi`, `newton on` and `off`;
 #   LAMMPS 2 ranks (when mpirun exists) with the setting that was best on 1 rank, and
 #   Chute 2 ranks x 1 thread (mpirun -np 2 bench_engine), whose digest must equal 1 thread's.
@@ -123,7 +124,7 @@ for a in $alphas; do
   fi
   for s in $settings; do lammps_input "$s" "$dir/in.chute" > "$dir/in.$s"; done
   r1s=() r2s=() rbs=() ratios=() ratios_cpu=() ratios_base=() scal=() best_names=() l2s=()
-  ceiling=() of_ceiling=()
+  two_runs=() of_two_runs=()
   rank_vs_thread=() rank_vs_lammps=()
   for rep in $(seq 1 "$reps"); do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
@@ -195,13 +196,13 @@ for a in $alphas; do
     echo "$line" >&2
     r1s+=("$r1") r2s+=("$r2") l2s+=("$l2") best_names+=("$best_name")
     ratios+=("$(q "$r1" "$best")") ratios_cpu+=("$(q "$r1c" "$best_cpu")") scal+=("$(q "$r2" "$r1")")
-    ceiling+=("$(q "$rp" "$r1")") of_ceiling+=("$(q "$r2" "$rp")")
+    two_runs+=("$(q "$rp" "$r1")") of_two_runs+=("$(q "$r2" "$rp")")
     rank_vs_thread+=("$(q "$rr" "$r2")") rank_vs_lammps+=("$(q "$rr" "$l2")")
     [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")")
   done
   med() { printf '%s\n' "$@" | grep -v '^n/a$' | median; }
   range() { printf '%s\n' "$@" | grep -v '^n/a$' | sort -g | awk 'NR==1{lo=$1} {hi=$1} END {printf "%s–%s", lo, hi}'; }
-  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${ceiling[@]}") (median $(med "${ceiling[@]}")) | $(range "${of_ceiling[@]}") (median $(med "${of_ceiling[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
+  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${two_runs[@]}") (median $(med "${two_runs[@]}")) | $(range "${of_two_runs[@]}") (median $(med "${of_two_runs[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
   [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) |"
   summary_rows+=("$srow")
 done
@@ -224,7 +225,7 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo "$reps interleaved repetitions; each ratio is within one repetition; LAMMPS 2 ranks use the"
   echo "repetition's best 1-rank setting. Chute 2 threads run with OMP_WAIT_POLICY=$wait_policy."
   echo "\"Two 1-thread runs at once\": two Chute processes on CPUs 0 and 1 together, their rates"
-  echo "summed: the most two threads could reach on this machine, whose cores share caches and memory."
+  echo "summed: what two independent processes get from this machine's cores, which share caches and memory."
   if [ ${#pin[@]} -gt 0 ]; then
     echo "Every 1-thread and 1-rank run is pinned to CPU $pin_cpu (\`taskset -c $pin_cpu\`)."
   else
