@@ -19,7 +19,9 @@ namespace chute::core {
 // output arrays. Lanes past the batch's size may hold anything: their results are junk.
 struct ContactBatch {
   static constexpr std::size_t kCapacity = 256;
-  static constexpr std::size_t kLanes = 4;  // doubles per vector; sizes round up to this
+  // Sizes round up to this: a multiple of every build's vector width (8 doubles for
+  // AVX-512, 4 for AVX2 and the baseline).
+  static constexpr std::size_t kLanes = 8;
   alignas(64) double d0[kCapacity], d1[kCapacity], d2[kCapacity], rsq[kCapacity];
   alignas(64) double radsum[kCapacity], eta_n[kCapacity];
   alignas(64) double vr0[kCapacity], vr1[kCapacity], vr2[kCapacity];
@@ -31,7 +33,8 @@ struct ContactBatch {
 };
 
 // Evaluates lanes [0, n) of the batch, n rounded up to a multiple of kLanes (at most
-// kCapacity). Picks the widest instruction set the CPU has at load time (same bits).
+// kCapacity). Picks the widest instruction set the CPU has at load time (same bits):
+// AVX-512, AVX2 or the baseline.
 void evaluate_contact_batch(const ContactCoefficients& c, ContactBatch& b, std::size_t n,
                             bool setup);
 
@@ -42,8 +45,13 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
 namespace avx2 {  // call only where batch_has_avx2()
 void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool setup);
 }
+namespace avx512 {  // call only where batch_has_avx512()
+void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool setup);
+}
 // Whether this build has the AVX2 body and this CPU can run it.
 bool batch_has_avx2();
+// The same for the contact law's AVX-512 body (eight lanes per vector; AVX-512F only).
+bool batch_has_avx512();
 
 // Marks a function to compile for AVX2 (never FMA) in a file built for the baseline
 // target: unlike -mavx2 on the whole file, it leaves every inline function the file shares

@@ -1,7 +1,14 @@
 // The body of evaluate_contact_batch, included by one source file per instruction set
-// (contact_batch_avx2.cpp, contact_batch_generic.cpp), each of which defines
-// CHUTE_BATCH_NAMESPACE. Read it beside evaluate_contact (core/contact_kernel.hpp): each line
-// is that kernel's line on four lanes, with its branches turned into selects.
+// (contact_batch_avx512.cpp, contact_batch_avx2.cpp, contact_batch_generic.cpp), each of
+// which defines CHUTE_BATCH_NAMESPACE and CHUTE_BATCH_WIDTH (doubles per vector: 8 for
+// AVX-512, 4 otherwise). Read it beside evaluate_contact (core/contact_kernel.hpp): each
+// line is that kernel's line on a vector of lanes, with its branches turned into selects.
+//
+// The law is a chain of dependent square roots and divisions (about 170 cycles from the
+// distance to the force), so a vector's pairs take the chain's latency whatever the
+// width: eight lanes per vector evaluate twice the pairs in the same time. (Eight lanes
+// as two AVX2 vectors do not: GCC's code for a vector twice the register's width spills
+// and splits its comparisons into scalars.)
 #include <cstring>
 
 #include "core/contact_batch.hpp"
@@ -13,9 +20,10 @@
 namespace chute::core::CHUTE_BATCH_NAMESPACE {
 namespace {
 
-using V = double __attribute__((vector_size(32)));       // four doubles
-using M = decltype(V{} < V{});                            // four lane masks: all ones or zero
-static_assert(sizeof(V) == ContactBatch::kLanes * sizeof(double));
+constexpr std::size_t kWidth = CHUTE_BATCH_WIDTH;
+using V = double __attribute__((vector_size(kWidth * sizeof(double))));
+using M = decltype(V{} < V{});  // a mask per lane: all ones or zero
+static_assert(ContactBatch::kLanes % kWidth == 0);
 
 inline V load(const double* p) {
   V v;
@@ -26,9 +34,15 @@ inline void store(double* p, V v) { std::memcpy(p, &v, sizeof v); }
 
 // Correctly rounded in every lane, as std::sqrt is.
 inline V sqrt_lanes(V x) {
-#if defined(__AVX__)
+#if defined(__AVX512F__) && CHUTE_BATCH_WIDTH == 8
+  __m512d r;
+  std::memcpy(&r, &x, sizeof r);
+  r = _mm512_maskz_sqrt_pd(0xff, r);  // every lane (GCC 12's _mm512_sqrt_pd warns in its header)
+  std::memcpy(&x, &r, sizeof r);
+  return x;
+#elif defined(__AVX__) && CHUTE_BATCH_WIDTH == 4
   return reinterpret_cast<V>(_mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
-#elif defined(__SSE2__)
+#elif defined(__SSE2__) && CHUTE_BATCH_WIDTH == 4
   __m128d lo, hi;
   std::memcpy(&lo, &x, sizeof lo);
   std::memcpy(&hi, reinterpret_cast<const char*>(&x) + sizeof lo, sizeof hi);
@@ -40,7 +54,7 @@ inline V sqrt_lanes(V x) {
   return r;
 #else
   V r;
-  for (std::size_t l = 0; l < ContactBatch::kLanes; ++l) r[l] = __builtin_sqrt(x[l]);
+  for (std::size_t l = 0; l < kWidth; ++l) r[l] = __builtin_sqrt(x[l]);
   return r;
 #endif
 }
@@ -56,7 +70,7 @@ inline V abs_lanes(V x) {
 void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool setup) {
   const V zero{};
   const double minus_inv_kt = -1.0 / c.k_t;  // the scalar kernel's -1.0 / c.k_t
-  for (std::size_t l = 0; l < n; l += ContactBatch::kLanes) {
+  for (std::size_t l = 0; l < n; l += kWidth) {
     const V d0 = load(b.d0 + l), d1 = load(b.d1 + l), d2 = load(b.d2 + l);
     const V radsum = load(b.radsum + l), eta_n = load(b.eta_n + l);
     const V vr0 = load(b.vr0 + l), vr1 = load(b.vr1 + l), vr2 = load(b.vr2 + l);
@@ -108,9 +122,11 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
     const M cap = fs > fs_crit;
     const V ratio = fs_crit / fs;
     if (c.k_t > 0.0) {
-      const V shrmag = sqrt_lanes(h0 * h0 + h1 * h1 + h2 * h2);
-      const M shorten = cap & (shrmag != zero);
-      const M cut = cap & ~(shrmag != zero);
+      // the kernel's sqrt(|h|^2) != 0 is |h|^2 != 0 (a sum of squares is +0, positive or
+      // NaN): one square root fewer on the chain
+      const V shrsq = h0 * h0 + h1 * h1 + h2 * h2;
+      const M shorten = cap & (shrsq != zero);
+      const M cut = cap & ~(shrsq != zero);
       const V n0 = minus_inv_kt * (fs_crit * fs1 / fs + damp_t * vtr1);
       const V n1 = minus_inv_kt * (fs_crit * fs2 / fs + damp_t * vtr2);
       const V n2 = minus_inv_kt * (fs_crit * fs3 / fs + damp_t * vtr3);

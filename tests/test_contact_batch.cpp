@@ -1,6 +1,6 @@
 // The contact law in SIMD lanes (core/contact_batch.hpp) against the scalar kernel
-// (core/contact_kernel.hpp), bit for bit, lane by lane: both builds (the baseline target's
-// and, where this CPU has it, AVX2), with and without a tangential spring and dashpot, in
+// (core/contact_kernel.hpp), bit for bit, lane by lane: every build (the baseline target's
+// and, where this CPU has them, AVX2 and AVX-512), with and without a tangential spring and dashpot, in
 // the setup evaluation and in a step, over inputs that take every branch of the law.
 #include <catch2/catch.hpp>
 #include <bit>
@@ -115,18 +115,20 @@ void compare(BatchFunction f, const ContactCoefficients& c, bool setup, unsigned
 std::vector<std::pair<const char*, BatchFunction>> builds() {
   std::vector<std::pair<const char*, BatchFunction>> b{{"baseline", chute::core::generic::evaluate}};
   if (chute::core::batch_has_avx2()) b.emplace_back("avx2", chute::core::avx2::evaluate);
+  if (chute::core::batch_has_avx512()) b.emplace_back("avx512", chute::core::avx512::evaluate);
   return b;
 }
 
 }  // namespace
 
-TEST_CASE("contact batch: every lane has the scalar kernel's bits, in both builds",
+TEST_CASE("contact batch: every lane has the scalar kernel's bits, in every build",
           "[core][contact][batch]") {
   // k_n, k_t, mu, beta (unused by the kernel), eta_t / eta_n, dt
   const ContactCoefficients with_spring{2.0e5, 2.0e5 * 2.0 / 7.0, 0.5, 0.0, 0.0, 5e-5};
   const ContactCoefficients with_dashpot{2.0e5, 2.0e5 * 2.0 / 7.0, 0.5, 0.0, 0.5, 5e-5};
   const ContactCoefficients no_spring{2.0e5, 0.0, 0.5, 0.0, 0.5, 5e-5};
   if (!chute::core::batch_has_avx2()) WARN("this CPU (or build) has no AVX2: the baseline build only");
+  if (!chute::core::batch_has_avx512()) WARN("this CPU (or build) has no AVX-512: not tested");
   for (const auto& [name, f] : builds()) {
     INFO("build " << name);
     Branches seen;
