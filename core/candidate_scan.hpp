@@ -6,11 +6,11 @@
 // touching candidate is listed: its index goes to listed[n] and its separation to the
 // batch's d0, d1, d2, rsq at n. A candidate whose flag changes goes through ContactFlags.
 //
-// Built for the baseline target and, on x86-64, for AVX2 with the same bits: the AVX2
-// build tests four candidates per instruction, loading each one's positions and
-// transposing them into one vector per component (each lane's subtraction, comparison,
-// select, product and sum is the scalar one). The CPU picks at run time, as for the
-// contact law (core/contact_batch.hpp).
+// Built for the baseline target and, on x86-64, for AVX2 and AVX-512F with the same bits:
+// the AVX2 build tests four candidates per instruction, the AVX-512 one eight, loading each
+// one's positions and transposing them into one vector per component (each lane's
+// subtraction, comparison, select, product and sum is the scalar one). The CPU picks at
+// run time, as for the contact law (core/contact_batch.hpp).
 #pragma once
 
 #include <cstddef>
@@ -62,6 +62,10 @@ std::size_t scan_candidates(const CandidateScan& s, std::size_t first, std::size
                             ContactBatch& b, std::uint32_t* listed);
 }
 namespace avx2 {  // call only where batch_has_avx2()
+std::size_t scan_candidates(const CandidateScan& s, std::size_t first, std::size_t last,
+                            ContactBatch& b, std::uint32_t* listed);
+}
+namespace avx512 {  // call only where batch_has_avx512()
 std::size_t scan_candidates(const CandidateScan& s, std::size_t first, std::size_t last,
                             ContactBatch& b, std::uint32_t* listed);
 }

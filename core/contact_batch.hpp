@@ -58,5 +58,7 @@ bool batch_has_avx512();
 // with baseline code (the standard library's, the engine's headers') in baseline
 // instructions, whichever copy the linker keeps.
 #define CHUTE_AVX2 __attribute__((target("avx2")))
+// The same for AVX-512F (where the CPU has it: batch_has_avx512()).
+#define CHUTE_AVX512 __attribute__((target("avx512f")))
 
 }  // namespace chute::core

@@ -1,8 +1,8 @@
-// The batched path's distance test (core/candidate_scan.hpp): both builds (the baseline
-// target's and, where this CPU has it, AVX2) against PeriodicSeparation and the fused
-// path's touching rule, bit for bit: the listed candidates and their separations, the
-// flags, the changed list and the zeroed springs, for blocks of every length from 1 to
-// the batch's capacity (so the AVX2 build's groups of four and its tail both run).
+// The batched path's distance test (core/candidate_scan.hpp): every build (the baseline
+// target's and, where this CPU has them, AVX2 and AVX-512) against PeriodicSeparation and
+// the fused path's touching rule, bit for bit: the listed candidates and their separations,
+// the flags, the changed list and the zeroed springs, for blocks of every length from 1 to
+// the batch's capacity (so the wide builds' groups of four or eight and their tails run).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -74,14 +74,15 @@ struct Candidates {
 
 }  // namespace
 
-TEST_CASE("candidate scan: both builds list the touching candidates with PeriodicSeparation's bits",
+TEST_CASE("candidate scan: every build lists the touching candidates with PeriodicSeparation's bits",
           "[core]") {
   if (!chute::core::batch_has_avx2()) WARN("this CPU (or build) has no AVX2: the baseline build only");
   const Candidates start(7);
   const PeriodicSeparation separation(start.box);
   std::size_t listed_total = 0, opened = 0, closed = 0, wrapped = 0, nan_listed = 0;
   for (const auto& [name, scan_function] : chute::test::simd_builds<ScanFunction>(
-           chute::core::generic::scan_candidates, chute::core::avx2::scan_candidates)) {
+           chute::core::generic::scan_candidates, chute::core::avx2::scan_candidates,
+           chute::core::avx512::scan_candidates)) {
     INFO("build " << name);
     Candidates c = start;
     std::vector<std::uint32_t> changed;

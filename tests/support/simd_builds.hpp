@@ -1,5 +1,5 @@
-// For the tests that hold an engine unit's two builds (the baseline target's and AVX2's,
-// picked at run time: core/contact_batch.hpp) to the same bits.
+// For the tests that hold an engine unit's builds (the baseline target's, AVX2's and, for
+// some units, AVX-512's, picked at run time: core/contact_batch.hpp) to the same bits.
 #pragma once
 
 #include <bit>
@@ -11,12 +11,14 @@
 
 namespace chute::test {
 
-// The unit's builds, named: the baseline one, and the AVX2 one where this CPU (and build)
-// has it.
+// The unit's builds, named: the baseline one, and the AVX2 and AVX-512 ones where this CPU
+// (and build) has them (a unit without an AVX-512 build passes nullptr).
 template <class Function>
-std::vector<std::pair<const char*, Function>> simd_builds(Function generic, Function avx2) {
+std::vector<std::pair<const char*, Function>> simd_builds(Function generic, Function avx2,
+                                                          Function avx512 = nullptr) {
   std::vector<std::pair<const char*, Function>> builds{{"generic", generic}};
   if (core::batch_has_avx2()) builds.emplace_back("avx2", avx2);
+  if (avx512 != nullptr && core::batch_has_avx512()) builds.emplace_back("avx512", avx512);
   return builds;
 }
 
