@@ -12,17 +12,6 @@
 
 namespace chute::core {
 
-namespace {
-// Two doubles in one register. Each lane's add, multiply and subtract is the scalar one,
-// so a sum taken two components at a time has the scalar sums' bits.
-using Pair2 = double __attribute__((vector_size(16)));
-Pair2 load_pair(const double* p) {
-  Pair2 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-}  // namespace
-
 void Simulation::Impl::evaluate_pairs(bool setup) {
   bool batched = params.pair_kernel == PairKernel::batched;
   const bool tuning = params.pair_kernel == PairKernel::automatic &&
@@ -49,15 +38,6 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
 void Simulation::Impl::mark_stale_entries() {
   for (const auto& s : pair_scratch)
     for (const std::uint32_t k : s->changed) stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1;
-}
-
-void Simulation::Impl::refill_touching_entries(std::size_t k) {
-  std::uint32_t n = 0;
-  GatherEntry* out = gather_touching.data() + gather_start[k];
-  for (std::uint32_t q = gather_start[k]; q < gather_start[k + 1]; ++q)
-    if (touching[gather[q].slot]) out[n++] = gather[q];
-  touching_entries[k] = n;
-  stale_entries[k] = 0;
 }
 
 std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
@@ -132,72 +112,27 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
 }
 
 void Simulation::Impl::gather_forces(bool setup) {
-  const Vec3 g = params.gravity;
-  const bool has_wall = params.wall_z.has_value();
-  const double wall_z = has_wall ? *params.wall_z : 0.0;
+  const ContactGather g{ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
+                        gather_start.data(),
+                        gather.data(),
+                        gather_touching.data(),
+                        touching_entries.data(),
+                        stale_entries.data(),
+                        touching.data(),
+                        slots.data(),
+                        wall_history.data(),
+                        wall_touching.data(),
+                        coef,
+                        params.wall_z.has_value(),
+                        params.wall_z.value_or(0.0),
+                        params.gravity.x(),
+                        params.gravity.y(),
+                        params.gravity.z(),
+                        setup};
 #pragma omp parallel if (gather_split.size() > kParallelMin)
   {
-    // each thread's own copies: kept in registers, never reloaded after a store
-    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
-    const std::uint32_t* start = gather_start.data();
-    const GatherEntry* entry = gather_touching.data();
-    const std::uint32_t* count = touching_entries.data();
-    const std::uint8_t* stale = stale_entries.data();
-    const ContactResult* slot = slots.data();
-    Vec3* wall_spring = wall_history.data();
-    std::uint8_t* wall_on = wall_touching.data();
-    const double gx = g.x(), gy = g.y(), gz = g.z();
-    // An entry's force on its particle: the slot's on i, minus it on j. Multiplying by -1
-    // and adding is subtracting, bit for bit, and costs no branch on the side, which is
-    // random.
-    static constexpr double kSide[2] = {1.0, -1.0};
     const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
-    for (std::size_t k = first; k < last; ++k) {
-      if (a.frozen[k]) {
-        a.f[k].setZero();
-        a.t[k].setZero();
-        continue;
-      }
-      if (stale[k]) refill_touching_entries(k);
-      // x and y of each sum side by side in one register (Pair2), z alone.
-      Pair2 fxy = {0.0, 0.0}, txy = {0.0, 0.0};
-      double fz = 0.0, tz = 0.0;
-      const double rk = a.radius[k];
-      // The contact's force times `side`; its torque on k acts at the contact point,
-      // rk - overlap/2 from its centre.
-      auto add = [&](const ContactResult& c, double side) {
-        fxy += side * load_pair(c.f);
-        fz += side * c.f[2];
-        const double arm = rk - c.half_overlap;
-        txy -= arm * load_pair(c.tor);
-        tz -= arm * c.tor[2];
-      };
-      const GatherEntry* e = entry + start[k];
-      for (const GatherEntry* end = e + count[k]; e != end; ++e) add(slot[e->slot], kSide[e->is_j]);
-      if (has_wall) {
-        const double dz = a.x[k].z() - wall_z;
-        double* h = wall_spring[k].data();
-        if (dz < rk) {
-          wall_on[k] = 1;
-          const double d[3] = {0.0, 0.0, dz};
-          const Vec3& vk = a.v[k];
-          const Vec3& wk = a.w[k];
-          const double vr[3] = {vk.x(), vk.y(), vk.z()};
-          const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
-          const double eta = coef.damping_factor * std::sqrt(a.mass[k] * coef.k_n);
-          ContactResult c;
-          evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
-          add(c, 1.0);
-        } else if (wall_on[k]) {
-          // it opened: its spring is forgotten (an open one is already zero)
-          wall_on[k] = 0;
-          h[0] = h[1] = h[2] = 0.0;
-        }
-      }
-      const double m = a.mass[k];
-      a.f[k] = Vec3(fxy[0] + m * gx, fxy[1] + m * gy, fz + m * gz);
-      a.t[k] = Vec3(txy[0], txy[1], tz);
-    }
+    gather_contacts(g, first, last);
   }
 }
 

@@ -27,18 +27,12 @@
 #include "core/decomposition.hpp"
 #include "core/kick_drift.hpp"
 #include "core/lane_io.hpp"
+#include "core/contact_gather.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
 
 namespace chute::core {
-
-// Where a particle's gather finds one of its contacts: the pair slot and which side of the
-// pair it is on (the force on j is minus the slot's force).
-struct GatherEntry {
-  std::uint32_t slot;
-  std::uint32_t is_j;
-};
 
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
@@ -206,7 +200,6 @@ struct Simulation::Impl {
   // After a pair phase: marks the particles of every pair whose contact opened or closed.
   void mark_stale_entries();
   // Refills particle k's touching entries from its candidates' flags.
-  void refill_touching_entries(std::size_t k);
 
   // Sums each particle's contacts in partner-id order, then the wall, then gravity.
   void gather_forces(bool setup);
