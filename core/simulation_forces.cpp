@@ -23,7 +23,9 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
   while (pair_scratch.size() < team) pair_scratch.push_back(std::make_unique<PairScratch>());
   for (auto& s : pair_scratch) s->changed.clear();
   const auto t0 = std::chrono::steady_clock::now();
+  pair_split.prepare(pairs.size() > kParallelMin ? static_cast<int>(team) : 1);
   stats.touching_pairs = batched ? evaluate_pairs_batched(setup) : evaluate_pairs_fused(setup);
+  pair_split.learn();
   stats.batched_pairs = batched;
   if (tuning) {
     // each path's fastest evaluation: the one least disturbed by anything else running
@@ -53,6 +55,7 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
     double* spring = io.spring;
     ContactResult* slot = io.slot;
     const ContactFlags flags{touching.data(), spring, &pair_scratch[omp_get_thread_num()]->changed};
+    const ThreadTimer timer(pair_split);
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t k = first; k < last; ++k) {
       const PairRecord& pr = pair[k];
@@ -91,6 +94,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
     const CandidateScan scan{reinterpret_cast<const double*>(p.position.data()),
                              pair_offsets.data(), reach_sq.data(), separation,
                              ContactFlags{touching.data(), spring, &scratch.changed}};
+    const ThreadTimer timer(pair_split);
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
@@ -129,11 +133,15 @@ void Simulation::Impl::gather_forces(bool setup) {
                         params.gravity.y(),
                         params.gravity.z(),
                         setup};
-#pragma omp parallel if (gather_split.size() > kParallelMin)
+  const bool parallel = gather_split.size() > kParallelMin;
+  gather_split.prepare(parallel ? omp_get_max_threads() : 1);
+#pragma omp parallel if (parallel)
   {
+    const ThreadTimer timer(gather_split);
     const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
     gather_contacts(g, first, last);
   }
+  gather_split.learn();
 }
 
 void Simulation::Impl::compute_forces(bool setup, bool moved, PhaseClock& clock) {

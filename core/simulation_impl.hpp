@@ -23,11 +23,11 @@
 #include "core/comm.hpp"
 #include "core/candidate_scan.hpp"
 #include "core/contact_batch.hpp"
+#include "core/contact_gather.hpp"
 #include "core/contact_kernel.hpp"
 #include "core/decomposition.hpp"
 #include "core/kick_drift.hpp"
 #include "core/lane_io.hpp"
-#include "core/contact_gather.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
@@ -37,6 +37,23 @@ namespace chute::core {
 // Below this many items a loop runs on one thread: a parallel region costs more than it
 // saves, and far more when the cores are shared with other work.
 inline constexpr std::size_t kParallelMin = 2048;
+
+// Within a parallel region: the calling thread's time from here to the end of its scope,
+// recorded in the split whose range it worked on (core/work_split.hpp).
+class ThreadTimer {
+ public:
+  explicit ThreadTimer(WorkSplit& split) : split_(split), start_(std::chrono::steady_clock::now()) {}
+  ~ThreadTimer() {
+    split_.record(omp_get_thread_num(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  }
+  ThreadTimer(const ThreadTimer&) = delete;
+  ThreadTimer& operator=(const ThreadTimer&) = delete;
+
+ private:
+  WorkSplit& split_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 // Throws std::invalid_argument naming the first bad parameter.
 void check_params(const SimulationParams& sp);
@@ -111,9 +128,12 @@ struct Simulation::Impl {
   std::vector<Vec3> position_at_build;  // at the last build, inner or outer
   bool list_valid = false;
 
-  // Thread ranges of the per-pair, per-particle gather and integration loops, weighted by
-  // their cost at the last rebuild (core/work_split.hpp).
-  WorkSplit pair_split, gather_split, kick_split;
+  // Thread ranges of the per-pair loop and the per-particle gather, weighted by their cost
+  // at the last rebuild and shifted by the threads' measured times (core/work_split.hpp).
+  // The integrator takes the gather's ranges: each thread then integrates the particles
+  // whose forces it has just written (a split of its own cost 0.084 s against 0.052 s per
+  // 1000 two-thread steps of the integrator at alpha 1).
+  WorkSplit pair_split, gather_split;
 
   // flat wall contacts, per particle in memory order
   std::vector<Vec3> wall_history;

@@ -269,10 +269,6 @@ void Simulation::Impl::split_work(const std::vector<std::uint8_t>& closed) {
     cost[k] = c;
   }
   gather_split.assign(cost);
-  // The integrator takes the gather's ranges: each thread then integrates the particles
-  // whose forces it has just written (a split of its own cost 0.084 s against 0.052 s per
-  // 1000 two-thread steps of the integrator at alpha 1).
-  kick_split = gather_split;
 }
 
 bool Simulation::Impl::moved_past_half_skin() const {

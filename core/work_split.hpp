@@ -9,6 +9,13 @@
 // time at alpha 4). Which thread handles an item never
 // changes the item's result (each writes only its own outputs), so the split is free for
 // determinism.
+//
+// A cost model is only a model: at alpha = 1 the pair phase's first thread took 26 % longer
+// than its second, at alpha = 8 the gather's second 18 % longer. So the split also learns:
+// each thread records the time it spent on its range, and every kRounds loops the shares of
+// the cost move halfway to those that would have taken every thread the same time. The
+// learned shares outlive a new cost model (assign): what they correct, the machine and the
+// parts of the pile each thread holds, changes slowly.
 #pragma once
 
 #include <algorithm>
@@ -20,6 +27,8 @@ namespace chute::core {
 
 class WorkSplit {
  public:
+  static constexpr int kRounds = 8;  // loops timed before the shares move
+
   // costs[k] > 0: the relative cost of item k.
   void assign(const std::vector<double>& costs) {
     prefix_.assign(costs.size() + 1, 0.0);
@@ -29,21 +38,69 @@ class WorkSplit {
   std::size_t size() const { return prefix_.empty() ? 0 : prefix_.size() - 1; }
 
   // Items [first, last) of thread t in a team of nt: the boundaries split the total cost
-  // evenly; consecutive threads' ranges meet, so together they cover every item once.
+  // in the learned shares (evenly until a team of nt has been timed); consecutive threads'
+  // ranges meet, so together they cover every item once.
   std::pair<std::size_t, std::size_t> range(int t, int nt) const {
     return {boundary(t, nt), boundary(t + 1, nt)};
   }
 
+  // Thread t of a team of nt spent `seconds` on its range. Each thread writes only its own
+  // entry; call prepare(nt) before the team starts.
+  void prepare(int nt) {
+    if (static_cast<int>(seconds_.size()) == nt) return;
+    seconds_.assign(static_cast<std::size_t>(nt), 0.0);
+    fraction_.clear();
+    rounds_ = 0;
+  }
+  void record(int t, double seconds) {
+    if (t >= 0 && static_cast<std::size_t>(t) < seconds_.size()) seconds_[t] += seconds;
+  }
+  // After the team's loop: every kRounds loops, moves the shares.
+  void learn() {
+    if (++rounds_ < kRounds) return;
+    rounds_ = 0;
+    const std::size_t nt = seconds_.size();
+    std::vector<double> share(nt), rate(nt);
+    double rates = 0.0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      share[t] = fraction(t + 1, nt) - fraction(t, nt);
+      // a thread that did nothing, or timed nothing, keeps its share
+      rate[t] = seconds_[t] > 0.0 && share[t] > 0.0 ? share[t] / seconds_[t] : 0.0;
+      rates += rate[t];
+    }
+    for (std::size_t t = 0; t < nt; ++t) seconds_[t] = 0.0;
+    if (!(rates > 0.0)) return;
+    std::vector<double> f(nt + 1, 0.0);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const double even = rate[t] > 0.0 ? rate[t] / rates : share[t];
+      // halfway, and never below a tenth of an even share
+      const double s = std::max(0.5 * (share[t] + even), 0.1 / static_cast<double>(nt));
+      f[t + 1] = f[t] + s;
+    }
+    for (double& x : f) x /= f[nt];
+    fraction_ = std::move(f);
+  }
+
  private:
+  // Thread t's range starts at this fraction of the total cost.
+  double fraction(std::size_t t, std::size_t nt) const {
+    if (fraction_.size() == nt + 1) return fraction_[t];
+    return static_cast<double>(t) / static_cast<double>(nt);
+  }
+
   std::size_t boundary(int t, int nt) const {
     if (t <= 0) return 0;
     if (t >= nt) return size();
-    const double target = prefix_.back() * static_cast<double>(t) / static_cast<double>(nt);
+    const double target = prefix_.back() * fraction(static_cast<std::size_t>(t),
+                                                    static_cast<std::size_t>(nt));
     return static_cast<std::size_t>(std::lower_bound(prefix_.begin(), prefix_.end(), target) -
                                     prefix_.begin());
   }
 
   std::vector<double> prefix_;
+  std::vector<double> fraction_;  // nt + 1 learned boundaries, or empty
+  std::vector<double> seconds_;   // per thread, since the shares last moved
+  int rounds_ = 0;
 };
 
 }  // namespace chute::core

@@ -1,4 +1,5 @@
-// Thread ranges weighted by cost: every item in exactly one range, the costs balanced.
+// Thread ranges weighted by cost: every item in exactly one range, the costs balanced, and
+// the shares moved to the threads' measured speeds.
 #include <catch2/catch.hpp>
 
 #include <vector>
@@ -43,4 +44,41 @@ TEST_CASE("an empty split gives empty ranges", "[core][work_split]") {
   const auto [first, last] = split.range(1, 2);
   CHECK(first == 0);
   CHECK(last == 0);
+}
+
+TEST_CASE("the split learns the threads' measured speeds", "[core][work_split]") {
+  // Equal costs, but thread 0 works at half the speed of thread 1: the shares that take both
+  // the same time are 1/3 and 2/3.
+  WorkSplit split;
+  split.assign(std::vector<double>(3000, 1.0));
+  split.prepare(2);
+  CHECK(split.range(0, 2).second == 1500);
+  for (int loop = 0; loop < 40 * WorkSplit::kRounds; ++loop) {
+    const auto [a, b] = split.range(0, 2);
+    const auto [c, d] = split.range(1, 2);
+    REQUIRE(a == 0);
+    REQUIRE(b == c);  // the ranges meet: every item once
+    REQUIRE(d == 3000);
+    split.record(0, 2.0 * static_cast<double>(b - a));
+    split.record(1, 1.0 * static_cast<double>(d - c));
+    split.learn();
+    // nothing moves before kRounds loops have been timed
+    if (loop < WorkSplit::kRounds - 1) REQUIRE(split.range(0, 2).second == 1500);
+  }
+  CHECK(split.range(0, 2).second == Approx(1000).margin(2));
+  // a new cost model keeps the learned shares: twice the items, the same proportions
+  split.assign(std::vector<double>(6000, 1.0));
+  CHECK(split.range(0, 2).second == Approx(2000).margin(4));
+  // another team size starts again from even shares
+  split.prepare(3);
+  CHECK(split.range(0, 3).second == 2000);
+  CHECK(split.range(1, 3).second == 4000);
+}
+
+TEST_CASE("a thread that timed nothing keeps its share", "[core][work_split]") {
+  WorkSplit split;
+  split.assign(std::vector<double>(100, 1.0));
+  split.prepare(2);
+  for (int loop = 0; loop < WorkSplit::kRounds; ++loop) split.learn();
+  CHECK(split.range(0, 2).second == 50);
 }
