@@ -151,7 +151,10 @@ ActiveRun RunStore::create_run(std::string_view run_id, std::string_view canonic
   if (fs::exists(file) && !read_event_log(file).events.empty()) {
     throw StorageError("run " + std::string(run_id) + " already exists in store " + root_.string());
   }
-  remove_abandoned_temporaries(run_directory(run_id));  // of a creation killed midway
+  // A creation killed midway left its temporary log. Every writer in a run's directory
+  // holds the run's lock, which this process now holds: a temporary there belongs to a
+  // process that died, however young it is (a kill and a retry can be a second apart).
+  remove_abandoned_temporaries(run_directory(run_id), /*min_age_s=*/0.0);
   EventLog log =
       EventLog::create(file, RunCreated{std::string(run_id), std::string(canonical_manifest)});
   objects_.remove_abandoned_temporaries();

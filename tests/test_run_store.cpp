@@ -2,6 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <fstream>
+#include <set>
+#include <string>
 
 #include "core/sha256.hpp"
 #include "storage/checkpoint.hpp"
@@ -107,6 +110,25 @@ TEST_CASE("a run is created, written, reopened and read back", "[storage][run_st
   REQUIRE(resumed.recovery_warning().empty());
   REQUIRE(resumed.append(Finished{state.step, std::string(64, 'e')}).sequence == 3);
   REQUIRE(resumed.status().finished);
+}
+
+TEST_CASE("a creation killed midway leaves nothing for the next one, however young",
+          "[storage][run_store]") {
+  // A writer killed between its temporary log and the rename leaves the temporary
+  // unlocked; the retry, a moment later, holds the run's lock and takes it away.
+  ScratchDir dir;
+  RunStore store(dir.path() / "store");
+  const std::string manifest = "[run]\nangle_deg = 22\n";
+  const std::string id = id_of(manifest);
+  fs::create_directories(store.run_directory(id));
+  const fs::path left = store.run_directory(id) / ".tmp-Ab3dEf";
+  std::ofstream(left) << "a frame that never got its name";
+  { ActiveRun run = store.create_run(id, manifest); }
+  REQUIRE_FALSE(fs::exists(left));
+  std::set<std::string> files;
+  for (const auto& entry : fs::directory_iterator(store.run_directory(id)))
+    files.insert(entry.path().filename().string());
+  REQUIRE(files == std::set<std::string>{"events.log", "lock"});
 }
 
 TEST_CASE("only one writer holds a run", "[storage][run_store]") {
