@@ -11,9 +11,13 @@
 #if defined(CHUTE_BATCH_AVX2)
 #include <immintrin.h>
 
+#include <cstddef>
+#include <type_traits>
+
 namespace chute::core::avx2 {
 
 static_assert(sizeof(ContactResult) == 7 * sizeof(double));
+static_assert(std::is_standard_layout_v<ContactResult> && offsetof(ContactResult, f) == 0);
 
 CHUTE_AVX2 void gather_contacts(const ContactGather& g, std::size_t first, std::size_t last) {
   // local copies: kept in registers, never reloaded after a store
@@ -22,7 +26,8 @@ CHUTE_AVX2 void gather_contacts(const ContactGather& g, std::size_t first, std::
   const GatherEntry* entry = g.touching_entries;
   const std::uint32_t* count = g.count;
   const std::uint8_t* stale = g.stale;
-  const double* slot = g.slot->f;  // seven doubles per slot
+  // seven doubles per slot (no member access: with no pairs the array is null)
+  const double* slot = reinterpret_cast<const double*>(g.slot);
   const bool has_wall = g.has_wall;
   const __m256d gravity = _mm256_setr_pd(g.gx, g.gy, g.gz, 0.0);
   static constexpr double kSide[2] = {1.0, -1.0};  // as in the baseline build

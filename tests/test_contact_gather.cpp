@@ -71,8 +71,10 @@ struct Contacts {
       slots.push_back(c);
       touching.push_back(u01(rng) < 0.6);
     }
-    slots[5].f[1] = std::numeric_limits<double>::quiet_NaN();
-    touching[5] = 1;
+    if (pairs > 5) {
+      slots[5].f[1] = std::numeric_limits<double>::quiet_NaN();
+      touching[5] = 1;
+    }
     start.push_back(0);
     for (auto& list : of) {
       std::shuffle(list.begin(), list.end(), rng);
@@ -162,5 +164,22 @@ TEST_CASE("contact gather: every build gives the baseline build's bits", "[core]
       gather(got.gather(), first, last);
       require_same(expect, got);
     }
+  }
+}
+
+TEST_CASE("contact gather: with no pairs at all, gravity and the wall alone", "[core]") {
+  for (const auto& [name, gather] : chute::test::simd_builds<GatherFunction>(
+           chute::core::generic::gather_contacts, chute::core::avx2::gather_contacts)) {
+    INFO("build " << name);
+    Contacts c(5, 40, 0);
+    // no slots: the array's data() is null (in libstdc++), as the engine's is before any
+    // pair is listed, and no build may touch it
+    Contacts expect = c;
+    chute::core::generic::gather_contacts(expect.gather(), 0, 40);
+    gather(c.gather(), 0, 40);
+    require_same(expect, c);
+    for (std::size_t k = 0; k < 40; ++k)
+      if (!c.p.frozen[k] && c.p.position[k].z() >= c.p.radius[k])
+        CHECK(c.p.force[k] == Vec3(c.p.mass[k] * 0.3, c.p.mass[k] * -0.1, c.p.mass[k] * -9.81));
   }
 }
