@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "bench_ranks.hpp"
+#include "core/contact_batch.hpp"
 #include "core/digest.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_setup.hpp"
@@ -214,13 +215,13 @@ int lead(int argc, char** argv) {
       std::printf(
           "RESULT ranks=%d threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
           "neighbor_builds=%llu inner_builds=%llu inner_skin=%.3g candidates=%zu touching=%zu "
-          "pair_kernel=%s digest=%s%s\n",
+          "pair_kernel=%s simd=%s digest=%s%s\n",
           sim.ranks(), t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
           static_cast<unsigned long long>(sim.stats().neighbor_builds),
           static_cast<unsigned long long>(sim.stats().inner_builds), sim.stats().inner_skin,
           sim.stats().candidate_pairs,
           sim.stats().touching_pairs, sim.stats().batched_pairs ? "batched" : "fused",
-          core::to_hex(d).substr(0, 16).c_str(),
+          core::simd_in_use(), core::to_hex(d).substr(0, 16).c_str(),
           same ? "" : " DIFFERS");
       if (o.phases) {
         const auto& ph = sim.stats().phase_seconds;

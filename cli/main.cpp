@@ -7,6 +7,7 @@
 
 #include "cli/mpi_world.hpp"
 #include "cli/verbs.hpp"
+#include "core/contact_batch.hpp"
 #include "provenance/stop_request.hpp"
 
 namespace {
@@ -42,6 +43,14 @@ int run_verb(int argc, char** argv) {
                    argv[1], known.c_str());
       return 2;
     }
+  }
+  // CHUTE_SIMD caps the engine's instruction set (core/contact_batch.hpp); a bad value is
+  // refused here, before any verb touches a store.
+  try {
+    chute::core::simd_in_use();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chute: error: %s\n", e.what());
+    return 2;
   }
   try {
     app.parse(argc, argv);

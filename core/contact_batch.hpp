@@ -48,10 +48,14 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
 namespace avx512 {  // call only where batch_has_avx512()
 void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool setup);
 }
-// Whether this build has the AVX2 body and this CPU can run it.
+// Whether this build has the AVX2 bodies and this CPU can run them (and the environment
+// variable CHUTE_SIMD, if set, allows them). Every engine unit with wide builds asks this.
 bool batch_has_avx2();
-// The same for the contact law's AVX-512 body (eight lanes per vector; AVX-512F only).
+// The same for the AVX-512F bodies (the contact law's and the distance test's).
 bool batch_has_avx512();
+// The widest set in use: "avx512", "avx2" or "baseline". CHUTE_SIMD=baseline|avx2|avx512
+// caps it (same bits; only the speed changes); any other value is an error.
+const char* simd_in_use();
 
 // Marks a function to compile for AVX2 (never FMA) in a file built for the baseline
 // target: unlike -mavx2 on the whole file, it leaves every inline function the file shares

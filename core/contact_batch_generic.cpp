@@ -4,23 +4,52 @@
 #define CHUTE_BATCH_WIDTH 4
 #include "core/contact_batch_lanes.hpp"
 
+#include <algorithm>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
 namespace chute::core {
 
-bool batch_has_avx2() {
-#if defined(CHUTE_BATCH_AVX2)
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
+namespace {
+
+// The instruction sets the engine's wide units are built for, narrowest first.
+enum class Simd { baseline, avx2, avx512 };
+constexpr const char* kSimdNames[] = {"baseline", "avx2", "avx512"};
+
+Simd widest_available() {
+#if defined(CHUTE_BATCH_AVX512)
+  if (__builtin_cpu_supports("avx512f")) return Simd::avx512;
 #endif
+#if defined(CHUTE_BATCH_AVX2)
+  if (__builtin_cpu_supports("avx2")) return Simd::avx2;
+#endif
+  return Simd::baseline;
 }
 
-bool batch_has_avx512() {
-#if defined(CHUTE_BATCH_AVX512)
-  return __builtin_cpu_supports("avx512f");
-#else
-  return false;
-#endif
+// The widest available, or narrower where the environment asks for it (every build gives
+// the same bits: this only chooses the speed, for a comparison or a CPU whose wide units
+// are slow).
+Simd in_use() {
+  static const Simd simd = [] {
+    const Simd have = widest_available();
+    const char* asked = std::getenv("CHUTE_SIMD");
+    if (asked == nullptr || *asked == '\0') return have;
+    for (int s = 0; s <= static_cast<int>(Simd::avx512); ++s)
+      if (std::string(asked) == kSimdNames[s]) return std::min(have, static_cast<Simd>(s));
+    throw std::invalid_argument(std::string("environment variable CHUTE_SIMD is '") + asked +
+                                "': expected baseline, avx2 or avx512");
+  }();
+  return simd;
 }
+
+}  // namespace
+
+bool batch_has_avx2() { return in_use() >= Simd::avx2; }
+
+bool batch_has_avx512() { return in_use() >= Simd::avx512; }
+
+const char* simd_in_use() { return kSimdNames[static_cast<int>(in_use())]; }
 
 namespace {
 using BatchFunction = void (*)(const ContactCoefficients&, ContactBatch&, std::size_t, bool);

@@ -268,6 +268,37 @@ TEST_CASE("numeric options, verbs and paths are checked", "[e2e][hardening][vali
   CHECK_FALSE(fs::exists(s));
 }
 
+TEST_CASE("CHUTE_SIMD narrows the engine's instruction set to the same bits; a bad value is refused",
+          "[e2e][hardening][validation]") {
+  const Stored& done = stored(true);
+  const storage::RunStatus reference = storage::RunStore(done.store).status(done.id);
+  REQUIRE(reference.finished);
+  const std::string m = manifest("e2e_flow.toml").string();
+  for (const std::string simd : {"baseline", "avx2"}) {
+    INFO("CHUTE_SIMD=" << simd);
+    ScratchDir dir;
+    const fs::path s = dir.path() / "store";
+    const CommandResult r = test::run_command(
+        {"/usr/bin/env", "CHUTE_SIMD=" + simd, CHUTE_BINARY, "run", m, "--store", s.string(),
+         "--threads", "1"},
+        kDeadline);
+    INFO(r.describe());
+    REQUIRE(r.exit_code == 0);
+    // the same run (the instruction set is not part of its id) to the bit
+    REQUIRE(run_id_of(r) == done.id);
+    const storage::RunStatus status = storage::RunStore(s).status(done.id);
+    REQUIRE(status.finished);
+    CHECK(status.finished_at->digest == reference.finished_at->digest);
+  }
+  ScratchDir dir;
+  const std::string s = (dir.path() / "store").string();
+  require_refused(
+      test::run_command({"/usr/bin/env", "CHUTE_SIMD=avx3", CHUTE_BINARY, "run", m, "--store", s},
+                        kDeadline),
+      "environment variable CHUTE_SIMD is 'avx3': expected baseline, avx2 or avx512");
+  CHECK_FALSE(fs::exists(s));
+}
+
 TEST_CASE("one damaged run does not hide the others", "[e2e][hardening][store_robustness]") {
   const Stored& done = stored(true);
   ScratchDir dir;
