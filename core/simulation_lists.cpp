@@ -77,6 +77,8 @@ void Simulation::Impl::rebuild() {
   outer_pairs.resize(cand.size());
   history.assign(3 * cand.size(), 0.0);
   touching.assign(cand.size(), 0);
+  // each pair's own record, spring and flag: any thread may take any pair
+#pragma omp parallel for schedule(static) if (cand.size() > kParallelMin)
   for (std::size_t k = 0; k < cand.size(); ++k) {
     // Every pair in one canonical orientation, lower id first: a pair split over two
     // ranks is then evaluated on both from the same inputs in the same order. (The
@@ -146,8 +148,11 @@ void Simulation::Impl::build_inner() {
   std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
   {
-    auto& out = found[static_cast<std::size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
+    // each thread's own vector until the end: the vectors' headers side by side in
+    // `found` would share a cache line that every push_back writes (on two threads this
+    // pass ran no faster than on one)
+    std::vector<std::uint32_t> out;
+#pragma omp for schedule(static) nowait
     for (std::size_t o = 0; o < n_outer; ++o) {
       const PairRecord& pr = outer_pairs[o];
       double d[3];
@@ -156,6 +161,7 @@ void Simulation::Impl::build_inner() {
       if (!(rsq >= reach * reach)) out.push_back(static_cast<std::uint32_t>(o));
       closed_outer[o] = rsq < pr.radsum * pr.radsum;
     }
+    found[static_cast<std::size_t>(omp_get_thread_num())] = std::move(out);
   }
   std::vector<std::uint32_t> chosen;
   for (const auto& f : found) chosen.insert(chosen.end(), f.begin(), f.end());
