@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace chute::core {
 
@@ -158,8 +159,10 @@ void NeighborList::build(const Particles& p, const Box& box, double skin, std::s
   std::vector<std::vector<CandidatePair>> found(threads);
 #pragma omp parallel num_threads(threads)
   {
-    auto& out = found[omp_get_thread_num()];
-#pragma omp for schedule(static)
+    // each thread's own vector until the end: their headers side by side in `found` would
+    // share a cache line that every push_back writes
+    std::vector<CandidatePair> out;
+#pragma omp for schedule(static) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int s = static_cast<int>(p.species[i]);
       // like pairs: each recorded from its lower memory index (from a ghost, every partner
@@ -174,6 +177,7 @@ void NeighborList::build(const Particles& p, const Box& box, double skin, std::s
             i, grids[0], p.radius[i] + rmax[0] + skin,
             [&](std::uint32_t j) { return i < owned || j < owned; }, out);
     }
+    found[static_cast<std::size_t>(omp_get_thread_num())] = std::move(out);
   }
   std::size_t total = 0;
   for (const auto& f : found) total += f.size();
