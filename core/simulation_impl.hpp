@@ -128,12 +128,13 @@ struct Simulation::Impl {
   std::vector<Vec3> position_at_build;  // at the last build, inner or outer
   bool list_valid = false;
 
-  // Thread ranges of the per-pair loop and the per-particle gather, weighted by their cost
-  // at the last rebuild and shifted by the threads' measured times (core/work_split.hpp).
-  // The integrator takes the gather's ranges: each thread then integrates the particles
-  // whose forces it has just written (a split of its own cost 0.084 s against 0.052 s per
-  // 1000 two-thread steps of the integrator at alpha 1).
-  WorkSplit pair_split, gather_split;
+  // Thread ranges of the per-pair loop, the per-particle gather and the integrator,
+  // weighted by their cost at the last rebuild and shifted by the threads' measured times
+  // (core/work_split.hpp). The integrator's starts from the gather's at each rebuild: each
+  // thread then integrates the particles whose forces it has just written (a split of its
+  // own cost 0.084 s against 0.052 s per 1000 two-thread steps of the integrator at alpha
+  // 1), until the threads' times move it.
+  WorkSplit pair_split, gather_split, kick_split;
 
   // flat wall contacts, per particle in memory order
   std::vector<Vec3> wall_history;

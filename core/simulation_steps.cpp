@@ -44,8 +44,11 @@ bool Simulation::Impl::kick_drift_wrap() {
   // The rebuild check is made in the same pass, while the new position is in registers:
   // has any particle moved more than inner_skin/2 from where the list was last built?
   int moved = 0;
-#pragma omp parallel reduction(| : moved) if (gather_split.size() > kParallelMin)
+  const bool parallel = kick_split.size() > kParallelMin;
+  kick_split.prepare(parallel ? omp_get_max_threads() : 1);
+#pragma omp parallel reduction(| : moved) if (parallel)
   {
+    const ThreadTimer timer(kick_split);
     const KickDrift pass{ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
                          closing_kick_pending,
                          params.dt,
@@ -53,19 +56,20 @@ bool Simulation::Impl::kick_drift_wrap() {
                          box.ly,
                          list_valid ? position_at_build.data() : nullptr,
                          SkinCheck(box, inner_skin)};
-    const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
+    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
     moved |= kick_drift(pass, first, last);
   }
+  kick_split.learn();
   closing_kick_pending = false;
   return moved != 0;
 }
 
 void Simulation::Impl::give_closing_kick() {
   if (!closing_kick_pending) return;
-#pragma omp parallel if (gather_split.size() > kParallelMin)
+#pragma omp parallel if (kick_split.size() > kParallelMin)
   {
     const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
-    const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
+    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
     closing_kick(a, first, last);
   }
   closing_kick_pending = false;
