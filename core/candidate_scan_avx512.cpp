@@ -7,8 +7,10 @@
 
 #if defined(CHUTE_BATCH_AVX512)
 // GCC 12's AVX-512 headers trip its own -Wmaybe-uninitialized on _mm512_undefined_pd
-// (GCC bug 105593), wherever the intrinsics are inlined.
+// (GCC bug 105593), wherever the intrinsics are inlined. (Clang has no such warning.)
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <immintrin.h>
 
 #include <cstring>
