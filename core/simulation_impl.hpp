@@ -130,10 +130,11 @@ struct Simulation::Impl {
 
   // Thread ranges of the per-pair loop, the per-particle gather and the integrator,
   // weighted by their cost at the last rebuild and shifted by the threads' measured times
-  // (core/work_split.hpp). The integrator's starts from the gather's at each rebuild: each
-  // thread then integrates the particles whose forces it has just written (a split of its
-  // own cost 0.084 s against 0.052 s per 1000 two-thread steps of the integrator at alpha
-  // 1), until the threads' times move it.
+  // (core/work_split.hpp). The integrator's is weighted by the gather's cost, so that each
+  // thread integrates about the particles whose forces it has just written (a split by a
+  // cost of its own took 0.084 s against 0.052 s per 1000 two-thread steps of the
+  // integrator at alpha 1), and learns from its own times (the gather's learned shares put
+  // 1.6x the first thread's integration on the second at alpha 1).
   WorkSplit pair_split, gather_split, kick_split;
 
   // flat wall contacts, per particle in memory order
@@ -220,7 +221,6 @@ struct Simulation::Impl {
 
   // After a pair phase: marks the particles of every pair whose contact opened or closed.
   void mark_stale_entries();
-  // Refills particle k's touching entries from its candidates' flags.
 
   // Sums each particle's contacts in partner-id order, then the wall, then gravity.
   void gather_forces(bool setup);

@@ -275,7 +275,7 @@ void Simulation::Impl::split_work(const std::vector<std::uint8_t>& closed) {
     cost[k] = c;
   }
   gather_split.assign(cost);
-  kick_split = gather_split;
+  kick_split.assign(cost);
 }
 
 bool Simulation::Impl::moved_past_half_skin() const {
