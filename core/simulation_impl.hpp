@@ -39,11 +39,14 @@ namespace chute::core {
 inline constexpr std::size_t kParallelMin = 2048;
 
 // Within a parallel region: the calling thread's time from here to the end of its scope,
-// recorded in the split whose range it worked on (core/work_split.hpp).
+// recorded in the split whose range it worked on (core/work_split.hpp), if it is timing.
 class ThreadTimer {
  public:
-  explicit ThreadTimer(WorkSplit& split) : split_(split), start_(std::chrono::steady_clock::now()) {}
+  explicit ThreadTimer(WorkSplit& split) : split_(split) {
+    if (split_.timing()) start_ = std::chrono::steady_clock::now();
+  }
   ~ThreadTimer() {
+    if (!split_.timing()) return;
     split_.record(omp_get_thread_num(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
   }

@@ -55,9 +55,12 @@ class WorkSplit {
   void record(int t, double seconds) {
     if (t >= 0 && static_cast<std::size_t>(t) < seconds_.size()) seconds_[t] += seconds;
   }
+  // Whether the team being prepared has anything to learn (more than one thread); a lone
+  // thread is not timed.
+  bool timing() const { return seconds_.size() > 1; }
   // After the team's loop: every kRounds loops, moves the shares.
   void learn() {
-    if (++rounds_ < kRounds) return;
+    if (!timing() || ++rounds_ < kRounds) return;
     rounds_ = 0;
     const std::size_t nt = seconds_.size();
     std::vector<double> share(nt), rate(nt);
