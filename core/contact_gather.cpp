@@ -31,10 +31,6 @@ void gather_contacts(const ContactGather& g, std::size_t first, std::size_t last
   const ContactResult* slot = g.slot;
   const bool has_wall = g.has_wall;
   const double gx = g.gx, gy = g.gy, gz = g.gz;
-  // An entry's force on its particle: the slot's on i, minus it on j. Multiplying by -1
-  // and adding is subtracting, bit for bit, and costs no branch on the side, which is
-  // random.
-  static constexpr double kSide[2] = {1.0, -1.0};
   for (std::size_t k = first; k < last; ++k) {
     if (a.frozen[k]) {
       a.f[k].setZero();
@@ -56,7 +52,7 @@ void gather_contacts(const ContactGather& g, std::size_t first, std::size_t last
       tz -= arm * c.tor[2];
     };
     const GatherEntry* e = entry + start[k];
-    for (const GatherEntry* end = e + count[k]; e != end; ++e) add(slot[e->slot], kSide[e->is_j]);
+    for (const GatherEntry* end = e + count[k]; e != end; ++e) add(slot[e->slot], kEntrySide[e->is_j]);
     ContactResult wall;
     if (has_wall && g.wall_contact(k, wall)) add(wall, 1.0);
     const double m = a.mass[k];

@@ -26,6 +26,10 @@ struct GatherEntry {
   std::uint32_t is_j;
 };
 
+// An entry's force on its particle is kEntrySide[is_j] times the slot's: multiplying by -1
+// and adding is subtracting, bit for bit, and costs no branch on the side, which is random.
+inline constexpr double kEntrySide[2] = {1.0, -1.0};
+
 struct ContactGather {
   ParticleArrays a;
   const std::uint32_t* start;       // per particle: its entries from start[k] to start[k + 1]

@@ -30,7 +30,6 @@ CHUTE_AVX2 void gather_contacts(const ContactGather& g, std::size_t first, std::
   const double* slot = reinterpret_cast<const double*>(g.slot);
   const bool has_wall = g.has_wall;
   const __m256d gravity = _mm256_setr_pd(g.gx, g.gy, g.gz, 0.0);
-  static constexpr double kSide[2] = {1.0, -1.0};  // as in the baseline build
   for (std::size_t k = first; k < last; ++k) {
     if (a.frozen[k]) {
       a.f[k].setZero();
@@ -48,7 +47,7 @@ CHUTE_AVX2 void gather_contacts(const ContactGather& g, std::size_t first, std::
     };
     const GatherEntry* e = entry + start[k];
     for (const GatherEntry* end = e + count[k]; e != end; ++e)
-      add(slot + 7 * static_cast<std::size_t>(e->slot), _mm256_broadcast_sd(kSide + e->is_j));
+      add(slot + 7 * static_cast<std::size_t>(e->slot), _mm256_broadcast_sd(kEntrySide + e->is_j));
     ContactResult wall;
     if (has_wall && g.wall_contact(k, wall)) add(wall.f, _mm256_set1_pd(1.0));
     f = _mm256_add_pd(f, _mm256_mul_pd(_mm256_set1_pd(a.mass[k]), gravity));

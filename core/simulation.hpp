@@ -28,8 +28,8 @@ namespace chute::core {
 
 // How the pair phase evaluates the touching pairs. Both ways give the same bits (the tests
 // compare them): `fused` tests each candidate and evaluates a touching one at once, scalar;
-// `batched` lists a block's touching pairs and evaluates them four at a time in SIMD lanes
-// (core/contact_batch.hpp), which pays where many candidates touch. `automatic` times both
+// `batched` lists a block's touching pairs and evaluates them a vector at a time in SIMD
+// lanes (eight with AVX-512, four otherwise: core/contact_batch.hpp), which pays where many candidates touch. `automatic` times both
 // after every neighbour-list rebuild and keeps the faster until the next.
 enum class PairKernel : std::uint8_t { automatic = 0, fused = 1, batched = 2 };
 

@@ -3,7 +3,6 @@
 #include "core/simulation_impl.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <memory>
 
 #include "core/candidate_scan.hpp"
@@ -98,8 +97,8 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
     const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
-    // pairs' inputs into lanes, evaluate their contact law four at a time, write their
-    // springs and results back.
+    // pairs' inputs into lanes, evaluate their contact law a vector of lanes at a time,
+    // write their springs and results back.
     constexpr std::size_t kBlock = ContactBatch::kCapacity;
     std::uint32_t listed[kBlock];
     for (std::size_t block = first; block < last; block += kBlock) {
@@ -116,23 +115,23 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
 }
 
 void Simulation::Impl::gather_forces(bool setup) {
-  const ContactGather g{ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
-                        gather_start.data(),
-                        gather.data(),
-                        gather_touching.data(),
-                        touching_entries.data(),
-                        stale_entries.data(),
-                        touching.data(),
-                        slots.data(),
-                        wall_history.data(),
-                        wall_touching.data(),
-                        coef,
-                        params.wall_z.has_value(),
-                        params.wall_z.value_or(0.0),
-                        params.gravity.x(),
-                        params.gravity.y(),
-                        params.gravity.z(),
-                        setup};
+  const ContactGather g{.a = ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
+                        .start = gather_start.data(),
+                        .entries = gather.data(),
+                        .touching_entries = gather_touching.data(),
+                        .count = touching_entries.data(),
+                        .stale = stale_entries.data(),
+                        .touching = touching.data(),
+                        .slot = slots.data(),
+                        .wall_spring = wall_history.data(),
+                        .wall_on = wall_touching.data(),
+                        .coef = coef,
+                        .has_wall = params.wall_z.has_value(),
+                        .wall_z = params.wall_z.value_or(0.0),
+                        .gx = params.gravity.x(),
+                        .gy = params.gravity.y(),
+                        .gz = params.gravity.z(),
+                        .setup = setup};
   const bool parallel = gather_split.size() > kParallelMin;
   gather_split.prepare(parallel ? omp_get_max_threads() : 1);
 #pragma omp parallel if (parallel)

@@ -44,14 +44,15 @@ class WorkSplit {
     return {boundary(t, nt), boundary(t + 1, nt)};
   }
 
-  // Thread t of a team of nt spent `seconds` on its range. Each thread writes only its own
-  // entry; call prepare(nt) before the team starts.
+  // Before a team of nt threads starts on the ranges: sizes the timing (a new team size
+  // starts again from even shares).
   void prepare(int nt) {
     if (static_cast<int>(seconds_.size()) == nt) return;
     seconds_.assign(static_cast<std::size_t>(nt), 0.0);
     fraction_.clear();
     rounds_ = 0;
   }
+  // Thread t spent `seconds` on its range; each thread writes only its own entry.
   void record(int t, double seconds) {
     if (t >= 0 && static_cast<std::size_t>(t) < seconds_.size()) seconds_[t] += seconds;
   }
@@ -75,9 +76,10 @@ class WorkSplit {
     if (!(rates > 0.0)) return;
     std::vector<double> f(nt + 1, 0.0);
     for (std::size_t t = 0; t < nt; ++t) {
-      const double even = rate[t] > 0.0 ? rate[t] / rates : share[t];
-      // halfway, and never below a tenth of an even share
-      const double s = std::max(0.5 * (share[t] + even), 0.1 / static_cast<double>(nt));
+      // the share that would have taken thread t as long as the others
+      const double balanced = rate[t] > 0.0 ? rate[t] / rates : share[t];
+      // halfway there, and never below a tenth of an even share
+      const double s = std::max(0.5 * (share[t] + balanced), 0.1 / static_cast<double>(nt));
       f[t + 1] = f[t] + s;
     }
     for (double& x : f) x /= f[nt];

@@ -95,10 +95,23 @@ struct Contacts {
   }
 
   ContactGather gather() {
-    return {ParticleArrays(p, dtf_m, dtf_i), start.data(), entries.data(),
-            touching_entries.data(), count.data(), stale.data(), touching.data(),
-            slots.data(), wall_spring.data(), wall_on.data(), kCoef, true, 0.0, 0.3, -0.1,
-            -9.81, false};
+    return {.a = ParticleArrays(p, dtf_m, dtf_i),
+            .start = start.data(),
+            .entries = entries.data(),
+            .touching_entries = touching_entries.data(),
+            .count = count.data(),
+            .stale = stale.data(),
+            .touching = touching.data(),
+            .slot = slots.data(),
+            .wall_spring = wall_spring.data(),
+            .wall_on = wall_on.data(),
+            .coef = kCoef,
+            .has_wall = true,
+            .wall_z = 0.0,
+            .gx = 0.3,
+            .gy = -0.1,
+            .gz = -9.81,
+            .setup = false};
   }
 };
 
