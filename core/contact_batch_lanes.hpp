@@ -4,9 +4,10 @@
 // AVX-512, 4 otherwise). Read it beside evaluate_contact (core/contact_kernel.hpp): each
 // line is that kernel's line on a vector of lanes, with its branches turned into selects.
 //
-// The law is a chain of dependent square roots and divisions (about 170 cycles from the
-// distance to the force), so a vector's pairs take the chain's latency whatever the
-// width: eight lanes per vector evaluate twice the pairs in the same time. (Eight lanes
+// The law is a chain of dependent square roots and divisions (by their latencies, about
+// 170 cycles from the distance to the force), so a vector's pairs take the chain's latency
+// whatever the width: eight lanes per vector evaluate about twice the pairs in the same
+// time (bench/results/round7.md). (Eight lanes
 // as two AVX2 vectors do not: GCC's code for a vector twice the register's width spills
 // and splits its comparisons into scalars.)
 #include <cstring>
