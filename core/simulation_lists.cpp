@@ -141,25 +141,36 @@ void Simulation::Impl::build_inner() {
     slot_of[inner_to_outer[q]] = static_cast<std::uint32_t>(q);
 
   // The outer pairs closer than r_i + r_j + inner_skin (a NaN distance counts, as in the
-  // pair phase), in the outer list's order: each thread's range, concatenated in order.
-  // Whether each is closed now weights the threads' work (split_work).
+  // pair phase), block by block of the outer list, each thread's blocks concatenated in
+  // order. Within a block, the pairs closed now come first: the pairs a step reads and
+  // writes the most (their springs, records and slots) then sit side by side in memory,
+  // and fill whole cache lines (at alpha = 8 about half the list touches, at alpha = 1 a
+  // fifth). The order changes no bit: each pair's result is its own, and the gather sums
+  // in partner-id order. Whether each is closed also weights the threads' work (split_work).
   std::vector<std::uint8_t> closed_outer(n_outer);
   const int threads = parallel ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
+  constexpr std::size_t kBlock = 2048;  // outer pairs: a few hundred particles' pairs
+  const std::size_t blocks = (n_outer + kBlock - 1) / kBlock;
 #pragma omp parallel num_threads(threads)
   {
-    // each thread's own vector until the end: the vectors' headers side by side in
+    // each thread's own vectors until the end: the vectors' headers side by side in
     // `found` would share a cache line that every push_back writes (on two threads this
     // pass ran no faster than on one)
-    std::vector<std::uint32_t> out;
+    std::vector<std::uint32_t> out, open;
 #pragma omp for schedule(static) nowait
-    for (std::size_t o = 0; o < n_outer; ++o) {
-      const PairRecord& pr = outer_pairs[o];
-      double d[3];
-      const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
-      const double reach = pr.radsum + inner_skin;
-      if (!(rsq >= reach * reach)) out.push_back(static_cast<std::uint32_t>(o));
-      closed_outer[o] = rsq < pr.radsum * pr.radsum;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      open.clear();
+      for (std::size_t o = b * kBlock; o < std::min(n_outer, (b + 1) * kBlock); ++o) {
+        const PairRecord& pr = outer_pairs[o];
+        double d[3];
+        const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
+        const double reach = pr.radsum + inner_skin;
+        const bool closed = rsq < pr.radsum * pr.radsum;
+        closed_outer[o] = closed;
+        if (!(rsq >= reach * reach)) (closed ? out : open).push_back(static_cast<std::uint32_t>(o));
+      }
+      out.insert(out.end(), open.begin(), open.end());
     }
     found[static_cast<std::size_t>(omp_get_thread_num())] = std::move(out);
   }
