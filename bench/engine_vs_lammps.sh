@@ -28,7 +28,9 @@
 #   WORK=DIR       keep the prepared states here (default: a temporary folder)
 #   REUSE=1        reuse WORK/alpha*/state.data from an earlier run (skips preparation)
 #   ALPHAS="1 2"   a subset of the cases
-#   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8")
+#   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8"; the
+#                  paper's alpha = 2 system: "100 100 22", 1.5e5 particles)
+#   RESULTS=FILE   where the tables go (default bench/results/engine_vs_lammps.md)
 #   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B)
 #   SETTINGS="bin_on bin_off multi_on multi_off"  the LAMMPS settings to try
 #   WAIT_POLICY=PASSIVE  OMP_WAIT_POLICY of Chute's 2-thread runs. PASSIVE sleeps at once in
@@ -58,7 +60,7 @@ pin=()
 if [ -n "$pin_cpu" ] && command -v taskset > /dev/null; then pin=(taskset -c "$pin_cpu"); fi
 read -r length width height <<< "${SIZE:-40 40 22}"
 work=${WORK:-$(mktemp -d -t chute-engine-vs-lammps-XXXXXX)}
-results=$here/results/engine_vs_lammps.md
+results=${RESULTS:-$here/results/engine_vs_lammps.md}
 mkdir -p "$here/results" "$work"
 
 [ -x "$bench" ] || { echo "no $bench: build the bench_engine target first" >&2; exit 2; }
