@@ -48,8 +48,9 @@ struct ContactGather {
   bool setup;
 
   // Particle k's touching entries taken again from all of its entries (one of its pairs
-  // opened or closed in this step's pair phase).
-  void refill(std::size_t k) const {
+  // opened or closed in this step's pair phase). Rare, and kept out of the gather's loop
+  // (as is the wall's contact below), which then holds its pointers in registers.
+  __attribute__((noinline, cold)) void refill(std::size_t k) const {
     std::uint32_t n = 0;
     GatherEntry* out = touching_entries + start[k];
     for (std::uint32_t q = start[k]; q < start[k + 1]; ++q)
@@ -64,23 +65,28 @@ struct ContactGather {
   bool wall_contact(std::size_t k, ContactResult& c) const {
     const double rk = a.radius[k];
     const double dz = a.x[k].z() - wall_z;
-    double* h = wall_spring[k].data();
     if (dz < rk) {
-      wall_on[k] = 1;
-      const double d[3] = {0.0, 0.0, dz};
-      const Vec3& vk = a.v[k];
-      const Vec3& wk = a.w[k];
-      const double vr[3] = {vk.x(), vk.y(), vk.z()};
-      const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
-      const double eta = coef.damping_factor * std::sqrt(a.mass[k] * coef.k_n);
-      evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, h, setup, c);
+      touch_wall(k, dz, rk, c);
       return true;
     }
-    if (wall_on[k]) {
-      wall_on[k] = 0;
-      h[0] = h[1] = h[2] = 0.0;
-    }
+    if (wall_on[k]) open_wall(k);
     return false;
+  }
+  __attribute__((noinline, cold)) void touch_wall(std::size_t k, double dz, double rk,
+                                                  ContactResult& c) const {
+    wall_on[k] = 1;
+    const double d[3] = {0.0, 0.0, dz};
+    const Vec3& vk = a.v[k];
+    const Vec3& wk = a.w[k];
+    const double vr[3] = {vk.x(), vk.y(), vk.z()};
+    const double wr[3] = {rk * wk.x(), rk * wk.y(), rk * wk.z()};
+    const double eta = coef.damping_factor * std::sqrt(a.mass[k] * coef.k_n);
+    evaluate_contact(coef, d, dz * dz, rk, vr, wr, eta, wall_spring[k].data(), setup, c);
+  }
+  __attribute__((noinline, cold)) void open_wall(std::size_t k) const {
+    wall_on[k] = 0;
+    double* h = wall_spring[k].data();
+    h[0] = h[1] = h[2] = 0.0;
   }
 };
 
