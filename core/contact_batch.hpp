@@ -51,7 +51,8 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
 // Whether this build has the AVX2 bodies and this CPU can run them (and the environment
 // variable CHUTE_SIMD, if set, allows them). Every engine unit with wide builds asks this.
 bool batch_has_avx2();
-// The same for the AVX-512F bodies (the contact law's and the distance test's).
+// The same for the AVX-512 bodies (the contact law's, the distance test's and the lanes'
+// fill): AVX-512F, and VL, which gives 128- and 256-bit instructions the 32 registers.
 bool batch_has_avx512();
 // The widest set in use: "avx512", "avx2" or "baseline". CHUTE_SIMD=baseline|avx2|avx512
 // caps it (same bits; only the speed changes); any other value is an error.
@@ -62,7 +63,7 @@ const char* simd_in_use();
 // with baseline code (the standard library's, the engine's headers') in baseline
 // instructions, whichever copy the linker keeps.
 #define CHUTE_AVX2 __attribute__((target("avx2")))
-// The same for AVX-512F (where the CPU has it: batch_has_avx512()).
-#define CHUTE_AVX512 __attribute__((target("avx512f")))
+// The same for AVX-512F and VL (where the CPU has them: batch_has_avx512()).
+#define CHUTE_AVX512 __attribute__((target("avx512f,avx512vl")))
 
 }  // namespace chute::core

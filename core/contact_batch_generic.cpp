@@ -19,7 +19,7 @@ constexpr const char* kSimdNames[] = {"baseline", "avx2", "avx512"};
 
 Simd widest_available() {
 #if defined(CHUTE_BATCH_AVX512)
-  if (__builtin_cpu_supports("avx512f")) return Simd::avx512;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")) return Simd::avx512;
 #endif
 #if defined(CHUTE_BATCH_AVX2)
   if (__builtin_cpu_supports("avx2")) return Simd::avx2;

@@ -1,5 +1,6 @@
 // The lane copies of core/lane_io.hpp for the baseline target, and the choice between them
-// and the AVX2 build (core/lane_io_avx2.cpp) at run time.
+// and the AVX2 and AVX-512 builds (core/lane_io_avx2.cpp, core/lane_io_avx512.cpp) at run
+// time.
 #include "core/lane_io.hpp"
 
 namespace chute::core {
@@ -27,9 +28,18 @@ void drain_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n,
 }  // namespace avx2
 #endif
 
+#if !defined(CHUTE_BATCH_AVX512)
+namespace avx512 {
 void fill_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n, ContactBatch& b) {
-  static const bool wide = batch_has_avx2();
-  wide ? avx2::fill_lanes(io, listed, n, b) : generic::fill_lanes(io, listed, n, b);
+  avx2::fill_lanes(io, listed, n, b);
+}
+}  // namespace avx512
+#endif
+
+void fill_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n, ContactBatch& b) {
+  static const int width = batch_has_avx512() ? 8 : batch_has_avx2() ? 4 : 1;
+  if (width == 8) return avx512::fill_lanes(io, listed, n, b);
+  width == 4 ? avx2::fill_lanes(io, listed, n, b) : generic::fill_lanes(io, listed, n, b);
 }
 
 void drain_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n,

@@ -6,7 +6,8 @@
 // Built for the baseline target and, on x86-64, for AVX2 with the same bits: the AVX2 build
 // moves four pairs at a time, loading each one's three-vectors and transposing them into
 // one vector per component (and back), with each lane's subtraction, product and sum the
-// scalar one. The CPU picks at run time, as for the contact law.
+// scalar one. The fill has an AVX-512 build too (core/lane_io_avx512.cpp), which needs the
+// wider register file. The CPU picks at run time, as for the contact law.
 #pragma once
 
 #include <cstddef>
@@ -82,5 +83,8 @@ void fill_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n, Co
 void drain_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n,
                  const ContactBatch& b);
 }  // namespace avx2
+namespace avx512 {  // call only where batch_has_avx512(); the drain is AVX2's
+void fill_lanes(const LaneIO& io, const std::uint32_t* listed, std::size_t n, ContactBatch& b);
+}  // namespace avx512
 
 }  // namespace chute::core

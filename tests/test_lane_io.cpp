@@ -1,8 +1,9 @@
-// The batched pair path's lane copies (core/lane_io.hpp): both builds (the baseline
-// target's and, where this CPU has it, AVX2) fill the lanes from the listed pairs and
-// drain them back to springs and slots with the scalar copies' bits, for every count of
-// listed pairs from 1 to a batch's capacity (so the AVX2 build's groups of four and its
-// tail both run), listed in a random order.
+// The batched pair path's lane copies (core/lane_io.hpp): every build (the baseline
+// target's and, where this CPU has them, AVX2's and AVX-512's fill, which drains with
+// AVX2's) fills the lanes from the listed pairs and drains them back to springs and slots
+// with the scalar copies' bits, for every count of listed pairs from 1 to a batch's
+// capacity (so the wide builds' groups of four and their tails both run), listed in a
+// random order.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cstdint>
@@ -65,11 +66,13 @@ void scribble(ContactBatch& b, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("lane copies: both builds fill and drain with the scalar copies' bits", "[core]") {
+TEST_CASE("lane copies: every build fills and drains with the scalar copies' bits", "[core]") {
   if (!chute::core::batch_has_avx2()) WARN("this CPU (or build) has no AVX2: the baseline build only");
   const auto fills = chute::test::simd_builds<FillFunction>(chute::core::generic::fill_lanes,
-                                                             chute::core::avx2::fill_lanes);
+                                                             chute::core::avx2::fill_lanes,
+                                                             chute::core::avx512::fill_lanes);
   const auto drains = chute::test::simd_builds<DrainFunction>(chute::core::generic::drain_lanes,
+                                                               chute::core::avx2::drain_lanes,
                                                                chute::core::avx2::drain_lanes);
   std::mt19937_64 rng(11);
   for (std::size_t n = 1; n <= ContactBatch::kCapacity; ++n) {
