@@ -48,9 +48,11 @@ struct ContactGather {
   bool setup;
 
   // Particle k's touching entries taken again from all of its entries (one of its pairs
-  // opened or closed in this step's pair phase). Rare, and kept out of the gather's loop
-  // (as is the wall's contact below), which then holds its pointers in registers.
-  __attribute__((noinline, cold)) void refill(std::size_t k) const {
+  // opened or closed in this step's pair phase): about 1 % of the particles per step, yet
+  // 5 % of the time at alpha = 8, where a coarse particle has a hundred entries. Kept out of
+  // the gather's loop (as is the wall's contact below, marked cold as well: it is rarer),
+  // which then holds its pointers in registers.
+  __attribute__((noinline)) void refill(std::size_t k) const {
     std::uint32_t n = 0;
     GatherEntry* out = touching_entries + start[k];
     for (std::uint32_t q = start[k]; q < start[k + 1]; ++q)
