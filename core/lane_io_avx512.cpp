@@ -2,7 +2,7 @@
 // build, four pairs at a time, but each pair's relative motion is computed as its data is
 // loaded (x and y in one 128-bit vector, z in another; each lane's subtraction, products
 // and sum the scalar ones), and the four pairs are transposed at the end. The 28 vectors
-// that holds need the 32 registers of AVX-512: with AVX2's 16 they are spilled (48 stack
+// this holds need the 32 registers of AVX-512: with AVX2's 16 they are spilled (48 stack
 // accesses in the loop against 11), and the fill is no faster than the AVX2 build's.
 // Only the function marked below is compiled for AVX-512 (core/contact_batch.hpp). Never
 // FMA.
@@ -37,8 +37,9 @@ CHUTE_AVX512 void fill_lanes(const LaneIO& io, const std::uint32_t* listed, std:
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   // local copies: kept in registers, never reloaded after the lanes' stores
   const PairRecord* const pair = io.pair;
-  const double* const v = io.v->data();
-  const double* const w = io.w->data();
+  // three doubles per particle (no member access: the arrays may be empty, and null)
+  const double* const v = reinterpret_cast<const double*>(io.v);
+  const double* const w = reinterpret_cast<const double*>(io.w);
   const double* const r = io.r;
   const double* const spring = io.spring;
   std::size_t m = 0;
