@@ -3,7 +3,7 @@
 // loaded (x and y in one 128-bit vector, z in another; each lane's subtraction, products
 // and sum the scalar ones), and the four pairs are transposed at the end. The 28 vectors
 // this holds need the 32 registers of AVX-512: with AVX2's 16 they are spilled (48 stack
-// accesses in the loop against 11), and the fill is no faster than the AVX2 build's.
+// accesses in the function against 11), and the fill is no faster than the AVX2 build's.
 // Only the function marked below is compiled for AVX-512 (core/contact_batch.hpp). Never
 // FMA.
 #include "core/lane_io.hpp"
