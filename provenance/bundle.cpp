@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -105,22 +108,26 @@ storage::RunStatus verify_staged(const fs::path& bundle, const Staged& s, const 
     refuse(bundle, "its log's RunCreated manifest differs from the manifest entry");
 
   const storage::ObjectStore staged_objects(stage / "objects");
-  std::map<std::string, std::string> digest_of;  // address -> recorded digest
-  for (const auto& c : status.checkpoints) digest_of.emplace(c.address, c.digest);
+  // Every digest the log records for an address, not only the first: a log whose later
+  // `checkpointed` record names another valid object of the run would otherwise import and
+  // then fail `digest` (issue 28).
+  std::multimap<std::string, std::string> digests_of;  // address -> each recorded digest
+  for (const auto& c : status.checkpoints) digests_of.emplace(c.address, c.digest);
   for (const auto& address : s.objects) {
     if (starts_from_lammps_data(manifest) && address == manifest.initial.lammps_data_sha256) {
       staged_objects.get(address, "LAMMPS data start");  // re-hashed against its address
       continue;
     }
-    const auto it = digest_of.find(address);
-    if (it == digest_of.end())
-      refuse(bundle, "object " + address + " is not a checkpoint of the run");
+    const auto [first, last] = digests_of.equal_range(address);
+    if (first == last) refuse(bundle, "object " + address + " is not a checkpoint of the run");
     // get() decompresses and re-hashes; decoding checks the message; the digest ties the
     // state to what the log says was stored.
-    try {
-      storage::read_verified_checkpoint(staged_objects, address, it->second);
-    } catch (const storage::CorruptDataError& e) {
-      refuse(bundle, e.what());
+    for (auto it = first; it != last; ++it) {
+      try {
+        storage::read_verified_checkpoint(staged_objects, address, it->second);
+      } catch (const storage::CorruptDataError& e) {
+        refuse(bundle, e.what());
+      }
     }
   }
 
@@ -168,25 +175,38 @@ bool object_intact(const storage::ObjectStore& objects, const std::string& addre
   }
 }
 
-// Removes the store root on scope exit if this import created it and did not finish.
+// Undoes, on a failed import, the store directories this import created, and nothing else:
+// each is removed only while empty (rmdir), so a run, object or bundle another process put
+// into a store this import created meanwhile is never touched (issue 28: the old guard's
+// remove_all deleted other processes' finished runs).
 class RootGuard {
  public:
-  explicit RootGuard(const fs::path& root) : root_(root) {
+  explicit RootGuard(const fs::path& root) {
     std::error_code ec;
-    created_ = !fs::exists(root_, ec);
-    if (created_) storage::make_directories_durably(root_);
+    for (fs::path d = root; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) {
+      created_.push_back(d);  // innermost first
+      if (d == d.parent_path()) break;
+    }
+    storage::make_directories_durably(root);
   }
   ~RootGuard() {
-    std::error_code ec;
-    if (created_ && !done_) fs::remove_all(root_, ec);
+    if (done_) return;
+    for (const auto& d : created_)
+      if (::rmdir(d.c_str()) != 0) break;  // not empty: someone else's now
   }
   void done() { done_ = true; }
 
  private:
-  fs::path root_;
-  bool created_ = false;
+  std::vector<fs::path> created_;
   bool done_ = false;
 };
+
+// The checkpoints a store needs to hold for a run it lists as its own: the latest (what
+// resume, digest and export --latest read) and, for a fork, its start (what reproduce of a
+// fork reads). An export always carries them.
+std::vector<storage::CheckpointRef> required_checkpoints(const storage::RunStatus& status) {
+  return chosen_checkpoints(status, BundleCheckpoints::latest);
+}
 
 }  // namespace
 
@@ -245,6 +265,32 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
   return result;
 }
 
+namespace {
+
+// A bundle must bring the checkpoints its run needs (or find them intact in the store), each
+// matching every digest the log records for it: a bundle of manifest, log and profiles alone
+// would import as `finished` and fail at the first `digest` or `resume` (issue 28).
+void require_checkpoints(const fs::path& bundle, const storage::RunStatus& status,
+                         const Staged& staged, const storage::RunStore& store) {
+  for (const auto& ref : required_checkpoints(status)) {
+    const bool in_bundle =
+        std::find(staged.objects.begin(), staged.objects.end(), ref.address) != staged.objects.end();
+    if (in_bundle) continue;  // verified against every recorded digest
+    if (!store.objects().contains(ref.address))
+      refuse(bundle, "its log records the checkpoint " + ref.address + " at step " +
+                         std::to_string(ref.step) +
+                         ", which the bundle does not carry (and the store does not hold)");
+    try {
+      storage::read_verified_checkpoint(store.objects(), ref.address, ref.digest);
+    } catch (const storage::CorruptDataError& e) {
+      refuse(bundle, std::string("the store's copy of a checkpoint the bundle does not carry "
+                                 "does not match its log: ") + e.what());
+    }
+  }
+}
+
+}  // namespace
+
 ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
   std::error_code ec;
   if (!fs::exists(bundle, ec))
@@ -280,6 +326,7 @@ ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
     }
   });
   const storage::RunStatus status = verify_staged(bundle, staged, stage.path());
+  require_checkpoints(bundle, status, staged, store);
 
   ImportResult result;
   result.run_id = status.run_id;
@@ -305,7 +352,16 @@ ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
                                   "left by a crash); remove it to import this bundle");
     write_file(stage.path() / "run" / "events.log", *staged.events);
     storage::make_directories_durably(run_dir.parent_path());
-    fs::rename(stage.path() / "run", run_dir);
+    if (::rename((stage.path() / "run").c_str(), run_dir.c_str()) != 0) {
+      const int err = errno;
+      // Another import of the same run published first: the same verified bytes.
+      if ((err == EEXIST || err == ENOTEMPTY) && store.has_run(status.run_id)) {
+        result.already_present = true;
+      } else {
+        throw storage::StorageError("cannot publish the imported run as " + run_dir.string() +
+                                    ": " + std::strerror(err) + "; nothing was imported");
+      }
+    }
     storage::fsync_directory(run_dir.parent_path());
   }
   root_guard.done();

@@ -130,6 +130,14 @@ ReproduceReport reproduce_record(const std::filesystem::path& folder,
                                  "run's manifest.toml and events.log)");
   const std::string log = storage::read_whole_file(log_path);
   const storage::LogContents contents = storage::parse_event_log(log, log_path);
+  // A published log is written whole (campaign publish, export): a torn tail there is
+  // damage, not a crash in progress, and verifying the records before it would hide that
+  // the record's history is not what was published (issue 28).
+  if (!contents.warning.empty())
+    throw storage::CorruptDataError(
+        "a published record's log is damaged: " + contents.warning +
+        "; its last record is lost, so the record cannot be verified (restore " +
+        log_path.string() + " from where it was published)");
   const storage::RunStatus status = storage::fold(contents.events);
   if (run_id(status.manifest) != status.run_id)
     throw storage::CorruptDataError(log_path.string() + ": its RunCreated manifest does not hash "

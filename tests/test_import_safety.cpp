@@ -1,0 +1,265 @@
+// End-to-end: `chute import` never deletes what it did not write, two imports of one run
+// into a new store both succeed, a bundle must carry the checkpoints its log needs and match
+// every digest it records, and `reproduce` of a published record refuses a damaged log
+// (issue 28, items 1, 3, 4, 5 and the losing import of 17). Each failed before its fix.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "storage/bundle_format.hpp"
+#include "storage/event_log.hpp"
+#include "storage/events.hpp"
+#include "storage/run_store.hpp"
+#include "support/workflows_fixture.hpp"
+
+extern char** environ;
+
+using namespace chute;
+using namespace chute::test::workflows;
+using Catch::Matchers::Contains;
+using chute::test::CommandResult;
+using chute::test::ScratchDir;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A chute process in the background, its output to /dev/null: the races below need two
+// at once, and one stopped by a signal in the middle.
+class Background {
+ public:
+  explicit Background(std::vector<std::string> args) {
+    args.insert(args.begin(), CHUTE_BINARY);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+    REQUIRE(posix_spawn(&pid_, CHUTE_BINARY, &actions, nullptr, argv.data(), environ) == 0);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Background() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  pid_t pid() const { return pid_; }
+  // The exit status (-1 for a signal).
+  int wait() {
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // True while the process has not exited (it may be stopped).
+  bool alive() const {
+    siginfo_t info{};
+    return ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+           info.si_pid == 0;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// The parent run's log, its checkpoint objects and its profiles: the raw matter of the
+// crafted bundles below.
+struct Matter {
+  std::string manifest, log, profiles;
+  std::vector<storage::Event> events;
+};
+
+Matter matter(const Parent& p) {
+  const storage::RunStore s(p.store);
+  Matter m;
+  m.manifest = p.status.manifest;
+  m.log = test::read_file(s.events_path(p.id));
+  m.profiles = test::read_file(s.profiles_path(p.id));
+  m.events = storage::parse_event_log(m.log, s.events_path(p.id)).events;
+  return m;
+}
+
+std::string encode_log(const std::vector<storage::Event>& events) {
+  std::string log;
+  for (const auto& e : events) log += storage::frame_record(storage::encode_event(e));
+  return log;
+}
+
+std::string object_bytes(const Parent& p, const std::string& address) {
+  return test::read_file(storage::RunStore(p.store).objects().path_of(address));
+}
+
+// A refusal that named `what` and left no store behind where there was none.
+void require_refused_clean(const CommandResult& r, const fs::path& store, const std::string& what) {
+  INFO(r.describe());
+  REQUIRE(r.signal == 0);
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.err, Contains(what));
+  REQUIRE_FALSE(fs::exists(store));
+}
+
+}  // namespace
+
+TEST_CASE(
+    "import: a failed import into a store it created leaves the runs other processes wrote "
+    "there meanwhile",
+    "[workflows][import]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  // A bundle that takes a while to check (a 200 MB entry the whole-file SHA-256 reads
+  // first) and is then refused (an unknown entry): the window in which the import has
+  // created the store and another process writes into it.
+  const fs::path bad = dir.path() / "slow-bad.bundle";
+  {
+    storage::BundleWriter w(bad);
+    w.add("manifest", p.status.manifest);
+    w.add("padding", std::string(200u << 20, 'x'));
+    w.commit();
+  }
+  const fs::path store = dir.path() / "new-store";
+  Background import({"import", bad.string(), "--store", store.string()});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(store) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  REQUIRE(fs::exists(store));
+  REQUIRE(::kill(import.pid(), SIGSTOP) == 0);
+  REQUIRE(import.alive());  // stopped while it still held the new store
+
+  // Meanwhile a run finishes in that store.
+  const auto r = chute_ok({"run", wf_manifest().string(), "--store", store.string()});
+  const std::string id = word_after(r, "run");
+
+  REQUIRE(::kill(import.pid(), SIGCONT) == 0);
+  REQUIRE(import.wait() == 1);  // refused
+  const storage::RunStore s(store);
+  REQUIRE(s.status(id).finished);
+  REQUIRE_THAT(chute_ok({"digest", id, "--store", store.string()}).out, Contains(p.status.checkpoints.back().digest));
+}
+
+TEST_CASE("import: a refused import into a new store leaves no store behind", "[workflows][import]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  const fs::path bad = dir.path() / "bad.bundle";
+  {
+    storage::BundleWriter w(bad);
+    w.add("manifest", p.status.manifest);
+    w.add("padding", "x");
+    w.commit();
+  }
+  const fs::path store = dir.path() / "a" / "b" / "store";
+  require_refused_clean(chute_cmd({"import", bad.string(), "--store", store.string()}), store,
+                        "unknown entry padding");
+  REQUIRE_FALSE(fs::exists(dir.path() / "a"));  // the folders it made for the store too
+}
+
+TEST_CASE("import: two imports of one run into a new store both succeed, and the store is whole",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  const fs::path bundle = dir.path() / "run.bundle";
+  chute_ok({"export", p.id, "-o", bundle.string(), "--all", "--store", p.store.string()});
+  for (int round = 0; round < 12; ++round) {
+    INFO("round " << round);
+    const fs::path store = dir.path() / ("store-" + std::to_string(round));
+    Background a({"import", bundle.string(), "--store", store.string()});
+    Background b({"import", bundle.string(), "--store", store.string()});
+    REQUIRE(a.wait() == 0);
+    REQUIRE(b.wait() == 0);
+    const storage::RunStore s(store);
+    REQUIRE(s.status(p.id).finished);
+    for (const auto& c : p.status.checkpoints)
+      REQUIRE_THAT(chute_ok({"digest", p.id + "@" + std::to_string(c.step), "--store", store.string()}).out,
+                   Contains(c.digest));
+  }
+}
+
+TEST_CASE(
+    "import: a log whose last checkpoint record names another valid object of the run is "
+    "refused",
+    "[workflows][import]") {
+  const Parent& p = parent();
+  Matter m = matter(p);
+  ScratchDir dir;
+  // The last Checkpointed record now names the first checkpoint's object (a valid object
+  // of the run, recorded earlier with another digest).
+  const std::string first = p.status.checkpoints.front().address;
+  for (auto it = m.events.rbegin(); it != m.events.rend(); ++it)
+    if (auto* c = std::get_if<storage::Checkpointed>(&it->body)) {
+      c->address = first;
+      break;
+    }
+  const fs::path bundle = dir.path() / "retargeted.bundle";
+  {
+    storage::BundleWriter w(bundle);
+    w.add("manifest", m.manifest);
+    w.add("events.log", encode_log(m.events));
+    w.add("objects/" + first, object_bytes(p, first));
+    w.add("profiles.h5", m.profiles);
+    w.commit();
+  }
+  const fs::path store = dir.path() / "store";
+  require_refused_clean(chute_cmd({"import", bundle.string(), "--store", store.string()}), store,
+                        p.status.checkpoints.back().digest);
+}
+
+TEST_CASE("import: a bundle without the checkpoints its log records is refused",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  const Matter m = matter(p);
+  ScratchDir dir;
+  const fs::path bundle = dir.path() / "no-objects.bundle";
+  {
+    storage::BundleWriter w(bundle);
+    w.add("manifest", m.manifest);
+    w.add("events.log", m.log);
+    w.add("profiles.h5", m.profiles);
+    w.commit();
+  }
+  const fs::path store = dir.path() / "store";
+  require_refused_clean(chute_cmd({"import", bundle.string(), "--store", store.string()}), store,
+                        "does not carry");
+
+  // Into a store that already holds the latest checkpoint, the same bundle adds the run.
+  const fs::path holder = dir.path() / "holder";
+  copy_store(p.store, holder);
+  fs::remove_all(holder / "runs");
+  const auto ok = chute_ok({"import", bundle.string(), "--store", holder.string()});
+  REQUIRE_THAT(ok.out, Contains("imported run " + p.id));
+}
+
+TEST_CASE("reproduce: a published record whose last log record is damaged or cut is refused",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  const Matter m = matter(p);
+  ScratchDir dir;
+  std::string flipped = m.log;
+  flipped.back() = static_cast<char>(flipped.back() ^ 0x01);
+  const std::string cut = m.log.substr(0, m.log.size() - 1);
+  for (const auto& [name, log] : {std::pair{"flipped", flipped}, std::pair{"cut", cut}}) {
+    INFO(name);
+    const fs::path folder = dir.path() / name;
+    fs::create_directories(folder);
+    std::ofstream(folder / "manifest.toml", std::ios::binary) << m.manifest;
+    std::ofstream(folder / "events.log", std::ios::binary) << log;
+    const auto r = chute_cmd({"reproduce", folder.string(), "--until", "0.1"});
+    INFO(r.describe());
+    REQUIRE(r.exit_code == 1);
+    REQUIRE_THAT(r.err, Contains("published record's log is damaged") &&
+                            Contains((folder / "events.log").string()));
+    REQUIRE_THAT(r.out, !Contains("identical"));
+  }
+}
