@@ -43,16 +43,21 @@ void PublishedProfiles::append_kinetic_energy(const experiments::KineticEnergySa
 
 fs::path PublishedProfiles::stage() {
   const fs::path staged = staged_path(path_);
-  fs::copy_file(path_, staged, fs::copy_options::overwrite_existing);
-  {
-    storage::ProfilesWriter w = storage::ProfilesWriter::open(staged);
-    for (const auto& p : profiles_) w.append_profile(p);
-    for (const auto& e : energies_) w.append_kinetic_energy(e);
-    w.close();
+  try {
+    fs::copy_file(path_, staged, fs::copy_options::overwrite_existing);
+    {
+      storage::ProfilesWriter w = storage::ProfilesWriter::open(staged);
+      for (const auto& p : profiles_) w.append_profile(p);
+      for (const auto& e : energies_) w.append_kinetic_energy(e);
+      w.close();
+    }
+    // Durable before a record names its hash.
+    storage::UniqueFd fd = storage::open_or_throw(staged, O_RDONLY);
+    storage::fsync_or_throw(fd.get(), staged);
+  } catch (...) {
+    discard_staged();  // no record names it yet
+    throw;
   }
-  // Durable before a record names its hash.
-  storage::UniqueFd fd = storage::open_or_throw(staged, O_RDONLY);
-  storage::fsync_or_throw(fd.get(), staged);
   profiles_.clear();
   energies_.clear();
   return staged;
@@ -60,6 +65,11 @@ fs::path PublishedProfiles::stage() {
 
 std::string PublishedProfiles::publish() {
   return storage::file_sha256(stage());
+}
+
+void PublishedProfiles::discard_staged() {
+  std::error_code ec;
+  fs::remove(staged_path(path_), ec);
 }
 
 void PublishedProfiles::commit() {

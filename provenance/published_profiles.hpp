@@ -36,6 +36,9 @@ class PublishedProfiles {
   // publish() without hashing, for the end of a run: returns the staged file's path, for
   // the summary to be written into it before commit().
   std::filesystem::path stage();
+  // Removes the staged copy: for a failure (a full disk) before any record names its hash,
+  // so that nothing half-written stays behind. stage() does it for its own failures.
+  void discard_staged();
   // Samples still held are published and committed (an early stop holds none: its last
   // step is a checkpoint).
   void close();

@@ -400,6 +400,22 @@ class Execution {
     // The summary goes into the staged copy, which replaces profiles.h5 only once
     // ProfilesWritten records its hash (provenance/published_profiles.hpp).
     const auto path = writer_->stage();
+    try {
+      write_summary(path);
+    } catch (...) {
+      writer_->discard_staged();  // no record names it: a full disk leaves nothing behind
+      throw;
+    }
+    run_.append(storage::ProfilesWritten{schedule_->flow_start_step, step, 0.0,
+                                         schedule_->flow_time(step, m_.run.dt), "profiles.h5",
+                                         storage::file_sha256(path)});
+    writer_->commit();
+    run_.append(storage::Finished{step, last_digest_});
+    result_ = {run_.id(), step, last_digest_, true};
+  }
+
+  // The run's summary, into the staged profile file at `path`.
+  void write_summary(const std::filesystem::path& path) {
     // The summary averages the final window of profiles; read only those arrays back.
     storage::ReadOptions ro;
     const experiments::SummaryOptions so = summary_options(m_);
@@ -415,12 +431,6 @@ class Execution {
     auto writer = storage::ProfilesWriter::open(path);
     writer.write_summary(summary);
     writer.finalize();
-    run_.append(storage::ProfilesWritten{schedule_->flow_start_step, step, 0.0,
-                                         schedule_->flow_time(step, m_.run.dt), "profiles.h5",
-                                         storage::file_sha256(path)});
-    writer_->commit();
-    run_.append(storage::Finished{step, last_digest_});
-    result_ = {run_.id(), step, last_digest_, true};
   }
 
   void progress(const char* phase, std::uint64_t step, std::uint64_t from, std::uint64_t to,

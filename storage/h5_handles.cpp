@@ -290,6 +290,12 @@ Hid open_file(const std::filesystem::path& path, unsigned flags) {
 }
 
 // Beside the file, with the storage layer's temporary prefix so a store's cleanup knows it.
+void Hid::close_checked(const std::string& what) {
+  if (id_ < 0 || close_ == nullptr) return;
+  const hid_t id = std::exchange(id_, -1);
+  check(close_(id), what);
+}
+
 std::filesystem::path temporary_name(const std::filesystem::path& path) {
   return path.parent_path() /
          (std::string(TempFile::kPrefix) + path.filename().string() + ".rewrite");
@@ -298,6 +304,9 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
 // Makes the rewritten file durable before it replaces the old one, so a crash during
 // finalize() or resume() leaves one complete file or the other.
 void publish(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  // The closes were checked; opening the file again is HDF5's own word that it is whole
+  // (its superblock, end of file and root group), before it replaces anything.
+  open_file(tmp, H5F_ACC_RDONLY).close_checked("H5Fclose " + tmp.string());
   {
     UniqueFd fd = open_or_throw(tmp, O_RDONLY);
     fsync_or_throw(fd.get(), tmp);

@@ -59,6 +59,10 @@ class Hid {
     if (id_ >= 0 && close_ != nullptr) close_(id_);
     id_ = -1;
   }
+  // Closes now and throws ProfilesError if the close fails. A dataset's close writes its
+  // cached chunks and a file's its metadata: where the disk fills, that is where the write
+  // fails, and a discarded result would publish a file HDF5 cannot read (issue 28).
+  void close_checked(const std::string& what);
   hid_t get() const { return id_; }
   operator hid_t() const { return id_; }
 
@@ -128,6 +132,24 @@ Hid scale_of_itself(hid_t loc, const char* name);
 // Files: opening one that must exist, and the durable replacement of a rewritten file.
 Hid open_file(const std::filesystem::path& path, unsigned flags);
 // Beside the file, with the storage layer's temporary prefix so a store's cleanup knows it.
+// Removes a temporary file on scope exit unless published() was called: a write that fails
+// (a full disk) leaves nothing half-written behind to fill the disk further.
+class RemoveUnlessPublished {
+ public:
+  explicit RemoveUnlessPublished(std::filesystem::path path) : path_(std::move(path)) {}
+  ~RemoveUnlessPublished() {
+    std::error_code ec;
+    if (!published_) std::filesystem::remove(path_, ec);
+  }
+  RemoveUnlessPublished(const RemoveUnlessPublished&) = delete;
+  RemoveUnlessPublished& operator=(const RemoveUnlessPublished&) = delete;
+  void published() { published_ = true; }
+
+ private:
+  std::filesystem::path path_;
+  bool published_ = false;
+};
+
 std::filesystem::path temporary_name(const std::filesystem::path& path);
 // Makes the rewritten file durable before it replaces the old one, so a crash during a
 // rewrite leaves one complete file or the other.

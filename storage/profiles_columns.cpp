@@ -169,9 +169,16 @@ void Layout::append_energies(const std::vector<ex::KineticEnergySample>& samples
 }
 
 void Layout::close_all() {
-  pds.clear();
-  eds.clear();
-  file.reset();
+  // Every close checked, the file's last: a failure is an exception, never a file that
+  // looks written (each handle is released either way).
+  for (auto* set : {&pds, &eds}) {
+    for (auto& ds : *set) ds.close_checked("H5Dclose");
+    set->clear();
+  }
+  if (file.get() >= 0) {
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "H5Fflush");
+    file.close_checked("H5Fclose");
+  }
 }
 
 namespace {
@@ -198,6 +205,7 @@ void copy_columns(hid_t src, const std::vector<Column>& cols, std::vector<Hid>& 
 void rewrite(const std::filesystem::path& path, std::optional<std::uint64_t> keep_through,
              bool keep_summary) {
   const std::filesystem::path tmp = temporary_name(path);
+  RemoveUnlessPublished guard(tmp);
   {
     Hid src = open_file(path, H5F_ACC_RDONLY);
     Layout dst;
@@ -218,6 +226,7 @@ void rewrite(const std::filesystem::path& path, std::optional<std::uint64_t> kee
     dst.close_all();
   }
   publish(tmp, path);
+  guard.published();
 }
 
 }  // namespace chute::storage::h5

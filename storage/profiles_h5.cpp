@@ -110,6 +110,7 @@ void ProfilesWriter::close() {
 void write_profiles(const std::filesystem::path& path, const ProfilesData& data) {
   return naming(path, [&] {
     const std::filesystem::path tmp = temporary_name(path);
+    RemoveUnlessPublished guard(tmp);
     {
       Layout w;
       w.path = tmp;
@@ -121,6 +122,7 @@ void write_profiles(const std::filesystem::path& path, const ProfilesData& data)
       w.close_all();
     }
     publish(tmp, path);
+    guard.published();
   });
 }
 

@@ -9,6 +9,13 @@ target_compile_definitions(chute_tests PRIVATE
   CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHUTE_BINARY="$<TARGET_FILE:chute>")
 # The [e2e] tests run the chute binary: build it whenever the tests are built.
 add_dependencies(chute_tests chute)
+# A full disk on demand for the full-disk sweep (support/enospc_preload.c), LD_PRELOADed
+# into the binary by the tests; linked into nothing.
+add_library(chute_enospc_preload SHARED support/enospc_preload.c)
+target_link_libraries(chute_enospc_preload PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(chute_tests chute_enospc_preload)
+target_compile_definitions(chute_tests PRIVATE
+  CHUTE_ENOSPC_PRELOAD="$<TARGET_FILE:chute_enospc_preload>")
 catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]" TEST_PREFIX "unit: ")
 add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 # The [slurm] tests share one test cluster (tests/slurm/cluster.sh) in one process, and
