@@ -193,7 +193,16 @@ void read_fork_part(LineReader& in, CanonicalRecord& rec) {
   auto parsed = parse_unsigned(step, 10);
   if (!parsed) in.fail("parent_step: \"" + std::string(step) + "\" is not a canonical integer");
   fork.parent_step = *parsed;
-  if (in.next(kForkSetHeader) != kForkSetHeader) in.fail("expected \"[fork.set]\"");
+  std::string_view line = in.next(kForkSetHeader);
+  if (auto kv = split_line(line); kv && kv->first == "start_step") {
+    auto start = parse_unsigned(kv->second, 10);
+    if (!start || *start <= fork.parent_step)
+      in.fail("start_step: \"" + std::string(kv->second) +
+              "\" is not a canonical integer above parent_step");
+    fork.start_step = *start;
+    line = in.next(kForkSetHeader);
+  }
+  if (line != kForkSetHeader) in.fail("expected \"[fork.set]\"");
   while (!in.at_end()) {
     const std::string_view line = in.next("a changed key");
     auto kv = split_line(line);
@@ -242,6 +251,7 @@ std::string canonical_text(const Manifest& m, const BuildInfo& code, const ForkO
   out += "parent_checkpoint = " + quote(fork.parent_checkpoint) + "\n";
   out += "parent_run = " + quote(fork.parent_run) + "\n";
   out += "parent_step = " + std::to_string(fork.parent_step) + "\n";
+  if (fork.start_step) out += "start_step = " + std::to_string(*fork.start_step) + "\n";
   out += std::string(kForkSetHeader) + "\n";
   for (const auto& [key, value] : fork.changes) out += key + " = " + canonical_value(value) + "\n";
   return out;

@@ -43,6 +43,14 @@ struct ForkOrigin {
   std::uint64_t parent_step = 0;                       // step of the parent checkpoint
   std::string parent_checkpoint;                       // its object address
   std::vector<std::pair<std::string, Value>> changes;  // sorted by key, values of the child
+  // A fork to a smaller run.dt counts its steps in the new dt: the parent's state at
+  // parent_step becomes the child's state at start_step = flow_start + t_fork / dt_child,
+  // so that flow time = (step - flow_start) * dt_child continues the parent's flow time
+  // (fork.hpp). Unset for a fork that keeps dt: its steps are its parent's, and its
+  // canonical text has no start_step line.
+  std::optional<std::uint64_t> start_step;
+  // The child's step at which it starts from the parent's checkpoint.
+  std::uint64_t child_start_step() const { return start_step.value_or(parent_step); }
   bool operator==(const ForkOrigin&) const = default;
 };
 

@@ -2,6 +2,8 @@
 
 #include <bit>
 #include <charconv>
+#include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "provenance/keys.hpp"
@@ -33,6 +35,26 @@ bool same_grid(const experiments::ProfileGrid& a, const experiments::ProfileGrid
 }
 
 }  // namespace
+
+std::optional<std::uint64_t> renumbered_start(double parent_dt, double child_dt,
+                                              std::uint64_t flow_start, std::uint64_t step) {
+  const auto refuse = [&](const std::string& why) {
+    throw ManifestError("--set run.dt: run.dt cannot change to " + format_float(child_dt) +
+                        " at this fork (parent " + format_float(parent_dt) + "): " + why);
+  };
+  if (!(child_dt < parent_dt))
+    refuse("a fork may only make dt smaller; the child's steps are counted in its own dt from "
+           "the parent's flow start, and a larger dt would number them below the parent's");
+  const double t_fork = static_cast<double>(step - flow_start) * parent_dt;
+  const double steps = t_fork / child_dt;
+  const double whole = std::round(steps);
+  if (std::abs(steps - whole) > 1e-6 * std::max(1.0, whole))
+    refuse("the fork's flow time " + format_float(t_fork) + " is not a whole number of steps "
+           "of the new dt (" + format_float(steps) + "); choose a dt that divides it, e.g. " +
+           format_float(parent_dt) + " / an integer");
+  if (step == flow_start) return std::nullopt;  // t = 0: the same step in either clock
+  return flow_start + static_cast<std::uint64_t>(whole);
+}
 
 ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
                    const BuildInfo& code) {
@@ -79,13 +101,17 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
   if (!flow_start)
     throw std::runtime_error("run " + parent.run_id + " does not say where its flow started " +
                              "(a fork whose parent is not in this store)");
+  if (plan.manifest.run.dt != parent_record.manifest.run.dt)
+    plan.origin.start_step = renumbered_start(parent_record.manifest.run.dt,
+                                              plan.manifest.run.dt, *flow_start, start.step);
+  const std::uint64_t child_start = plan.origin.child_start_step();
   const RunSchedule schedule(plan.manifest, *flow_start);
-  if (schedule.end_step <= start.step)
+  if (schedule.end_step <= child_start)
     throw ManifestError(
         "--set run.duration: the fork would end at flow time " +
         format_float(schedule.flow_time(schedule.end_step, plan.manifest.run.dt)) +
         " (run.duration counts from the flow start), not after the fork's flow time " +
-        format_float(schedule.flow_time(start.step, plan.manifest.run.dt)) +
+        format_float(schedule.flow_time(child_start, plan.manifest.run.dt)) +
         "; set a longer run.duration");
 
   plan.canonical = canonical_text(plan.manifest, code, plan.origin);

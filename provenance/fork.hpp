@@ -1,13 +1,24 @@
 // Forking a run: a new run that continues one of its parent's checkpoints with changed
 // parameters (`chute fork RUN@STEP --set key=value`).
 //
-// What may change: contact.*, run.angle_deg, run.duration, run.checkpoint_every and
-// output.*. What may not: particles.* and geometry.* (the parent's state fixes the
-// particles and the box), initial.* and run.settle_* (they describe how the parent began,
-// which a fork does not repeat), and run.dt: the schedule counts steps from the flow start,
-// flow time = (step - flow_start_step) * dt, so a new dt would re-time the whole inherited
-// history. Rather than invent a piecewise clock, a dt change is refused. A --set of any
-// fixed key is refused by name, even to its current value.
+// What may change: contact.*, run.angle_deg, run.duration, run.checkpoint_every, output.*
+// and run.dt (made smaller). What may not: particles.* and geometry.* (the parent's state
+// fixes the particles and the box), initial.* and run.settle_* (they describe how the parent
+// began, which a fork does not repeat). A --set of any fixed key is refused by name, even to
+// its current value.
+//
+// A smaller run.dt (a stiffer contact needs one) renumbers the child's steps rather than
+// inventing a piecewise clock. Every run counts flow time as (step - flow_start) * dt; the
+// child keeps the parent's flow start F and counts in its own dt, so the parent's state at
+// step s (flow time t_fork = (s - F) dt_parent) is the child's state at step
+// start_step = F + t_fork / dt_child, recorded in the child's canonical [fork] part. From
+// there t = (step - F) dt_child = t_fork + (step - start_step) dt_child: every time the child
+// reports (samples, checkpoints, run.duration, flow times of ls, replay and diff) continues
+// the parent's flow time. t_fork must be a whole number of the new steps (within 1e-6 of
+// one; e.g. dt 1.5e-4 -> 5e-5 always is), and dt may only shrink, so the child's step
+// numbers stay above the parent's and its profile file's steps increase. The child's log
+// holds the parent's checkpoint at parent_step (its fork start, as for any fork), then the
+// same state renumbered, a checkpoint object of its own at start_step, from which it runs.
 //
 // A fork keeps its parent's flow start: its flow time continues the parent's, and
 // run.duration still counts from the flow start (a fork at flow time 5 of a run with
@@ -21,6 +32,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,6 +66,13 @@ struct ForkPlan {
 // before the fork step. Reads the store only.
 ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
                    const BuildInfo& code = build_info());
+
+// The child's start step for a fork at parent step `step` that changes dt from parent_dt
+// to child_dt (see above), or nullopt at the flow start (t = 0 is step F in either clock).
+// ManifestError naming run.dt for a larger dt or a fork time that is not a whole number of
+// the new steps.
+std::optional<std::uint64_t> renumbered_start(double parent_dt, double child_dt,
+                                              std::uint64_t flow_start, std::uint64_t step);
 
 // Creates the fork and runs it. If the fork exists already it is continued (or reported
 // finished), so repeating an interrupted `chute fork` completes it.

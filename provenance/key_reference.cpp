@@ -39,7 +39,7 @@ std::string fork_column(ForkRule rule) {
     case ForkRule::start:
       return "no (start)";
     case ForkRule::clock:
-      return "no (clock)";
+      return "smaller (clock)";
   }
   return {};
 }
@@ -55,7 +55,7 @@ std::string forkable_keys_text() {
   for (const auto& k : manifest_keys()) {
     const std::string key(k.key), section = key.substr(0, key.find('.'));
     if (sections.empty() || sections.back().name != section) sections.push_back({section, {}});
-    if (k.fork == ForkRule::may_change)
+    if (k.fork == ForkRule::may_change || k.fork == ForkRule::clock)
       sections.back().forkable.push_back(key);
     else
       sections.back().all = false;
@@ -115,7 +115,8 @@ std::string key_reference_text(double alpha) {
       "Values are written as a manifest spells them. Resolution order: default, then the\n"
       "preset named by `preset = \"...\"`, then the manifest's own keys.\n"
       "Fork: \"no (state)\" the checkpoint holds the particles and box; \"no (start)\" it\n"
-      "describes how the parent started; \"no (clock)\" flow time is counted in steps of dt.\n"
+      "describes how the parent started; \"smaller (clock)\" dt may shrink at a fork whose\n"
+      "flow time is a whole number of the new steps: the child counts its steps in the new dt.\n"
       "The paper preset's box length follows particles.alpha: its column is for alpha " +
       format_float(alpha) + " (--alpha sets another).\n\n";
   return legend + aligned(table);

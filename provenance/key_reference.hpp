@@ -38,7 +38,7 @@ std::optional<Value> preset_value(std::string_view name, std::string_view key, d
 // depends on the size ratio).
 std::vector<KeyRules> key_rules(double alpha);
 
-// "may change", or "no (state)", "no (start)", "no (clock)": the fork column.
+// "may change", or "no (state)", "no (start)", "smaller (clock)": the fork column.
 std::string fork_column(ForkRule rule);
 
 // The keys a fork may change, a whole section as "section.*": "contact.*, output.*,

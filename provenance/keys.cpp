@@ -291,9 +291,7 @@ std::string fork_refusal(ForkRule rule) {
     case ForkRule::start:
       return "it describes how the parent started, which a fork does not repeat";
     case ForkRule::clock:
-      return "flow time is counted in steps of dt from the flow start, (step - flow_start_step) "
-             "* dt, so a new dt would re-time the parent's whole history; start a new run "
-             "instead";
+      return {};  // may shrink; plan_fork checks how (provenance/fork.hpp)
   }
   return {};
 }

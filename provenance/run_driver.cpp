@@ -115,7 +115,14 @@ class Execution {
              std::to_string(status.finished_at->step));
       return {run_.id(), status.finished_at->step, status.finished_at->digest, true};
     }
-    if (status.latest_checkpoint) {
+    if (fork_ && fork_->start_step && status.latest_checkpoint &&
+        status.latest_checkpoint->step < *fork_->start_step) {
+      // Stopped between recording its parent's checkpoint and its renumbered own: finish that.
+      start_renumbered(storage::read_verified_checkpoint(store_.objects(),
+                                                         status.latest_checkpoint->address,
+                                                         status.latest_checkpoint->digest),
+                       *fork_->start_step);
+    } else if (status.latest_checkpoint) {
       const IntactCheckpoint latest =
           intact_checkpoint(store_, status, [&](const std::string& t) { notice(t); });
       restore(latest.ref, latest.checkpoint);
@@ -175,9 +182,32 @@ class Execution {
                                       storage::file_sha256(run_.profiles_path())});
     notice("fork " + run_.id() + " starts from run " + f.parent_run + " at step " +
            std::to_string(f.parent_step));
+    if (f.start_step) {
+      report_digest(f.parent_step, digest);
+      start_renumbered(start, *f.start_step);
+      return;
+    }
     restore(*run_.status().latest_checkpoint, start);
     last_digest_ = digest;
     report_digest(f.parent_step, digest);
+  }
+
+  // A fork to a smaller dt (fork.hpp): the parent's state, its step renumbered in the
+  // child's dt, stored and recorded as the child's own first checkpoint, and run from there.
+  void start_renumbered(storage::Checkpoint start, std::uint64_t start_step) {
+    const std::uint64_t parent_step = start.state.step;
+    start.state.step = start_step;
+    const std::string digest = core::to_hex(core::state_digest(start.state));
+    const std::string address = storage::write_checkpoint(store_.objects(), start);
+    run_.append(storage::Checkpointed{start_step, digest, address,
+                                      storage::file_sha256(run_.profiles_path())});
+    notice("its step " + std::to_string(parent_step) + " is step " + std::to_string(start_step) +
+           " in the new dt " + format_float(m_.run.dt) + " (flow time " +
+           format_float(static_cast<double>(start_step - start.flow_start_step) * m_.run.dt) +
+           ")");
+    restore(*run_.status().latest_checkpoint, start);
+    last_digest_ = digest;
+    report_digest(start_step, digest);
   }
 
   // The FlowStarted record, once (a start killed before its first checkpoint repeats it).
@@ -268,8 +298,14 @@ class Execution {
            (kept.empty() ? "" : "; kept as " + kept) +
            "; recomputing them from the first checkpoint up to step " + std::to_string(ref.step));
     const storage::RunStatus status = run_.status();
+    // A fork renumbered to a smaller dt runs from its own first checkpoint, not from its
+    // parent's (whose step is in the parent's dt).
+    const std::uint64_t from = fork_ ? fork_->child_start_step() : 0;
+    std::vector<storage::CheckpointRef> own;
+    for (const auto& c : status.checkpoints)
+      if (c.step >= from) own.push_back(c);
     const storage::CheckpointRef first =
-        *std::min_element(status.checkpoints.begin(), status.checkpoints.end(),
+        *std::min_element(own.begin(), own.end(),
                           [](const auto& a, const auto& b) { return a.step < b.step; });
     storage::Checkpoint start =
         storage::read_verified_checkpoint(store_.objects(), first.address, first.digest);

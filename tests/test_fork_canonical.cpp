@@ -96,3 +96,26 @@ TEST_CASE("parse_canonical refuses a [fork] part that does not match its manifes
   REQUIRE_THROWS_WITH(parse_canonical(replaced("[fork]\n", "[frok]\n"), "x"),
                       Contains("expected \"[fork]\""));
 }
+
+TEST_CASE("a fork to a smaller dt records its renumbered start step, and only such a fork does",
+          "[canonical][fork]") {
+  Forked f = friction_fork();
+  const std::string without = canonical_text(f.manifest, code(), f.origin);
+  REQUIRE_THAT(without, !Contains("start_step"));  // forks that keep dt: texts unchanged
+  f.manifest = with_overrides(f.manifest, {"run.dt=5e-5"});
+  f.origin.changes.insert(f.origin.changes.begin() + 1, {"run.dt", Value(5e-5)});  // sorted
+  f.origin.start_step = 36666 + 2 * 30000;
+  const std::string text = canonical_text(f.manifest, code(), f.origin);
+  REQUIRE_THAT(text, Contains("parent_step = 36666\nstart_step = 96666\n[fork.set]\n"));
+  const CanonicalRecord back = parse_canonical(text, "fork");
+  REQUIRE(back.fork == f.origin);
+  REQUIRE(back.fork->child_start_step() == 96666);
+  REQUIRE(run_id(text) != run_id(canonical_text(f.manifest, code(), ForkOrigin{
+                                                   f.origin.parent_run, f.origin.parent_step,
+                                                   f.origin.parent_checkpoint, f.origin.changes,
+                                                   std::nullopt})));
+  // A start step at or below the parent's is not a renumbering to a smaller dt.
+  std::string bad = text;
+  bad.replace(bad.find("start_step = 96666"), 18, "start_step = 36666");
+  REQUIRE_THROWS_WITH(parse_canonical(bad, "fork"), Contains("start_step"));
+}

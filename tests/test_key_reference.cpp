@@ -73,18 +73,18 @@ TEST_CASE("the reference text lists every key once with its fork rule", "[keys]"
     }
   }
   CHECK(listed.size() == manifest_keys().size());
-  // run.dt: 5e-05 by default, the paper's 5e-05, demo and tiny 0.00015, never forkable.
+  // run.dt: 5e-05 by default, the paper's 5e-05, demo and tiny 0.00015, forkable to smaller.
   std::istringstream again(text);
   while (std::getline(again, line))
     if (line.rfind("run.dt ", 0) == 0) {
       CHECK_THAT(line, Contains("5e-05"));
       CHECK_THAT(line, Contains("0.00015"));
-      CHECK_THAT(line, Contains("no (clock)"));
+      CHECK_THAT(line, Contains("smaller (clock)"));
     }
 }
 
 TEST_CASE("the forkable keys are named from the key table, whole sections as section.*",
           "[keys]") {
   CHECK(forkable_keys_text() ==
-        "contact.*, output.*, run.angle_deg, run.checkpoint_every, run.duration");
+        "contact.*, output.*, run.angle_deg, run.checkpoint_every, run.dt, run.duration");
 }

@@ -120,7 +120,8 @@ TEST_CASE(
   for (const auto& bad : std::vector<Refusal>{
            {{"--set", "geometry.length=10"}, "geometry.length cannot change at a fork"},
            {{"--set", "particles.alpha=3"}, "particles.alpha cannot change at a fork"},
-           {{"--set", "run.dt=1e-4"}, "run.dt cannot change at a fork"},
+           {{"--set", "run.dt=1.8e-4"}, "a fork may only make dt smaller"},
+           {{"--set", "run.dt=7e-5"}, "is not a whole number of steps of the new dt"},
            {{"--set", "contact.friction=-1"}, "contact.friction"},
            {{"--set", "run.duration=0.05"}, "run.duration"},
        }) {
