@@ -74,6 +74,14 @@ TEST_CASE("fork to a smaller dt: the child's clock continues the parent's flow t
   for (std::size_t i = 1; i < data.kinetic_energy.size(); ++i)
     REQUIRE(std::abs(data.kinetic_energy[i].time - data.kinetic_energy[i - 1].time - 0.03) < 1e-9);
 
+  // It replays from its own checkpoints, never from its parent's (whose step is in the
+  // parent's dt): a window before the fork is refused, one after it passes its digests.
+  const auto before = chute_cmd({"replay", child, "--from", "0.03", "--to", "0.18", "--store", store.string()});
+  INFO(before.describe());
+  REQUIRE(before.exit_code == 1);
+  REQUIRE_THAT(before.err, Contains("no stored checkpoint at or before flow time 0.03"));
+  chute_ok({"replay", child, "--from", "0.09", "--to", "0.27", "--store", store.string()});
+
   // It reproduces, and a fork stopped half-way resumes to the same bits.
   REQUIRE_THAT(chute_ok({"reproduce", child, "--store", store.string()}).out,
                Contains("identical at all"));
