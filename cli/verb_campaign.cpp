@@ -47,11 +47,11 @@ std::string num(double v, const char* format = "%.3g") {
 }
 
 void print_rows(const std::vector<provenance::CampaignRow>& rows) {
-  std::printf("%-12s %-12s %-11s %16s %9s %9s %7s %6s %6s\n", "point", "run", "state",
+  std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6s\n", "point", "run", "state",
               "flow time / end", "S (last)", "S (mean)", "H", "steady", "bursts");
   for (const auto& r : rows) {
     const std::string flow = num(r.flow_time, "%.4g") + " / " + num(r.duration, "%.4g");
-    std::printf("%-12s %-12s %-11s %16s %9s %9s %7s %6s %6zu\n", r.label.c_str(),
+    std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6zu\n", r.label.c_str(),
                 r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
                 num(r.index_final).c_str(), num(r.index_window_mean).c_str(),
                 num(r.flow_height).c_str(), r.steady.c_str(), r.bursts);
@@ -123,17 +123,18 @@ int run(const CampaignOptions& o) {
 // and flow) and the core-hours they take at `rate` particle-steps per second per core.
 void print_budget(const provenance::Campaign& c, double rate) {
   double total = 0.0;
-  std::printf("%-12s %9s %10s %14s %11s\n", "point", "particles", "steps", "particle-steps",
-              "core-hours");
+  std::printf("%-18s %9s %7s %10s %14s %11s\n", "point", "particles", "coarse", "steps",
+              "particle-steps", "core-hours");
   for (const auto& p : c.points) {
     total += p.particle_steps();
-    std::printf("%-12s %9llu %10llu %14.3g %11.2f\n", p.label.c_str(),
+    std::printf("%-18s %9llu %7llu %10llu %14.3g %11.2f\n", p.label.c_str(),
                 static_cast<unsigned long long>(p.mobile_particles),
+                static_cast<unsigned long long>(p.coarse_particles),
                 static_cast<unsigned long long>(p.steps), p.particle_steps(),
                 p.particle_steps() / rate / 3600.0);
   }
-  std::printf("%-12s %9s %10s %14.3g %11.2f  (at %.3g particle-steps/s per core)\n", "total", "",
-              "", total, total / rate / 3600.0, rate);
+  std::printf("%-18s %9s %7s %10s %14.3g %11.2f  (at %.3g particle-steps/s per core)\n", "total",
+              "", "", "", total, total / rate / 3600.0, rate);
 }
 
 int status(const CampaignOptions& o) {

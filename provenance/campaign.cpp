@@ -1,6 +1,7 @@
 #include "provenance/campaign.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -28,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kTopKeys[] = {"name", "description", "results", "grid", "manifest",
-                                    "per_alpha"};
+                                    "per_alpha", "variants"};
 
 [[noreturn]] void bad(const fs::path& file, const std::string& key, const std::string& what) {
   throw ManifestError(file.string() + ": " + key + ": " + what);
@@ -106,7 +107,8 @@ void check_top_keys(const toml::table& doc, const fs::path& file) {
     for (const char* k : kTopKeys) known = known || key.str() == k;
     if (!known)
       bad(file, std::string(key.str()),
-          "unknown key (expected name, description, results, grid, manifest, per_alpha)");
+          "unknown key (expected name, description, results, grid, manifest, per_alpha, "
+          "variants)");
   }
 }
 
@@ -150,14 +152,43 @@ std::vector<std::pair<double, const toml::table*>> per_alpha_patches(
   return per_alpha;
 }
 
-// One point: the manifest with its alpha's tables merged over it and the point's alpha and
-// f_c set, validated, with its run id and its budget (mobile particles and steps).
+// The variants tables, in name order (as TOML tables iterate): a name (part of each point's label and file
+// names, so letters, digits, '-' and '_') and a manifest patch. None: one unnamed variant.
+struct Variant {
+  std::string name;
+  const toml::table* patch = nullptr;
+};
+
+std::vector<Variant> read_variants(const toml::table& doc, const fs::path& file) {
+  if (!doc.contains("variants")) return {Variant{}};
+  const toml::table* vs = doc["variants"].as_table();
+  if (!vs || vs->empty())
+    bad(file, "variants", "expected tables of manifest keys, e.g. [variants.mixed.initial]");
+  std::vector<Variant> out;
+  for (const auto& [key, value] : *vs) {
+    const std::string name(key.str());
+    const bool plain = !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
+      return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_';
+    });
+    if (!plain) bad(file, "variants." + name, "expected a name of letters, digits, '-' and '_'");
+    if (!value.as_table())
+      bad(file, "variants." + name, "expected a table of manifest keys, e.g. [variants." + name +
+                                        ".initial]");
+    out.push_back({name, value.as_table()});
+  }
+  return out;
+}
+
+// One point: the manifest with its alpha's tables and then its variant's merged over it and
+// the point's alpha and f_c set, validated, with its run id and its budget (mobile
+// particles and steps).
 CampaignPoint plan_point(const toml::table& manifest,
                          const std::vector<std::pair<double, const toml::table*>>& per_alpha,
-                         double alpha, double fc, const fs::path& file) {
+                         const Variant& variant, double alpha, double fc, const fs::path& file) {
   toml::table point = manifest;
   for (const auto& [a, patch] : per_alpha)
     if (a == alpha) merge(point, *patch);
+  if (variant.patch) merge(point, *variant.patch);
   if (!point.contains("particles")) point.insert("particles", toml::table{});
   if (!point["particles"].as_table()) bad(file, "manifest.particles", "expected a table");
   point["particles"].as_table()->insert_or_assign("alpha", alpha);
@@ -165,7 +196,8 @@ CampaignPoint plan_point(const toml::table& manifest,
   std::ostringstream point_text;
   point_text << point;
   CampaignPoint cp;
-  cp.label = point_label(alpha, fc);
+  cp.label = point_label(alpha, fc) + (variant.name.empty() ? "" : "-" + variant.name);
+  cp.variant = variant.name;
   cp.point.alpha = alpha;
   cp.point.coarse_mass_fraction = fc;
   cp.point.manifest = parse_manifest(point_text.str(), file.string() + " (point " + cp.label + ")");
@@ -175,6 +207,7 @@ CampaignPoint plan_point(const toml::table& manifest,
   cp.point.run_id = manifest_run_id(cp.point.manifest);
   const auto blocks = experiments::block_counts(pile_spec(cp.point.manifest));
   cp.mobile_particles = blocks.fine + blocks.coarse;
+  cp.coarse_particles = blocks.coarse;
   const auto& run = cp.point.manifest.run;
   cp.steps =
       static_cast<std::uint64_t>(std::llround((run.settle_max_time + run.duration) / run.dt));
@@ -230,13 +263,18 @@ Campaign load_campaign(const fs::path& file) {
   if (!manifest) bad(file, "manifest", "expected a table: the manifest every point starts from");
   const auto per_alpha = per_alpha_patches(doc, file, grid.alphas);
 
+  const auto variants = read_variants(doc, file);
+
   std::set<std::string> ids;
   for (double alpha : grid.alphas) {
     for (double fc : grid.fcs) {
-      CampaignPoint cp = plan_point(*manifest, per_alpha, alpha, fc, file);
-      if (!ids.insert(cp.point.run_id).second)
-        bad(file, "grid", "point " + cp.label + " appears twice");
-      c.points.push_back(std::move(cp));
+      for (const auto& variant : variants) {
+        CampaignPoint cp = plan_point(*manifest, per_alpha, variant, alpha, fc, file);
+        if (!ids.insert(cp.point.run_id).second)
+          bad(file, variant.name.empty() ? "grid" : "variants",
+              "point " + cp.label + " appears twice (the same manifest as another point)");
+        c.points.push_back(std::move(cp));
+      }
     }
   }
   return c;
@@ -397,6 +435,7 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
   for (const auto& p : c.points) {
     CampaignRow row;
     row.label = p.label;
+    row.variant = p.variant;
     row.alpha = p.point.alpha;
     row.coarse_mass_fraction = p.point.coarse_mass_fraction;
     row.run_id = p.point.run_id;
@@ -436,15 +475,20 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
     std::snprintf(buf, sizeof buf, "%.6g", v);
     return std::string(buf);
   };
+  // A campaign with variants gets a last column naming each row's; one without keeps the
+  // columns it always had.
+  const bool variants =
+      std::any_of(rows.begin(), rows.end(), [](const auto& r) { return !r.variant.empty(); });
   std::string out =
       "alpha,f_c,run_id,state,flow_time,duration,index_final,index_window_mean,index_final_raw,"
-      "steady,bursts,flow_height\n";
+      "steady,bursts,flow_height" + std::string(variants ? ",variant" : "") + "\n";
   for (const auto& r : rows)
     out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
            "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
            num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
            "," + r.steady + "," +
-           std::to_string(r.bursts) + "," + num(r.flow_height) + "\n";
+           std::to_string(r.bursts) + "," + num(r.flow_height) +
+           (variants ? "," + r.variant : std::string()) + "\n";
   return out;
 }
 

@@ -4,8 +4,11 @@
 //
 // The file holds a manifest table (`[manifest]`, with any preset), the grid, and per-alpha
 // tables merged over the manifest (`[per_alpha."8".geometry]`), since a study's box and depth
-// must grow with the coarse diameter. A point's manifest is that merge with particles.alpha
-// and particles.coarse_mass_fraction set, validated like any manifest before anything runs.
+// must grow with the coarse diameter. Optional `[variants.NAME]` tables (say
+// `[variants.mixed.initial] layout = "mixed"`) multiply the grid: each (alpha, f_c) point is
+// run once per variant, its patch merged last, its label "a8-fc0.3-NAME". A point's manifest
+// is that merge with particles.alpha and particles.coarse_mass_fraction set, validated like
+// any manifest before anything runs.
 //
 // Its results folder (the file's `results` key, relative to the file) receives, per point,
 // `points/<label>/manifest.toml` (the canonical text whose SHA-256 is the run id) and
@@ -29,12 +32,14 @@
 namespace chute::provenance {
 
 struct CampaignPoint {
-  std::string label;  // "a8-fc0.3": folder and bundle names
+  std::string label;    // "a8-fc0.3", "a8-fc0.3-mixed": folder and bundle names
+  std::string variant;  // the [variants.NAME] it comes from; empty without variants
   SweepPoint point;
   // The budget before anything runs: mobile particles of the built pile, and the steps of
   // settling (at most) and flow. Their product, particle-steps, divided by a measured
   // rate gives the core-hours (`chute campaign status`).
   std::uint64_t mobile_particles = 0;
+  std::uint64_t coarse_particles = 0;  // of the mobile ones
   std::uint64_t steps = 0;
   double particle_steps() const {
     return static_cast<double>(mobile_particles) * static_cast<double>(steps);
@@ -82,6 +87,7 @@ std::vector<std::string> publish_points(const storage::RunStore& store, const Ca
 // One row of summary.csv. A point not in the store is read from its published record.
 struct CampaignRow {
   std::string label;
+  std::string variant;
   double alpha = 0.0;
   double coarse_mass_fraction = 0.0;
   std::string run_id;

@@ -98,6 +98,51 @@ TEST_CASE("campaign: one file plans the grid, per-alpha tables merged over the m
           c.points[3].point.run_id);
 }
 
+TEST_CASE("campaign: variants multiply the grid, each patch merged last, named in the label",
+          "[campaign]") {
+  ScratchDir dir;
+  const std::string variants =
+      "[variants.stacked.initial]\nlayout = \"stacked\"\n"
+      "[variants.mixed.initial]\nlayout = \"mixed\"\n"
+      "[variants.mixed.run]\nduration = 0.6\n";
+  const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(0.3) + variants);
+  const auto c = provenance::load_campaign(file);
+  REQUIRE(c.points.size() == 8);
+  std::vector<std::string> labels;
+  for (const auto& p : c.points) labels.push_back(p.label);
+  // Variants in name order within each (alpha, f_c).
+  REQUIRE(labels == std::vector<std::string>{"a2-fc0.3-mixed", "a2-fc0.3-stacked",
+                                             "a2-fc0.6-mixed", "a2-fc0.6-stacked",
+                                             "a3-fc0.3-mixed", "a3-fc0.3-stacked",
+                                             "a3-fc0.6-mixed", "a3-fc0.6-stacked"});
+  for (const auto& p : c.points) {
+    INFO(p.label);
+    const bool mixed = p.variant == "mixed";
+    REQUIRE(p.point.manifest.initial.layout == (mixed ? "mixed" : "stacked"));
+    REQUIRE(p.point.manifest.run.duration == (mixed ? 0.6 : 0.3));
+    REQUIRE(p.point.manifest.geometry.length == (p.point.alpha == 3.0 ? 9.0 : 8.0));
+  }
+  // Their rows say which variant each is; a campaign without variants keeps its columns.
+  storage::RunStore empty(dir.path() / "store");
+  const std::string csv = provenance::summary_csv(provenance::campaign_rows(empty, c));
+  REQUIRE_THAT(csv.substr(0, csv.find('\n')), Contains(",flow_height,variant"));
+  REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,-,0,,mixed\n"));
+  const auto plain = provenance::load_campaign(write_file(dir.path() / "p.toml", tiny_campaign(0.3)));
+  const std::string plain_csv = provenance::summary_csv(provenance::campaign_rows(empty, plain));
+  REQUIRE(plain_csv.substr(0, plain_csv.find('\n')).ends_with(",flow_height"));
+
+  auto refused = [&](const std::string& text, const std::string& expected) {
+    const fs::path bad = write_file(dir.path() / "bad.toml", tiny_campaign(0.3) + text);
+    INFO(text);
+    REQUIRE_THROWS_WITH(provenance::load_campaign(bad), Contains(bad.string()) && Contains(expected));
+  };
+  refused("[variants]\n", "variants: expected tables");
+  refused("[variants.\"a b\".initial]\nlayout = \"mixed\"\n", "expected a name of letters");
+  // Two variants that give the same manifest are one point twice.
+  refused("[variants.x.initial]\nlayout = \"mixed\"\n[variants.y.initial]\nlayout = \"mixed\"\n",
+          "appears twice");
+}
+
 TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campaign]") {
   ScratchDir dir;
   auto refused = [&](const std::string& text, const std::string& expected) {
