@@ -1,6 +1,7 @@
 #include "storage/run_status.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -57,6 +58,7 @@ class StatusFold {
     status_.checkpoints.push_back(std::move(ref));
   }
   void operator()(const ProfilesWritten& e) {
+    require_inside_run(e.file, "profiles-written", "");
     if (!e.sha256.empty()) status_.profiles_sha256 = e.sha256;
     status_.profiles.push_back(e);
   }
@@ -80,7 +82,25 @@ class StatusFold {
                              ")");
     status_.fork = e;
   }
-  void operator()(const Sliced& e) { status_.slices.push_back(e); }
+  void operator()(const Sliced& e) {
+    require_inside_run(e.output_file, "sliced", "slices/");
+    status_.slices.push_back(e);
+  }
+
+  // A file a record names is read (plot, export, reproduce) as run folder / name: it must
+  // name a file inside the run's folder (under `under`), never "../x" or "/x", whatever an
+  // imported log says (issue 28).
+  void require_inside_run(const std::string& name, const char* kind, const std::string& under) const {
+    const std::filesystem::path p(name);
+    bool inside = !name.empty() && p.is_relative() && name.starts_with(under) &&
+                  name.find('\0') == std::string::npos && name.find('\\') == std::string::npos;
+    for (const auto& part : p) inside = inside && part != ".." && part != "." && !part.empty();
+    if (!inside)
+      throw CorruptDataError("event log has a " + std::string(kind) + " record (#" +
+                             std::to_string(index_) + ") naming \"" + name.substr(0, 200) +
+                             "\", not a file " + (under.empty() ? "in" : "under " + under + " of") +
+                             " the run's folder");
+  }
   void operator()(const FlowStarted& e) {
     // Repeated by a start killed before its first checkpoint: same step.
     if (status_.flow_start_step && *status_.flow_start_step != e.step)

@@ -263,3 +263,41 @@ TEST_CASE("reproduce: a published record whose last log record is damaged or cut
     REQUIRE_THAT(r.out, !Contains("identical"));
   }
 }
+
+TEST_CASE("import: a log whose records name files outside the run's folder is refused",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  for (const std::string name : {"../../../../xy.h5", "/etc/passwd", "slices/../../x.h5",
+                                 "slices/./a.h5", "profiles.h5"}) {
+    INFO(name);
+    Matter m = matter(p);
+    storage::Event e;
+    e.sequence = m.events.size();
+    e.body = storage::Sliced{p.status.checkpoints[1].step, p.status.checkpoints[2].step, name, ""};
+    m.events.push_back(e);
+    const fs::path bundle = dir.path() / "traversal.bundle";
+    {
+      storage::BundleWriter w(bundle);
+      w.add("manifest", m.manifest);
+      w.add("events.log", encode_log(m.events));
+      for (const auto& c : {p.status.checkpoints.front(), p.status.checkpoints.back()})
+        w.add("objects/" + c.address, object_bytes(p, c.address));
+      w.add("profiles.h5", m.profiles);
+      w.commit();
+    }
+    const fs::path store = dir.path() / "store";
+    require_refused_clean(chute_cmd({"import", bundle.string(), "--store", store.string()}),
+                          store, "not a file under slices/ of the run's folder");
+    // And a store whose log says so (written there by hand) is read no further by plot.
+    const fs::path copied = dir.path() / "copied";
+    copy_store(p.store, copied);
+    std::ofstream(storage::RunStore(copied).events_path(p.id), std::ios::binary | std::ios::trunc)
+        << encode_log(m.events);
+    const auto plot = chute_cmd({"plot", p.id, "--slice", "0", "--store", copied.string()});
+    INFO(plot.describe());
+    REQUIRE(plot.exit_code != 0);
+    REQUIRE_THAT(plot.err, Contains("not a file under slices/"));
+    fs::remove_all(copied);
+  }
+}
