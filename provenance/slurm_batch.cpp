@@ -46,6 +46,30 @@ void require_one_line(const std::string& value, const std::string& option) {
     throw std::invalid_argument(option + " must not contain a line break");
 }
 
+// Every user string that reaches the script (the store's path, the batch folder, the chute
+// binary's path) is checked here first: a line break in one would end a comment or #SBATCH
+// line and start a command (issue 28). Control characters have no safe spelling in the
+// script's comments and #SBATCH lines, so they are refused, naming the string.
+void require_script_safe(const std::string& value, const std::string& what) {
+  for (const char c : value)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      throw std::invalid_argument(what + " \"" + value.substr(0, 200) +
+                                  "\" contains a line break or another control character, "
+                                  "which a Slurm job script cannot hold safely; use a path "
+                                  "without one");
+}
+
+// A path as an #SBATCH option value: sbatch reads these lines itself (no shell expands
+// them), splitting at whitespace unless the value is double-quoted.
+std::string sbatch_value(const std::string& path, const std::string& what) {
+  if (path.find_first_of(" \t'") == std::string::npos) return path;
+  if (path.find_first_of("\"\\") != std::string::npos)
+    throw std::invalid_argument(what + " \"" + path.substr(0, 200) +
+                                "\" has whitespace or a quote together with a double quote or "
+                                "backslash, which an #SBATCH line cannot quote; use another path");
+  return "\"" + path + "\"";
+}
+
 }  // namespace
 
 std::string shell_quote(const std::string& text) {
@@ -188,7 +212,7 @@ void write_header(std::ostream& s, const Batch& batch, const SlurmRequest& r,
     << "# records `stopped` and exits 143, and the task requeues itself: the next piece resumes\n"
     << "# from that checkpoint and ends at the bits of one uninterrupted run.\n"
     << "#SBATCH --job-name=chute-" << batch.name << "\n"
-    << "#SBATCH --output=" << dir << "/logs/%A_%a.out\n"
+    << "#SBATCH --output=" << sbatch_value(dir + "/logs/%A_%a.out", "the batch folder") << "\n"
     << "#SBATCH --open-mode=append\n"
     << "#SBATCH --requeue\n"
     << "#SBATCH --signal=B:TERM@" << r.stop_before_s << "\n"
@@ -262,6 +286,10 @@ void write_launch(std::ostream& s, const SlurmRequest& r) {
 std::string job_script(const Batch& batch, const SlurmRequest& r, const fs::path& chute,
                        const fs::path& store_root) {
   check_request(r);
+  require_script_safe(batch.directory.string(), "the batch folder");
+  require_script_safe(fs::absolute(store_root).string(), "the store path");
+  require_script_safe(fs::absolute(chute).string(), "the chute binary's path");
+  require_script_safe(batch.name, "the batch name");
   std::ostringstream s;
   write_header(s, batch, r, store_root);
   write_point_selection(s, batch, chute, store_root);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "provenance/slurm_batch.hpp"
 #include "support/cli_runner.hpp"
@@ -163,6 +164,47 @@ TEST_CASE("a point over several tasks runs as MPI ranks under srun, and one task
   CHECK_THROWS_WITH(provenance::job_script(batch, r, "/bin/chute", store.root()),
                     Contains("built without MPI"));
 #endif
+}
+
+TEST_CASE("hostile store paths: refused with a line break, quoted otherwise, never run",
+          "[slurm_batch]") {
+  test::ScratchDir dir;
+  const fs::path canary = dir.path() / "canary";
+  // Spaces, quotes, $() and backticks reach the script as text; none of them runs.
+  for (const std::string name :
+       std::vector<std::string>{"with space", "it's", "dollar $(touch " + canary.string() + ")",
+        "tick `touch " + canary.string() + "`", "semi; touch " + canary.string()}) {
+    INFO(name);
+    const storage::RunStore store(dir.path() / name / "store");
+    const auto batch = two_points(store);
+    const std::string s =
+        provenance::job_script(batch, provenance::SlurmRequest{}, "/opt/chute", store.root());
+    provenance::write_batch(batch, s);
+    const fs::path job = batch.directory / "job.sh";
+    const auto syntax = test::run_command({"/bin/bash", "-n", job.string()}, std::chrono::milliseconds(10s));
+    CHECK(syntax.exit_code == 0);
+    // The variable lines give the exact path back; running the whole script outside Slurm
+    // stops at the task check, having run nothing else.
+    const auto vars = test::run_command(
+        {"/bin/bash", "-c", "eval \"$(sed -n '/^set -u$/,/^batch=/p' \"$1\")\"; printf %s \"$store\"",
+         "x", job.string()},
+        std::chrono::milliseconds(10s));
+    CHECK(vars.out == fs::absolute(store.root()).string());
+    test::run_command({"/bin/bash", job.string()}, std::chrono::milliseconds(10s));
+    // The #SBATCH --output value is one word for sbatch: quoted where it has a space.
+    const std::string output = "#SBATCH --output=";
+    const std::string line = s.substr(s.find(output), s.find('\n', s.find(output)) - s.find(output));
+    if (line.find(' ') != std::string::npos) CHECK(line.starts_with(output + "\""));
+  }
+  CHECK_FALSE(fs::exists(canary));
+  for (const std::string name : std::vector<std::string>{"new\nline", "cr\rhere", "tab\there"}) {
+    INFO(name);
+    const storage::RunStore store(dir.path() / name / "store");
+    const auto batch = two_points(store);
+    CHECK_THROWS_WITH(
+        provenance::job_script(batch, provenance::SlurmRequest{}, "/opt/chute", store.root()),
+        Contains("line break or another control character"));
+  }
 }
 
 TEST_CASE("paths are quoted for the shell", "[slurm_batch]") {
