@@ -4,10 +4,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string>
 #include <system_error>
+#include <thread>
 
 namespace chute::cli {
 
@@ -43,6 +45,27 @@ inline CLI::Validator finite_number_at_least(double min) {
 
 inline CLI::Validator finite_non_negative() {
   return finite_number_at_least(0.0);
+}
+
+// OpenMP threads: 1 up to four per hardware thread (oversubscription is allowed, as the
+// determinism tests do, but 10^6 threads would each allocate their buffers and end in
+// bad_alloc after gigabytes; issue 28).
+inline unsigned max_threads() {
+  return 4u * std::max(1u, std::thread::hardware_concurrency());
+}
+inline CLI::Validator thread_count() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        long long v = 0;
+        const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+        const long long most = max_threads();
+        if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < 1 || v > most)
+          return "expected a whole number >= 1 and at most " + std::to_string(most) +
+                 " (four per hardware thread of this machine), got \"" + text.substr(0, 40) +
+                 "\"";
+        return {};
+      },
+      "INT in [1, " + std::to_string(max_threads()) + "]");
 }
 
 }  // namespace chute::cli

@@ -209,7 +209,7 @@ void register_campaign(CLI::App& app) {
       ->check(whole_number_at_least(1));
   run_cmd->add_option("--threads", o->threads,
                       "OpenMP threads per run (default: the cores divided by --jobs)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   run_cmd->add_option("--hours", o->hours,
                       "Wall-time budget: then every run checkpoints and stops (default: none)")
       ->check(finite_non_negative());

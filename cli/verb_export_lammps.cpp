@@ -141,7 +141,7 @@ void register_export_lammps(CLI::App& app) {
   cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)")
       ->check(whole_number_at_least(0));
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   cmd->add_option("--lammps-steps", o->lammps_steps,
                   "`run` length written into in.chute (default 1000; lmp -var steps N overrides)")
       ->check(whole_number_at_least(0));

@@ -90,7 +90,7 @@ void register_replay(CLI::App& app) {
       ->check(finite_non_negative());
   cmd->add_flag("--snapshots", o->snapshots, "Write an OVITO snapshot at every sample");
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(replay(*o)); });
 }

@@ -92,7 +92,7 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("source", o->source, "Run id or unique prefix, a bundle file, or a published record's folder")->required();
   add_store_option(cmd, o->store);
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   cmd->add_option("--until", o->until,
                   "Verify only up to this flow time (time units after the tilt) and stop")
       ->check(finite_non_negative());

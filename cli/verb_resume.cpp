@@ -42,7 +42,7 @@ void register_resume(CLI::App& app) {
   cmd->add_option("--until", o->until, "Stop at this flow time (default: the run's duration)")
       ->check(finite_non_negative());
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   cmd->callback([o] { set_exit_code(resume(*o)); });
 }
 

@@ -87,7 +87,7 @@ void register_run(CLI::App& app) {
   cmd->add_option("manifest", o->manifest, "Manifest (TOML)")->required();
   add_store_option(cmd, o->store);
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   cmd->add_option("--steps", o->steps,
                   "Stop after this many flowing steps (resumable; default: the whole duration)")
       ->check(whole_number_at_least(0));

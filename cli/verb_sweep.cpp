@@ -181,7 +181,7 @@ void register_sweep(CLI::App& app) {
   cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")->check(whole_number_at_least(1));
   cmd->add_option("--threads", o->threads,
                   "OpenMP threads per run (default: the cores divided by --jobs)")
-      ->check(whole_number_at_least(1));
+      ->check(thread_count());
   cmd->add_option("-o,--plot", o->plot,
                   "Figure of the sweep (default: STORE/plots/sweep-<points>.png)");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the figure");

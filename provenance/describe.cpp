@@ -23,10 +23,11 @@ std::string describe(const Manifest& m) {
   const LimitsSection d;
   const LimitsSection& l = m.limits;
   if (l.max_particles != d.max_particles || l.max_steps != d.max_steps ||
-      l.max_memory_gib != d.max_memory_gib)
+      l.max_memory_gib != d.max_memory_gib || l.max_disk_gib != d.max_disk_gib)
     out += "\n[limits]\nmax_particles = " + std::to_string(l.max_particles) +
            "\nmax_steps = " + std::to_string(l.max_steps) +
-           "\nmax_memory_gib = " + toml_literal(l.max_memory_gib) + "\n";
+           "\nmax_memory_gib = " + toml_literal(l.max_memory_gib) +
+           "\nmax_disk_gib = " + toml_literal(l.max_disk_gib) + "\n";
   return out;
 }
 

@@ -88,12 +88,13 @@ void read_limits(const toml::table& table, const std::string& source_name, Limit
     const std::string name(key.str());
     const std::string at = location(source_name, key.source());
     const bool integer = name == "max_particles" || name == "max_steps";
-    if (!integer && name != "max_memory_gib") {
+    if (!integer && name != "max_memory_gib" && name != "max_disk_gib") {
       problems.add(key.source(), at + ": unknown key limits." + name +
                                      " (known in [limits]: max_particles, max_steps, "
-                                     "max_memory_gib)");
+                                     "max_memory_gib, max_disk_gib)");
       continue;
     }
+    double& gib = name == "max_disk_gib" ? out.max_disk_gib : out.max_memory_gib;
     auto v = value_of(node, integer ? ValueKind::Integer : ValueKind::Float);
     const Value* value = std::get_if<Value>(&v);
     // value_of may hand back another kind than asked (an integer key given 1e300 reads
@@ -104,10 +105,10 @@ void read_limits(const toml::table& table, const std::string& source_name, Limit
       (name == "max_particles" ? out.max_particles : out.max_steps) = *n;
     } else if (const auto* g = value ? std::get_if<double>(value) : nullptr; g && !integer) {
       ok = *g > 0.0 && std::isfinite(*g);
-      out.max_memory_gib = *g;
+      gib = *g;
     } else if (n && !integer) {  // max_memory_gib = 64
       ok = *n > 0;
-      out.max_memory_gib = static_cast<double>(*n);
+      gib = static_cast<double>(*n);
     }
     if (!ok)
       problems.add(key.source(), at + ": limits." + name + ": expected " +

@@ -76,6 +76,7 @@ struct LimitsSection {
   std::uint64_t max_particles = 10'000'000;
   std::uint64_t max_steps = 10'000'000'000;
   double max_memory_gib = 32.0;
+  double max_disk_gib = 64.0;  // checkpoints, snapshots and profiles written (estimated)
 };
 
 struct Manifest {

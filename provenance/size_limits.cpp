@@ -1,9 +1,12 @@
 #include "provenance/size_limits.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
+#include "experiments/chute_pile.hpp"
+#include "provenance/keys.hpp"
 #include "provenance/manifest_adapters.hpp"
 
 namespace chute::provenance {
@@ -16,6 +19,20 @@ constexpr double kBytesPerParticle = 2048.0;
 // Arrays per profile sample on the fine grid (phi, phi_fine, phi_coarse, phi_c, vx, vy,
 // vz, shear_rate), 8 bytes each.
 constexpr double kBytesPerBinSample = 8.0 * 8.0;
+// Written per particle: a compressed checkpoint (measured 170-190 B on the 10-22k-particle
+// decisive piles, contact springs included; rounded up) and a snapshot row (text).
+constexpr double kCheckpointBytesPerParticle = 256.0;
+constexpr double kSnapshotBytesPerParticle = 128.0;
+// Columns of the profile file per bin and sample (profiles, variances, weights), 8 bytes
+// each, before compression.
+constexpr double kFileBytesPerBinSample = 24.0 * 8.0;
+
+// How many samples a series writes: one per interval over the run, and at least one per
+// step (a shorter interval samples every step, run_schedule.hpp).
+double samples_of(double every, const Manifest& m) {
+  if (!(every > 0.0)) return 0.0;
+  return m.run.duration / std::max(every, m.run.dt) + 2.0;
+}
 
 std::string g3(double v) {
   char buf[32];
@@ -47,6 +64,9 @@ SizeEstimate estimate_size(const Manifest& m) {
     held += interval / m.output.profile_every;
   }
   e.memory_bytes = e.particles * kBytesPerParticle + e.profile_bins * kBytesPerBinSample * held;
+  e.disk_bytes = samples_of(m.run.checkpoint_every, m) * e.particles * kCheckpointBytesPerParticle +
+                 samples_of(m.output.snapshot_every, m) * e.particles * kSnapshotBytesPerParticle +
+                 samples_of(m.output.profile_every, m) * e.profile_bins * kFileBytesPerBinSample;
   return e;
 }
 
@@ -72,6 +92,19 @@ void check_size_limits(const Manifest& m, const std::string& source_name) {
     refuse("the run would need about " + g3(e.memory_bytes / 1073741824.0) + " GiB",
            "the particle count and output.bin_width, output.average_window, output.profile_every",
            "max_memory_gib", l.max_memory_gib);
+  if (!(e.disk_bytes <= l.max_disk_gib * 1073741824.0))
+    refuse("the run would write about " + g3(e.disk_bytes / 1073741824.0) + " GiB",
+           "the particle count and run.checkpoint_every, output.snapshot_every, "
+           "output.profile_every, output.bin_width", "max_disk_gib", l.max_disk_gib);
+  // A pile with no mobile particle has nothing to flow and no f_c (issue 28: a resting
+  // height of 1e-300 built 0 fine and 0 coarse spheres and printed f_c = -nan). Counted
+  // only once the estimate says the pile is of a size that can be counted.
+  const auto blocks = experiments::block_counts(pile_spec(m));
+  if (blocks.fine + blocks.coarse == 0)
+    throw ManifestError(source_name + ": geometry.resting_height = " +
+                        format_float(m.geometry.resting_height) +
+                        " builds a pile of no mobile particles on this base (expected a "
+                        "height that holds at least one sphere)");
 }
 
 }  // namespace chute::provenance

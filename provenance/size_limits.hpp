@@ -17,6 +17,7 @@ struct SizeEstimate {
   double steps = 0.0;         // settling bound plus flow
   double profile_bins = 0.0;  // bins of the profile grid
   double memory_bytes = 0.0;  // particles, neighbour data and the profiles held at once
+  double disk_bytes = 0.0;    // checkpoints, snapshots and the profile file, written in all
 };
 
 SizeEstimate estimate_size(const Manifest& m);

@@ -142,6 +142,20 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
   if (!std::isfinite(m.geometry.length) || !std::isfinite(m.geometry.width) ||
       !std::isfinite(m.geometry.resting_height))
     throw ManifestError(source_name + ": geometry: lengths must be finite");
+
+  // A flowing run's summary averages its profile samples over the final window: with no
+  // samples, or a window too short to hold one, the whole run would be simulated and then
+  // fail (issue 28). average_window = 0 averages every sample.
+  if (m.run.duration > 0.0 && !(m.output.profile_every > 0.0))
+    throw ManifestError(source_name + ": output.profile_every = " +
+                        format_float(m.output.profile_every) +
+                        ": a run that flows needs profile samples for its summary (expected a "
+                        "time > 0, at most run.duration = " + format_float(m.run.duration) + ")");
+  if (m.output.average_window != 0.0 && !(m.output.average_window >= m.run.dt))
+    throw ManifestError(source_name + ": output.average_window = " +
+                        format_float(m.output.average_window) +
+                        ": expected 0 (every sample) or at least one step, run.dt = " +
+                        format_float(m.run.dt));
 }
 
 }  // namespace chute::provenance

@@ -281,3 +281,17 @@ TEST_CASE("the example manifests in experiments/manifests load", "[manifest]") {
   CHECK(p.particles.coarse_mass_fraction == 0.7);
   CHECK(p.geometry.length == 100.0);
 }
+
+TEST_CASE("a run that could only fail at its end is refused at load", "[manifest]") {
+  // Issue 28: each of these simulated the whole run, then failed or printed f_c = -nan.
+  CHECK_THAT(error_of("preset = \"tiny\"\n[output]\nprofile_every = 0.0\n"),
+             Contains("m.toml: output.profile_every = 0: a run that flows needs profile samples"));
+  CHECK_THAT(error_of("preset = \"tiny\"\n[output]\naverage_window = 1e-300\n"),
+             Contains("m.toml: output.average_window = 1e-300: expected 0 (every sample) or at "
+                      "least one step"));
+  // What stays allowed: no flow at all, a window of every sample, a pile of one sphere.
+  CHECK_NOTHROW(parse_manifest("preset = \"tiny\"\n[run]\nduration = 0.0\n[output]\n"
+                               "profile_every = 0.0\n", "ok.toml"));
+  CHECK_NOTHROW(parse_manifest("preset = \"tiny\"\n[output]\naverage_window = 0.0\n", "ok.toml"));
+  CHECK_NOTHROW(parse_manifest("preset = \"tiny\"\n[geometry]\nresting_height = 0.3\n", "ok.toml"));
+}

@@ -37,6 +37,28 @@ TEST_CASE("a pile too large to allocate is refused with the estimate and the key
   CHECK_THAT(error_of("[geometry]\nlength = inf\n"), Contains("m.toml"));
 }
 
+TEST_CASE("a run's disk use is estimated and bounded, and a pile of nothing is refused",
+          "[manifest][size_limits][hardening]") {
+  // Issue 28: checkpoint_every = 1e-12 checkpoints every step, snapshot_every = 1e-300
+  // snapshots every step. On the demo pile (~1300 particles) over 350 tau that is 2.3e6
+  // checkpoints: ~700 GiB.
+  CHECK_THAT(error_of("preset = \"demo\"\n[run]\ncheckpoint_every = 1e-12\n"),
+             Contains("m.toml: the run would write about") && Contains("run.checkpoint_every") &&
+                 Contains("max_disk_gib"));
+  CHECK_THAT(error_of("preset = \"demo\"\n[output]\nsnapshot_every = 1e-300\n"),
+             Contains("output.snapshot_every") && Contains("max_disk_gib"));
+  // A user who means it raises the limit; the presets are far below it.
+  CHECK(error_of("preset = \"demo\"\n[run]\ncheckpoint_every = 1e-12\n[limits]\n"
+                 "max_disk_gib = 1e4\n") == "(accepted)");
+  for (const char* preset : {"demo", "tiny", "paper"}) {
+    const Manifest m = parse_manifest("preset = \"" + std::string(preset) + "\"\n", "m.toml");
+    INFO(preset);
+    CHECK(estimate_size(m).disk_bytes < 0.5 * m.limits.max_disk_gib * 1073741824.0);
+  }
+  CHECK_THAT(error_of("preset = \"tiny\"\n[geometry]\nresting_height = 1e-300\n"),
+             Contains("m.toml: geometry.resting_height = 1e-300 builds a pile of no mobile"));
+}
+
 TEST_CASE("a step count past what a run can count is refused",
           "[manifest][size_limits][hardening]") {
   CHECK_THAT(error_of("[run]\ndt = 5e-324\n"), Contains("run.dt") && Contains("steps"));
