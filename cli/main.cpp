@@ -5,6 +5,7 @@
 #include <exception>
 #include <string>
 
+#include "cli/error_text.hpp"
 #include "cli/mpi_world.hpp"
 #include "cli/verbs.hpp"
 #include "core/contact_batch.hpp"
@@ -40,7 +41,7 @@ int run_verb(int argc, char** argv) {
     }
     if (!found) {
       std::fprintf(stderr, "chute: error: unknown verb \"%s\" (known: %s; see chute --help)\n",
-                   argv[1], known.c_str());
+                   chute::cli::error_text(argv[1]).c_str(), known.c_str());
       return 2;
     }
   }
@@ -49,15 +50,17 @@ int run_verb(int argc, char** argv) {
   try {
     chute::core::simd_in_use();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "chute: error: %s\n", e.what());
+    std::fprintf(stderr, "chute: error: %s\n", chute::cli::error_text(e.what()).c_str());
     return 2;
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (std::string(e.what()).size() <= chute::cli::kErrorTextMax) return app.exit(e);
+    std::fprintf(stderr, "%s\n", chute::cli::error_text(e.what()).c_str());
+    return e.get_exit_code();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "chute: error: %s\n", e.what());
+    std::fprintf(stderr, "chute: error: %s\n", chute::cli::error_text(e.what()).c_str());
     return 1;
   }
   return chute::cli::exit_code();

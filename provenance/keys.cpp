@@ -352,7 +352,12 @@ std::string describe_value(const Value& v) {
   struct Describe {
     std::string operator()(double d) const { return "float " + format_float(d); }
     std::string operator()(std::uint64_t i) const { return "integer " + std::to_string(i); }
-    std::string operator()(const std::string& s) const { return "string " + quote(s); }
+    // A long value is shown by its start and length: it is the key that matters here.
+    std::string operator()(const std::string& s) const {
+      if (s.size() <= 120) return "string " + quote(s);
+      return "string " + quote(s.substr(0, 100)) + "... (" + std::to_string(s.size()) +
+             " characters)";
+    }
     std::string operator()(bool b) const { return b ? "boolean true" : "boolean false"; }
   };
   return std::visit(Describe{}, v);
