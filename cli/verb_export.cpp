@@ -8,6 +8,7 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/bundle.hpp"
+#include "provenance/stop_request.hpp"
 
 namespace chute::cli {
 
@@ -23,6 +24,7 @@ struct ExportOptions {
 
 int export_verb(const ExportOptions& o) {
   refuse_output_inside_store(o.output, o.store);
+  provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   const std::string id = store.resolve_run(o.run);
   provenance::ExportOptions options;
@@ -30,7 +32,15 @@ int export_verb(const ExportOptions& o) {
   options.checkpoints = o.all      ? provenance::BundleCheckpoints::all
                         : o.latest ? provenance::BundleCheckpoints::latest
                                    : provenance::BundleCheckpoints::ends;
-  const auto r = provenance::export_bundle(store, id, o.output, options);
+  provenance::ExportResult r;
+  try {
+    r = provenance::export_bundle(store, id, o.output, options);
+  } catch (const provenance::StopRequested&) {
+    const int sig = provenance::stop_signal();
+    std::fprintf(stderr, "chute export: stopped by %s; %s was not written\n",
+                 provenance::signal_name(sig).c_str(), o.output.c_str());
+    return 128 + sig;
+  }
   std::printf("exported run %s with %zu checkpoint%s to %s (%llu bytes)\n", id.c_str(),
               r.checkpoints, r.checkpoints == 1 ? "" : "s", o.output.c_str(),
               static_cast<unsigned long long>(r.bytes));

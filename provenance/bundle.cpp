@@ -15,6 +15,7 @@
 #include "provenance/canonical.hpp"
 #include "provenance/lammps_start.hpp"
 #include "provenance/scratch_dir.hpp"
+#include "provenance/stop_request.hpp"
 #include "storage/bundle_format.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
@@ -232,9 +233,15 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
 
   ExportResult result;
   storage::BundleWriter writer(out);
+  // A stop request (SIGTERM, Ctrl-C) is honoured between entries: the half-written
+  // temporary is removed as the writer unwinds, and nothing is left in the -o folder.
+  const auto stop_point = [] {
+    if (stop_signal() != 0) throw StopRequested{};
+  };
   writer.add(kManifest, status.manifest);
   writer.add(kEvents, log);
   for (const auto& ref : chosen_checkpoints(status, options.checkpoints)) {
+    stop_point();
     store.objects().get(ref.address, "checkpoint");  // never export damaged bytes
     writer.add(std::string(kObjects) + ref.address,
                storage::read_whole_file(store.objects().path_of(ref.address)));
@@ -256,10 +263,12 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
     writer.add(kProfiles, bytes);
   }
   for (const auto& slice : status.slices) {
+    stop_point();
     const fs::path file = store.run_directory(run_id) / slice.output_file;
     if (!slice.sha256.empty() || fs::is_regular_file(file, ec))
       writer.add(slice.output_file, read_recorded_file(file, slice.sha256, run_id));
   }
+  stop_point();
   writer.commit();
   result.bytes = fs::file_size(out);
   return result;

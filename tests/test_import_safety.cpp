@@ -1,4 +1,5 @@
-// End-to-end: `chute import` never deletes what it did not write, two imports of one run
+// End-to-end: `chute import` never deletes what it did not write, an interrupted `export`
+// leaves no temporary behind, two imports of one run
 // into a new store both succeed, a bundle must carry the checkpoints its log needs and match
 // every digest it records, and `reproduce` of a published record refuses a damaged log
 // (issue 28, items 1, 3, 4, 5 and the losing import of 17). Each failed before its fix.
@@ -300,4 +301,44 @@ TEST_CASE("import: a log whose records name files outside the run's folder is re
     REQUIRE_THAT(plot.err, Contains("not a file under slices/"));
     fs::remove_all(copied);
   }
+}
+
+TEST_CASE("export: a SIGTERM while the bundle is written leaves nothing in the -o folder",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  // The parent exported whole (--all); each round catches the export with its temporary
+  // in the folder (or tries again if it finished first).
+  int caught = 0;
+  for (int round = 0; round < 20 && caught < 3; ++round) {
+    const fs::path out = dir.path() / ("out-" + std::to_string(round));
+    fs::create_directories(out);
+    Background exporter({"export", p.id, "--all", "-o", (out / "run.bundle").string(), "--store",
+                         p.store.string()});
+    // Stopped as soon as its temporary exists, then asked to stop, then let go.
+    bool seen = false;
+    for (int i = 0; i < 200000 && !seen && exporter.alive(); ++i) {
+      for (const auto& e : fs::directory_iterator(out))
+        seen = seen || e.path().filename().string().starts_with(".tmp-");
+      if (!seen) std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+    if (!seen || ::kill(exporter.pid(), SIGSTOP) != 0 || !exporter.alive()) {
+      exporter.wait();
+      continue;  // finished before it was caught: try again
+    }
+    ::kill(exporter.pid(), SIGTERM);
+    ::kill(exporter.pid(), SIGCONT);
+    const int rc = exporter.wait();
+    INFO("round " << round << " exit " << rc);
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(out)) left.push_back(e.path().filename().string());
+    if (rc == 0) {
+      REQUIRE(left == std::vector<std::string>{"run.bundle"});  // it had just committed
+    } else {
+      ++caught;
+      REQUIRE(rc == 128 + SIGTERM);
+      REQUIRE(left.empty());
+    }
+  }
+  REQUIRE(caught > 0);
 }
