@@ -19,12 +19,15 @@ inline provenance::DriverOptions terminal_driver_options() {
     if (!*bar || *phase != p.phase) {
       if (*bar) (*bar)->finish("");
       *phase = p.phase;
-      *bar = std::make_unique<Progress>(p.phase, p.phase_end - p.phase_start, p.particles);
+      // Begun at the first report of the phase: the steps before it are not its own.
+      *bar = std::make_unique<Progress>(p.phase, p.phase_end - p.phase_start, p.particles,
+                                        p.step - p.phase_start);
+      if (p.step < p.phase_end) return;
     }
     char extra[64];
     std::snprintf(extra, sizeof extra, "KE %.4g", p.kinetic_energy);
     if (p.step >= p.phase_end) {
-      (*bar)->finish(extra);
+      (*bar)->finish(p.step - p.phase_start, extra);
       bar->reset();
     } else {
       (*bar)->update(p.step - p.phase_start, extra);

@@ -72,3 +72,13 @@ TEST_CASE("a reader that stops early and a figure folder that is a file give no 
   REQUIRE_THAT(plot.err, !Contains("Traceback"));
   REQUIRE(test::read_file(file) == "mine");
 }
+
+TEST_CASE("the progress line claims no rate it did not measure", "[workflows][messages]") {
+  // Issue 28, item 16: a 10-step run printed "5197505 steps/s 5025.99 M particle-steps/s".
+  ScratchDir dir;
+  const auto r = chute_ok({"run", wf_manifest().string(), "--steps", "10", "--store",
+                           (dir.path() / "s").string()});
+  const auto line = r.err.substr(r.err.rfind("flowing"));
+  INFO(line);
+  REQUIRE_THAT(line, Contains("step 10/10  -  steps/s  -  M particle-steps/s"));
+}

@@ -14,6 +14,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
@@ -54,13 +56,15 @@ struct Signalled {
   int exit_code = -1;
   int signal = 0;
   std::string out, err;
+  double after_signal = 0.0;  // seconds from the signal to the exit
 };
 
 // Runs `chute run` into `store` and sends `sig` as soon as `ready` says so (polled every
 // 2 ms against the run's status as the store shows it; the run id is looked up once it
 // exists). Output goes to files so a full pipe can never stall the child.
 Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig,
-                         const std::function<bool(const storage::RunStatus&)>& ready) {
+                         const std::function<bool(const storage::RunStatus&)>& ready,
+                         const fs::path& run_manifest = manifest()) {
   const fs::path out = scratch / "out.txt", err = scratch / "err.txt";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -68,7 +72,7 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
   posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   std::vector<std::string> args = {
-      CHUTE_BINARY, "run", manifest().string(), "--store", store.string(), "--threads", "1"};
+      CHUTE_BINARY, "run", run_manifest.string(), "--store", store.string(), "--threads", "1"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -79,6 +83,7 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
   const storage::RunStore rs(store);
   const auto give_up = std::chrono::steady_clock::now() + kDeadline;
   bool sent = false;
+  auto sent_at = std::chrono::steady_clock::now();
   int status = 0;
   while (true) {
     const pid_t done = ::waitpid(pid, &status, WNOHANG);
@@ -91,6 +96,7 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
         if (ids.size() == 1 && ready(rs.status(ids.front()))) {
           ::kill(pid, sig);
           sent = true;
+          sent_at = std::chrono::steady_clock::now();
         }
       } catch (const std::exception&) {
       }
@@ -98,6 +104,7 @@ Signalled run_and_signal(const fs::path& store, const fs::path& scratch, int sig
     std::this_thread::sleep_for(2ms);
   }
   Signalled s;
+  s.after_signal = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent_at).count();
   if (WIFEXITED(status)) s.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) s.signal = WTERMSIG(status);
   s.out = test::read_file(out);
@@ -209,4 +216,27 @@ TEST_CASE("e2e: under ulimit -f a run fails with EFBIG and a failed record, not 
   const auto st = rs.status(rs.list_runs().at(0));
   REQUIRE(st.failure.has_value());
   CHECK_THAT(st.failure->reason, Contains("File too large"));
+}
+
+TEST_CASE("e2e: SIGTERM while settling in long check intervals stops within seconds, and the "
+          "progress line says where it got to",
+          "[e2e][signals]") {
+  // dt = 1e-7: the settling energy is checked every 0.5 / dt = 5e6 steps, ~15 s of this
+  // pile (issue 28, item 15: the stop used to wait for the whole interval).
+  test::ScratchDir dir;
+  const fs::path m = dir.path() / "slow_settle.toml";
+  std::ofstream(m) << "preset = \"tiny\"\n[run]\ndt = 1e-7\nsettle_max_time = 2.0\n";
+  const fs::path store = dir.path() / "store";
+  const auto started = std::chrono::steady_clock::now();
+  const Signalled s = run_and_signal(
+      store, dir.path(), SIGTERM,
+      [&](const storage::RunStatus&) { return std::chrono::steady_clock::now() - started > 1500ms; },
+      m);
+  INFO(s.out << s.err);
+  REQUIRE(s.exit_code == 143);
+  CHECK(s.after_signal < 3.0);
+  // The last settling line is the step it reached, not the stage's end (item 16).
+  const auto last = s.err.rfind("settling");
+  REQUIRE(last != std::string::npos);
+  CHECK_THAT(s.err.substr(last), !Contains("step 20000000/20000000"));
 }
