@@ -251,6 +251,16 @@ class Execution {
     guard_state(*sim_);
     record_flow_start(sim_->step_count());
     set_schedule(sim_->step_count());
+    // Samples fall at k * profile_every, the same steps in every reproduction of the
+    // manifest; the final state is one of them only when the duration is a multiple.
+    // Said once, at the start, rather than adding an off-lattice sample that would make
+    // the profile file depend on where a run ended (issue 28, item 13).
+    if (schedule_->profiles.active() && schedule_->last_profile_step() != schedule_->end_step)
+      notice("note: run.duration " + format_float(m_.run.duration) +
+             " is not a multiple of output.profile_every " + format_float(m_.output.profile_every) +
+             ": the last profile sample is at flow time " +
+             format_float(schedule_->profiles.time_at(schedule_->last_profile_step())) +
+             ", not at the end (the summary's window ends there too)");
     const auto path = run_.profiles_path();
     writer_.emplace(path, storage::ProfilesWriter::create(
                               path, profiles_meta(m_, run_, sim_->box(), sim_->step_count())));

@@ -82,3 +82,17 @@ TEST_CASE("the progress line claims no rate it did not measure", "[workflows][me
   INFO(line);
   REQUIRE_THAT(line, Contains("step 10/10  -  steps/s  -  M particle-steps/s"));
 }
+
+TEST_CASE("a duration between profile samples is said at the start", "[workflows][messages]") {
+  // Issue 28, item 13: duration 0.4 with samples every 0.25 ends without a sample at 0.4.
+  ScratchDir dir;
+  const fs::path m = dir.path() / "odd.toml";
+  std::ofstream(m) << "preset = \"tiny\"\n[run]\nduration = 0.4\n[output]\nprofile_every = 0.25\n";
+  const auto r = chute_ok({"run", m.string(), "--store", (dir.path() / "s").string()});
+  REQUIRE_THAT(r.err, Contains("note: run.duration 0.4 is not a multiple of output.profile_every "
+                               "0.25: the last profile sample is at flow time 0.25, not at the end"));
+  const fs::path whole = dir.path() / "whole.toml";
+  std::ofstream(whole) << "preset = \"tiny\"\n";  // duration 1, samples every 0.25
+  const auto even = chute_ok({"run", whole.string(), "--store", (dir.path() / "w").string()});
+  REQUIRE_THAT(even.err, !Contains("is not a multiple"));
+}
