@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-40}
 targets="fuzz_manifest fuzz_canonical fuzz_overrides fuzz_checkpoint fuzz_event_log fuzz_bundle
-         fuzz_lammps_data fuzz_profiles"
+         fuzz_import fuzz_lammps_data fuzz_profiles"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \

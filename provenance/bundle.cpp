@@ -281,6 +281,8 @@ namespace {
 // would import as `finished` and fail at the first `digest` or `resume` (issue 28).
 void require_checkpoints(const fs::path& bundle, const storage::RunStatus& status,
                          const Staged& staged, const storage::RunStore& store) {
+  if (status.finished && status.checkpoints.empty())
+    refuse(bundle, "its log says the run finished but records no checkpoint");
   for (const auto& ref : required_checkpoints(status)) {
     const bool in_bundle =
         std::find(staged.objects.begin(), staged.objects.end(), ref.address) != staged.objects.end();

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -242,6 +243,30 @@ TEST_CASE("import: a bundle without the checkpoints its log records is refused",
   REQUIRE_THAT(ok.out, Contains("imported run " + p.id));
 }
 
+TEST_CASE("import: a log that says finished but records no checkpoint is refused",
+          "[workflows][import]") {
+  const Parent& p = parent();
+  Matter m = matter(p);
+  std::vector<storage::Event> events;
+  for (auto e : m.events)
+    if (!std::holds_alternative<storage::Checkpointed>(e.body)) {
+      e.sequence = events.size();
+      events.push_back(e);
+    }
+  ScratchDir dir;
+  const fs::path bundle = dir.path() / "no-checkpoints.bundle";
+  {
+    storage::BundleWriter w(bundle);
+    w.add("manifest", m.manifest);
+    w.add("events.log", encode_log(events));
+    w.add("profiles.h5", m.profiles);
+    w.commit();
+  }
+  const fs::path store = dir.path() / "store";
+  require_refused_clean(chute_cmd({"import", bundle.string(), "--store", store.string()}), store,
+                        "finished but records no checkpoint");
+}
+
 TEST_CASE("reproduce: a published record whose last log record is damaged or cut is refused",
           "[workflows][import]") {
   const Parent& p = parent();
@@ -341,4 +366,55 @@ TEST_CASE("export: a SIGTERM while the bundle is written leaves nothing in the -
     }
   }
   REQUIRE(caught > 0);
+}
+
+// Not a test: writes the seed bundles of tests/fuzz/corpus/fuzz_import (the shapes above)
+// into $CHUTE_FUZZ_SEEDS when run by name:
+//   CHUTE_FUZZ_SEEDS=tests/fuzz/corpus/fuzz_import build/tests/chute_tests "[.fuzz-seeds]"
+TEST_CASE("import: write the fuzz seeds", "[.fuzz-seeds]") {
+  const char* where = std::getenv("CHUTE_FUZZ_SEEDS");
+  REQUIRE(where != nullptr);
+  const fs::path dir(where);
+  fs::create_directories(dir);
+  // A small run of its own, so that the seeds are small: coarse bins, few samples.
+  ScratchDir scratch;
+  const fs::path small = scratch.path() / "small.toml";
+  std::ofstream(small) << "preset = \"tiny\"\n[run]\nduration = 0.3\nsettle_max_time = 0.3\n"
+                          "checkpoint_every = 0.1\n[output]\nprofile_every = 0.1\n"
+                          "average_window = 0.2\nbin_width = 1.0\nvariance_bin_width = 2.0\n"
+                          "kinetic_energy_every = 0.1\n";
+  Parent p;
+  p.store = scratch.path() / "store";
+  p.id = word_after(chute_ok({"run", small.string(), "--store", p.store.string()}), "run");
+  p.status = storage::RunStore(p.store).status(p.id);
+  const Matter m = matter(p);
+  const std::string first = p.status.checkpoints.front().address;
+  const std::string last = p.status.checkpoints.back().address;
+  auto write = [&](const std::string& name, const std::vector<storage::Event>& events,
+                   const std::vector<std::string>& objects, bool profiles) {
+    storage::BundleWriter w(dir / (name + ".bundle"));
+    w.add("manifest", m.manifest);
+    w.add("events.log", encode_log(events));
+    for (const auto& a : objects) w.add("objects/" + a, object_bytes(p, a));
+    if (profiles) w.add("profiles.h5", m.profiles);
+    w.commit();
+  };
+  write("genuine-latest", m.events, {last}, true);
+  write("no-objects", m.events, {}, true);
+  std::vector<storage::Event> retargeted = m.events;
+  for (auto it = retargeted.rbegin(); it != retargeted.rend(); ++it)
+    if (auto* c = std::get_if<storage::Checkpointed>(&it->body)) {
+      c->address = first;
+      break;
+    }
+  write("retargeted", retargeted, {first}, true);
+  std::vector<storage::Event> traversal = m.events;
+  storage::Event e;
+  e.sequence = traversal.size();
+  e.body = storage::Sliced{p.status.checkpoints[1].step, p.status.checkpoints[2].step,
+                           "../../../../xy.h5", ""};
+  traversal.push_back(e);
+  write("traversal", traversal, {first, last}, true);
+  std::vector<storage::Event> unfinished(m.events.begin(), m.events.end() - 3);
+  write("unfinished", unfinished, {first}, false);
 }

@@ -2,7 +2,7 @@
 # built with -fsanitize=fuzzer,address,undefined; .ci/fuzz.sh runs each for a bounded time
 # from its seed corpus in corpus/<target>/.
 set(CHUTE_FUZZ_TARGETS fuzz_manifest fuzz_canonical fuzz_overrides fuzz_checkpoint
-                       fuzz_event_log fuzz_bundle fuzz_lammps_data fuzz_profiles)
+                       fuzz_event_log fuzz_bundle fuzz_import fuzz_lammps_data fuzz_profiles)
 foreach(target ${CHUTE_FUZZ_TARGETS})
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE chute_provenance chute_experiments chute_storage
