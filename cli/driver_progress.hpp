@@ -1,6 +1,7 @@
 // Connects the run driver's progress, notices and result to the terminal.
 #pragma once
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,15 +16,19 @@ inline provenance::DriverOptions terminal_driver_options() {
   provenance::DriverOptions o;
   auto bar = std::make_shared<std::unique_ptr<Progress>>();
   auto phase = std::make_shared<std::string>();
-  o.progress = [bar, phase](const provenance::ProgressInfo& p) {
+  // The moment of the previous message: a phase's first report comes after its first chunk
+  // of steps, and the message before it ("pile: ...", "settled ...", "resuming ...") was
+  // printed as the phase began, so its time is when the line's timing starts.
+  auto last_event = std::make_shared<std::chrono::steady_clock::time_point>(
+      std::chrono::steady_clock::now());
+  o.progress = [bar, phase, last_event](const provenance::ProgressInfo& p) {
     if (!*bar || *phase != p.phase) {
       if (*bar) (*bar)->finish("");
       *phase = p.phase;
-      // Begun at the first report of the phase: the steps before it are not its own.
-      *bar = std::make_unique<Progress>(p.phase, p.phase_end - p.phase_start, p.particles,
-                                        p.step - p.phase_start);
-      if (p.step < p.phase_end) return;
+      *bar = std::make_unique<Progress>(p.phase, p.phase_end - p.phase_start, p.particles, 0,
+                                        *last_event);
     }
+    *last_event = std::chrono::steady_clock::now();
     char extra[64];
     std::snprintf(extra, sizeof extra, "KE %.4g", p.kinetic_energy);
     if (p.step >= p.phase_end) {
@@ -33,12 +38,13 @@ inline provenance::DriverOptions terminal_driver_options() {
       (*bar)->update(p.step - p.phase_start, extra);
     }
   };
-  o.notice = [bar](const std::string& text) {
+  o.notice = [bar, last_event](const std::string& text) {
     if (*bar) {
       (*bar)->finish("");
       bar->reset();
     }
     std::fprintf(stderr, "%s\n", text.c_str());
+    *last_event = std::chrono::steady_clock::now();
   };
   return o;
 }

@@ -13,15 +13,15 @@ constexpr double kShortest = 0.05;  // seconds: below this a rate is noise
 }  // namespace
 
 Progress::Progress(std::string label, std::uint64_t total_steps, std::size_t particles,
-                   std::uint64_t done_steps)
+                   std::uint64_t done_steps, std::chrono::steady_clock::time_point began)
     : label_(std::move(label)),
       total_(total_steps),
       particles_(particles),
       first_done_(done_steps),
       last_done_(done_steps),
       tty_(isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::steady_clock::now()),
-      last_(start_) {}
+      start_(began),
+      last_(began) {}
 
 double Progress::rate(std::uint64_t steps, double seconds) {
   return steps > 0 && seconds >= kShortest ? static_cast<double>(steps) / seconds : -1.0;

@@ -1,10 +1,11 @@
 // Progress line for long work: steps/s, particle-steps/s, ETA and a physical quantity.
 // Redraws in place on a terminal; prints a line every ~10 s otherwise (logs, CI).
 //
-// Rates count only the steps this line has seen done, over the time since it began: a
-// line that begins part-way through a phase (a resumed run, or the first report after a
-// chunk of steps) does not credit itself with the steps before it, and a stretch too short
-// to time (under 50 ms, or no step) shows "-" rather than a rate of millions (issue 28).
+// Rates count the steps done since the line began, over the time since then: the caller
+// says when that was and how far the phase had got (the terminal's driver options take the
+// moment of the previous message, just before the phase's first chunk of steps, and steps
+// from the phase's start), and a stretch too short to time (under 50 ms, or no step)
+// shows "-" rather than a rate of millions (issue 28).
 // The final line says where the phase got to, which for a stopped run is not its end.
 #pragma once
 
@@ -16,9 +17,10 @@ namespace chute::cli {
 
 class Progress {
  public:
-  // `done_steps`: the steps of the phase already done when the line begins.
+  // `done_steps`: the steps of the phase already done at `began` (default: now).
   Progress(std::string label, std::uint64_t total_steps, std::size_t particles,
-           std::uint64_t done_steps = 0);
+           std::uint64_t done_steps = 0,
+           std::chrono::steady_clock::time_point began = std::chrono::steady_clock::now());
   // Call as often as convenient; output is rate-limited.
   void update(std::uint64_t done_steps, const std::string& extra);
   // The final line, at `done_steps` (default: the last update's).

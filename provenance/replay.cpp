@@ -10,6 +10,7 @@
 #include "core/simulation.hpp"
 #include "experiments/bursts.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/run_bursts.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/recorders.hpp"
 #include "provenance/run_schedule.hpp"
@@ -328,22 +329,11 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
 
 std::vector<experiments::Burst> run_bursts(const storage::RunStore& store,
                                            const std::string& run_id) {
-  const storage::RunStatus status = store.status(run_id);
-  const auto path = store.profiles_path(run_id);
-  if (!fs::is_regular_file(path))
-    throw std::runtime_error("run " + run_id + " has no profile file " + path.string());
-  storage::verify_run_profiles(path, status);
-  const storage::ProfilesData data = storage::read_profiles(path, series_only());
-  if (data.summary) return data.summary->bursts;
-  const Manifest m = parse_canonical(status.manifest, "run " + run_id + " (RunCreated)").manifest;
-  experiments::BurstOptions options;
-  options.factor = m.output.burst_factor;
-  std::vector<double> ht, h;
-  for (const auto& p : data.profiles) {
-    ht.push_back(p.time);
-    h.push_back(p.segregation.flow_height);
-  }
-  return experiments::detect_bursts(data.kinetic_energy, ht, h, options);
+  // The catalogue's bursts with the run's own thresholds: `chute bursts` numbers the same.
+  std::vector<experiments::Burst> out;
+  for (const auto& b : run_burst_catalogue(store, run_id, catalogue_options(store, run_id)).bursts)
+    out.push_back(b.burst);
+  return out;
 }
 
 std::pair<double, double> burst_window(const experiments::Burst& burst,

@@ -56,8 +56,8 @@ struct ReplayCallbacks {
 ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& request,
                            const ReplayCallbacks& callbacks = {});
 
-// The run's bursts: from its end-of-run summary, else (unfinished) detected in the
-// kinetic-energy samples written so far with the run's burst factor.
+// The run's bursts as `chute bursts` lists them: its burst catalogue with the run's own
+// thresholds (provenance/run_bursts.hpp).
 std::vector<experiments::Burst> run_bursts(const storage::RunStore& store,
                                            const std::string& run_id);
 

@@ -363,7 +363,6 @@ class Execution {
       stop = std::min(stop,
                       std::max(sim_->step_count(), invocation_start_) + *options_.max_flow_steps);
     const std::uint64_t begin = sim_->step_count();
-    progress("flowing", begin, begin, stop, -1.0);  // the progress line starts timing here
     // Digests a reproduction asks for between checkpoints (a checkpoint reports its own).
     DigestRecorder digests(
         options_.digest_steps,

@@ -20,7 +20,6 @@ core::Simulation settled_pile(const Manifest& m, const StartCallbacks& callbacks
   sim.evaluate_forces();
   const experiments::SettleSpec spec = settle_spec(m);
   const std::uint64_t max_steps = experiments::settle_max_steps(spec);
-  if (callbacks.settling) callbacks.settling(sim, 0, max_steps, -1.0);  // starts the timing
   const auto report =
       experiments::settle(sim, spec, mobile, [&](std::uint64_t step, double ke) {
         if (callbacks.settling) callbacks.settling(sim, step, max_steps, ke);

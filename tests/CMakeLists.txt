@@ -16,7 +16,8 @@ target_link_libraries(chute_enospc_preload PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(chute_tests chute_enospc_preload)
 target_compile_definitions(chute_tests PRIVATE
   CHUTE_ENOSPC_PRELOAD="$<TARGET_FILE:chute_enospc_preload>")
-catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]" TEST_PREFIX "unit: ")
+# [fuzz-seeds] is a tool (it writes the import fuzzer's seeds when asked), not a test.
+catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]~[fuzz-seeds]" TEST_PREFIX "unit: ")
 add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 # The [slurm] tests share one test cluster (tests/slurm/cluster.sh) in one process, and
 # time limits are wall-clock: alone, so no other test takes their cores.

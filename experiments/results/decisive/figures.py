@@ -6,11 +6,9 @@ Usage:
   figures.py bracket -o DIR LABEL=PROFILES_H5 ...      segregation index of both starts
   figures.py stiffness -o DIR --from T1 --to T2 parent=H5 stiff=H5 twin=H5
 
-The layers' order Lambda(t) drawn here: the amplitude of the first Fourier mode of phi_c(z)
-at wavelengths 0.8 to 1.25 (1 + alpha) d (the largest), over the bulk 0.15 H < z < 0.85 H,
-after removing a straight-line fit (so the stacked start's step is not counted as order)
-and with a Hann window. In units of phi_c: 0 for a uniform mixture, 2/pi ~ 0.64 for
-perfect alternating pure layers. Every number comes from the files as Chute wrote them.
+The layers' order Lambda(t) drawn here is experiments/layer_order.hpp's (Run.order), the
+same numbers `chute bursts` reports. In units of phi_c: 0 for a uniform mixture, 2/pi ~ 0.64
+for perfect alternating pure layers. Every number comes from the files as Chute wrote them.
 """
 import argparse
 import os
@@ -40,18 +38,29 @@ class Run:
             self.ke_t, self.ke = ke["time"][()], ke["total"][()]
 
     def order(self):
+        """Lambda(t) as experiments/layer_order.hpp defines it (the same numbers as
+        `chute bursts`): phi_c minus its rolling mean over one wavelength, over the bulk,
+        Hann-windowed; the wavelength of the largest Fourier amplitude in 0.8-1.25
+        (1 + alpha) d, its amplitude divided by the rolling mean's gain 1 - sinc."""
         lam0 = 1.0 + self.alpha
         out = []
         for pc, h in zip(self.phi_c, self.h):
             keep = (self.z > 0.15 * h) & (self.z < 0.85 * h) & np.isfinite(pc)
-            z, y = self.z[keep], pc[keep]
-            if len(y) < 8:
+            if keep.sum() < 8:
                 out.append(np.nan)
                 continue
-            y = y - np.polyval(np.polyfit(z, y, 1), z)
-            w = np.hanning(len(y))
-            out.append(max(2.0 * abs(np.sum(w * y * np.exp(2j * np.pi * z / lam))) / np.sum(w)
-                           for lam in np.linspace(0.8 * lam0, 1.25 * lam0, 19)))
+            defined = np.isfinite(pc)
+            z = self.z[keep]
+            d = np.array([pc[k] - np.mean(pc[defined & (np.abs(self.z - self.z[k]) < 0.5 * lam0)])
+                          for k in np.nonzero(keep)[0]])
+            n = len(d)
+            w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / (n - 1))
+            lams = lam0 * np.linspace(0.8, 1.25, 19)
+            raw = [2.0 * abs(np.sum(w * d * np.exp(2j * np.pi * z / lam))) / np.sum(w)
+                   for lam in lams]
+            j = int(np.argmax(raw))
+            x = np.pi * lam0 / lams[j]
+            out.append(raw[j] / (1.0 - np.sin(x) / x))
         return np.array(out)
 
     def window(self, t1, t2):
