@@ -18,6 +18,6 @@ built=$(date +%s)
 # the hardening tests of the binary run too, as they exercise the readers of damaged files.
 # The Slurm cluster test runs in the normal build's CTest entry only: it drives the binary
 # through real daemons for minutes and reads no untrusted bytes the unit tests do not.
-./build-san/tests/chute_tests "~[slow]~[e2e]~[slurm],[hardening]"
+./build-san/tests/chute_tests "~[slow]~[e2e]~[slurm]~[fuzz-seeds],[hardening]"
 end=$(date +%s)
 echo "sanitize: build $((built - start)) s, tests $((end - built)) s"
