@@ -117,6 +117,9 @@ std::string key_reference_text(double alpha) {
       "Fork: \"no (state)\" the checkpoint holds the particles and box; \"no (start)\" it\n"
       "describes how the parent started; \"smaller (clock)\" dt may shrink at a fork whose\n"
       "flow time is a whole number of the new steps: the child counts its steps in the new dt.\n"
+      "Series (output.*_every, run.checkpoint_every) fall at k * every from the flow start, the\n"
+      "same steps in every reproduction; a run.duration that is not a multiple of the profile\n"
+      "interval ends between samples (its summary window ends at the last one).\n"
       "The paper preset's box length follows particles.alpha: its column is for alpha " +
       format_float(alpha) + " (--alpha sets another).\n\n";
   return legend + aligned(table);
