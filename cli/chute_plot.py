@@ -14,7 +14,12 @@ Reads the run's HDF5 profile file (layout: storage/profiles_h5.hpp) and writes P
   kinetic_energy.png      kinetic energy and H vs t: the bursts, the averaging window
                           shaded, the steady-state fit drawn over it
   rdf.png                 g_cc vs r / ((1 + alpha) d), if the run stored one
-and prints each path. Every number drawn that Chute computes (the time average, H, the
+  spacetime.png           space-time maps (z against t) of phi, phi_c, v_x and the granular
+                          temperature (area-weighted mean of the fine and coarse <dv^2>/3),
+                          H drawn over them; bursts shaded by their start and end and their
+                          onset height marked (for a slice: the bursts it covers)
+and prints each path. The bursts drawn are those of Chute's burst catalogue (`chute bursts`),
+passed as --burst START:PEAK:END:ONSET_Z; without any, the summary's. Every number drawn that Chute computes (the time average, H, the
 rolling mean of phi_c, the Bagnold fit, the steady-state test, the bursts) is read from
 /summary, never recomputed here: for a run still in progress `chute plot` first writes a
 copy of the file with the summary Chute computes from the samples so far. A file with no
@@ -95,7 +100,7 @@ def data_limits(values, margin=0.08):
 class Run:
     """Everything the figures need: the samples, and Chute's numbers from /summary."""
 
-    def __init__(self, path):
+    def __init__(self, path, catalogue=None):
         self.path = path
         with h5py.File(path, "r") as f:
             a = f.attrs
@@ -116,12 +121,18 @@ class Run:
             self.phi_c_start = f["profiles/phi_c"][0] if len(self.t) else None
             e = f["kinetic_energy"]
             self.ke = {k: e[k][()] for k in ["time", "translational", "rotational", "total"]}
+            # Space-time maps: every sample's profile (time x z).
+            self.maps = {k: f[f"profiles/{k}"][()] for k in ["phi", "phi_c", "vx", "var_fine",
+                                                             "var_coarse", "weight_fine",
+                                                             "weight_coarse"]}
             self.bursts = None
             self.rdf = None
             if "summary" not in f:
                 sys.exit(f"chute_plot: {path} has no /summary yet; `chute plot RUN` writes "
                          "a copy with the summary Chute computes from the samples so far")
             self._from_summary(f["summary"])
+        if catalogue is not None:
+            self.bursts = catalogue
 
     def _from_summary(self, s):
         names = ["phi", "phi_c", "phi_c_window", "vx", "shear_rate", "var_fine", "var_coarse",
@@ -313,15 +324,19 @@ def plot_energy(run, outdir, written):
     ax.plot(ke["time"], ke["total"], color="k", lw=0.7, label="total")
     ax.plot(ke["time"], ke["rotational"], color="tab:purple", lw=0.6, label="rotational")
     n = 0 if run.bursts is None else len(run.bursts["start_time"])
+    t0, t1 = (ke["time"][0], ke["time"][-1]) if len(ke["time"]) else (0.0, 0.0)
     for i in range(n):
         b = run.bursts
+        if b["end_time"][i] < t0 or b["start_time"][i] > t1:
+            continue  # a slice shows the bursts it covers
         for a in (ax, axh):
             a.axvspan(b["start_time"][i], b["end_time"][i], color="tab:orange", alpha=0.3,
                       label="burst" if (i == 0 and a is ax) else None)
-        ax.plot(b["peak_time"][i], b["peak_energy"][i], "v", color="tab:orange")
-        ax.annotate(f"$\\Delta H$ = {b['delta_flow_height'][i]:+.2f}",
-                    (b["peak_time"][i], b["peak_energy"][i]), textcoords="offset points",
-                    xytext=(4, 4), fontsize=7)
+        if "peak_energy" in b:  # the summary's bursts carry their peak and swelling
+            ax.plot(b["peak_time"][i], b["peak_energy"][i], "v", color="tab:orange")
+            ax.annotate(f"$\\Delta H$ = {b['delta_flow_height'][i]:+.2f}",
+                        (b["peak_time"][i], b["peak_energy"][i]), textcoords="offset points",
+                        xytext=(4, 4), fontsize=7)
     # The averaging window and the steady-state fits over it: what "time-averaged" means.
     lo, hi = run.span
     st = run.steady
@@ -353,6 +368,65 @@ def plot_energy(run, outdir, written):
     save(fig, outdir, "kinetic_energy.png", written)
 
 
+def plot_spacetime(run, outdir, written):
+    if len(run.t) < 2:
+        return
+    m = run.maps
+    wf, wc = m["weight_fine"], m["weight_coarse"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        temperature = (np.nan_to_num(m["var_fine"]) * wf + np.nan_to_num(m["var_coarse"]) * wc) \
+            / (3.0 * (wf + wc))
+    panels = [("phi", m["phi"], run.edges, "packing density $\\phi$", "viridis"),
+              ("phi_c", m["phi_c"], run.edges, "coarse share $\\phi_c$", "coolwarm"),
+              ("vx", m["vx"], run.edges, "$v_x$ [$\\sqrt{gd}$]", "magma"),
+              ("T", temperature, None, "granular temperature $\\langle\\delta v^2\\rangle/3$ [$gd$]",
+               "inferno")]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10.0, 11.0), sharex=True,
+                             constrained_layout=True)
+    t = run.t
+    t_edges = np.concatenate([[t[0] - 0.5 * (t[1] - t[0])], 0.5 * (t[1:] + t[:-1]),
+                              [t[-1] + 0.5 * (t[-1] - t[-2])]])
+    top = 1.3 * np.nanmax(run.series["flow_height"])
+    for ax, (name, values, edges, label, cmap) in zip(axes, panels):
+        if edges is None:  # the variance grid: edges from its centres
+            zv = run.zv
+            step = zv[1] - zv[0] if len(zv) > 1 else 1.0
+            edges = np.concatenate([zv - 0.5 * step, [zv[-1] + 0.5 * step]])
+        mesh = ax.pcolormesh(t_edges, edges, np.ma.masked_invalid(values.T), cmap=cmap,
+                             shading="flat", rasterized=True)
+        fig.colorbar(mesh, ax=ax, label=label, pad=0.01)
+        ax.plot(t, run.series["flow_height"], color="w", lw=0.8, label="$H$")
+        ax.set_ylim(0.0, top)
+        ax.set_ylabel("$z$ [$d$]")
+        n = 0 if run.bursts is None else len(run.bursts["start_time"])
+        for i in range(n):
+            b = run.bursts
+            if b["end_time"][i] < t[0] or b["start_time"][i] > t[-1]:
+                continue
+            for x in (b["start_time"][i], b["end_time"][i]):
+                ax.axvline(x, color="w", lw=0.8, ls="--")
+            onset = b.get("onset_height")
+            if onset is not None and math.isfinite(onset[i]):
+                ax.plot(b["start_time"][i], onset[i], "*", color="cyan", ms=10,
+                        label="onset height" if i == 0 else None)
+    axes[0].set_title(run.title() + ": space-time maps", fontsize=9)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("$t$ [$\\sqrt{d/g}$]")
+    save(fig, outdir, "spacetime.png", written)
+
+
+def catalogue_bursts(texts):
+    """--burst START:PEAK:END:ONSET_Z (ONSET_Z may be 'nan') as the bursts' columns."""
+    if not texts:
+        return None
+    cols = {"start_time": [], "peak_time": [], "end_time": [], "onset_height": []}
+    for text in texts:
+        start, peak, end, onset = (float(x) for x in text.split(":"))
+        for k, v in zip(cols, (start, peak, end, onset)):
+            cols[k].append(v)
+    return {k: np.array(v) for k, v in cols.items()}
+
+
 def plot_rdf(run, outdir, written):
     if run.rdf is None:
         return
@@ -374,16 +448,18 @@ def main():
     parser.add_argument("run", help="run directory or its HDF5 profile file")
     parser.add_argument("-o", "--outdir", help="where to write the PNGs "
                         "(default: plots/ next to the profile file)")
+    parser.add_argument("--burst", action="append", default=[],
+                        help="a catalogued burst START:PEAK:END:ONSET_Z (repeatable)")
     args = parser.parse_args()
     path = find_h5(args.run)
     outdir = args.outdir or os.path.join(os.path.dirname(os.path.abspath(path)), "plots")
     os.makedirs(outdir, exist_ok=True)
-    run = Run(path)
+    run = Run(path, catalogue_bursts(args.burst))
     if not (run.h > 0):
         sys.exit(f"chute_plot: {path}: no bin reaches phi >= 0.35, no flow height")
     written = []
     for plot in (plot_phi_c, plot_phi, plot_vx, plot_shear_rate, plot_variance,
-                 plot_segregation, plot_energy, plot_rdf):
+                 plot_segregation, plot_energy, plot_spacetime, plot_rdf):
         plot(run, outdir, written)
     for p in written:
         print(p)

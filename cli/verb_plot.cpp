@@ -3,9 +3,11 @@
 // installed next to the chute binary. The script draws the numbers Chute computed (flow
 // height, window averages, Bagnold fit, steady-state test) and computes none of them.
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
@@ -13,6 +15,7 @@
 #include "cli/verbs.hpp"
 #include "experiments/observables_summary.hpp"
 #include "provenance/manifest_adapters.hpp"
+#include "provenance/run_bursts.hpp"
 #include "provenance/run_driver.hpp"
 #include "provenance/scratch_dir.hpp"
 #include "storage/profiles_h5.hpp"
@@ -106,8 +109,17 @@ void register_plot(CLI::App& app) {
     const provenance::ScratchDir scratch("plot");
     const provenance::Manifest m = provenance::recorded_manifest(store.status(id));
     const std::filesystem::path drawn = with_summary(h5, relative, m, scratch);
-    set_exit_code(
-        run_python_script("chute plot", "chute_plot.py", {drawn.string(), "-o", dir.string()}));
+    std::vector<std::string> args = {drawn.string(), "-o", dir.string()};
+    // The bursts drawn are the catalogue's (`chute bursts`), with their onset heights.
+    for (const auto& e : provenance::run_burst_catalogue(store, id,
+                                                         provenance::catalogue_options(store, id))
+                             .bursts) {
+      char text[128];
+      std::snprintf(text, sizeof text, "%.17g:%.17g:%.17g:%.17g", e.burst.start_time,
+                    e.burst.peak_time, e.burst.end_time, e.onset_height);
+      args.insert(args.end(), {"--burst", text});
+    }
+    set_exit_code(run_python_script("chute plot", "chute_plot.py", args));
   });
 }
 

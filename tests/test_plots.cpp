@@ -55,6 +55,7 @@ TEST_CASE("chute plot writes the paper's figures of a run and of a slice, and pr
                                           "velocity_variance.png",
                                           "segregation_index.png",
                                           "kinetic_energy.png",
+                                          "spacetime.png",
                                           "rdf.png"};
   std::set<std::string> printed;
   std::istringstream lines(plot.out);
@@ -81,7 +82,7 @@ TEST_CASE("chute plot writes the paper's figures of a run and of a slice, and pr
     CHECK(fs::path(line).parent_path().filename().string().rfind("slice-", 0) == 0);
     ++slice_figures;
   }
-  CHECK(slice_figures >= 7);  // the rdf figure needs the run's end state, a slice has none
+  CHECK(slice_figures >= 8);  // the rdf figure needs the run's end state, a slice has none
   const auto missing = run_chute({"plot", id, "--slice", "2", "--store", store});
   CHECK(missing.exit_code != 0);
   CHECK_THAT(missing.err, Catch::Contains("no slice 2") && Catch::Contains("1 ("));
