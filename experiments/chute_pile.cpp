@@ -30,9 +30,12 @@ double xy_distance(const Vec3& a, const Vec3& b, double lx, double ly) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-// The base: fines on a strongly jittered hexagonal monolayer (gaps smaller than a fine,
-// so nothing falls through), plus frozen coarse spheres centred at z = 0, placed at random
-// without overlapping each other until they cover the requested share of the area.
+// The base: fines of mean diameter D on a monolayer, by default a strongly jittered
+// hexagonal one (gaps smaller than a fine, so nothing falls through), or a flat hexagonal or
+// square lattice of spacing D, plus frozen coarse spheres centred at z = 0, placed at
+// random without overlapping each other until they cover the requested share of the area.
+// With D = 1 and the jittered layout every draw and position is what it was before these
+// options existed (the golden digests hold it).
 void add_base(const PileSpec& s, core::State& st, std::uint64_t& next_id, double& base_top) {
   const double lx = s.length, ly = s.width;
   std::vector<Vec3> coarse_xyz;
@@ -56,22 +59,31 @@ void add_base(const PileSpec& s, core::State& st, std::uint64_t& next_id, double
     area += kPi * r * r;
   }
 
-  const int nx = std::max(1, static_cast<int>(std::lround(lx / 1.0)));
-  int ny = std::max(2, static_cast<int>(std::lround(ly / (std::sqrt(3.0) / 2.0))));
-  if (ny % 2) ++ny;  // an even row count keeps the hexagonal pattern periodic in y
+  const double D = s.base_diameter;
+  const bool square = s.base_layout == BaseLayout::square;
+  const bool jitter = s.base_layout == BaseLayout::jittered;
+  const int nx = std::max(1, static_cast<int>(std::lround(lx / D)));
+  int ny = std::max(2, static_cast<int>(std::lround(ly / (square ? D : D * std::sqrt(3.0) / 2.0))));
+  if (ny % 2 && !square) ++ny;  // an even row count keeps the hexagonal pattern periodic in y
   const double ax = lx / nx, ay = ly / ny;
   base_top = 0.0;
   for (int iy = 0; iy < ny; ++iy)
     for (int ix = 0; ix < nx; ++ix) {
       const std::uint64_t id = next_id;
-      const double r = 0.5 * draw_diameter(s, 1.0, id);
-      // Jitter of a good fraction of d in every direction: a flow over a regular monolayer
-      // slips along it; heights varying by +-0.35 d make the base rough on the scale of a
-      // fine particle, so the flowing layer sticks to it (no-slip, as on a jammed packing).
-      double x = (ix + 0.5 * (iy % 2)) * ax +
-                 core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 0);
-      double y = iy * ay + core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 1);
-      const double z = r + core::uniform(-0.35, 0.35, s.seed, id, Purpose::base_position, 2);
+      const double r = 0.5 * draw_diameter(s, D, id);
+      // Jitter of a good fraction of D in every direction: a flow over a regular monolayer
+      // slips along it; heights varying by +-0.35 D make the base rough on the scale of a
+      // base particle, so the flowing layer sticks to it (no-slip, as on a jammed packing).
+      // The lattices are that regular monolayer, for a study of the base's structure.
+      double x = (ix + (square ? 0.0 : 0.5 * (iy % 2))) * ax +
+                 (jitter ? D * core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 0)
+                         : 0.0);
+      double y = iy * ay +
+                 (jitter ? D * core::uniform(-0.15, 0.15, s.seed, id, Purpose::base_position, 1)
+                         : 0.0);
+      const double z =
+          r + (jitter ? D * core::uniform(-0.35, 0.35, s.seed, id, Purpose::base_position, 2)
+                      : 0.0);
       x = std::fmod(x + lx, lx);
       y = std::fmod(y + ly, ly);
       const Vec3 pos(x, y, z);
@@ -191,6 +203,14 @@ double add_mixed_block(const PileSpec& s, core::State& st, std::uint64_t& next_i
 }
 
 }  // namespace
+
+BaseLayout parse_base_layout(const std::string& name) {
+  if (name == "jittered") return BaseLayout::jittered;
+  if (name == "hexagonal") return BaseLayout::hexagonal;
+  if (name == "square") return BaseLayout::square;
+  throw std::invalid_argument("unknown base layout \"" + name +
+                              "\": expected \"jittered\", \"hexagonal\" or \"square\"");
+}
 
 Layout parse_layout(const std::string& name) {
   if (name == "stacked") return Layout::stacked;

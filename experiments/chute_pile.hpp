@@ -18,6 +18,14 @@ enum class Layout {
 // "stacked", "inverted", "mixed" (the manifest's initial.layout); throws otherwise.
 Layout parse_layout(const std::string& name);
 
+// The frozen base's fines (the manifest's geometry.base_layout).
+enum class BaseLayout {
+  jittered,   // a hexagonal monolayer jittered by +-0.15 D in x, y and +-0.35 D in height
+  hexagonal,  // a flat hexagonal lattice of spacing D
+  square,     // a flat square lattice of spacing D
+};
+BaseLayout parse_base_layout(const std::string& name);
+
 struct PileSpec {
   double alpha = 2.0;                 // coarse/fine mean diameter ratio
   double coarse_mass_fraction = 0.5;  // f_c = N_c a^3 / (N_f + N_c a^3)
@@ -27,6 +35,8 @@ struct PileSpec {
   double width = 10.0;                 // y, periodic
   double resting_height = 20.0;        // combined settled thickness of both blocks
   double base_coarse_coverage = 0.28;  // share of the base area under frozen coarse spheres
+  double base_diameter = 1.0;          // D: the base fines' mean diameter, units of d
+  BaseLayout base_layout = BaseLayout::jittered;
   double resting_packing = 0.60;       // packing fraction assumed for the settled blocks
   Layout layout = Layout::stacked;
 };

@@ -151,6 +151,13 @@ class LineReader {
     return lines_[pos_++];
   }
   bool at_end() const { return pos_ == lines_.size(); }
+  // The next line is "name = ...".
+  bool next_is_entry(std::string_view name) const {
+    if (pos_ >= lines_.size()) return false;
+    const std::string_view line = lines_[pos_];
+    return line.size() > name.size() + 3 && line.substr(0, name.size()) == name &&
+           line.substr(name.size(), 3) == " = ";
+  }
   [[noreturn]] void fail(const std::string& why) const { fail_at(pos_, why); }
 
  private:
@@ -226,9 +233,13 @@ void read_fork_part(LineReader& in, CanonicalRecord& rec) {
 }  // namespace
 
 std::string parameters_text(const Manifest& m) {
+  static const Manifest defaults;
   std::string out;
-  for (const auto& k : manifest_keys())
-    out += std::string(k.key) + " = " + canonical_value(get_value(m, k.key)) + "\n";
+  for (const auto& k : manifest_keys()) {
+    const std::string value = canonical_value(get_value(m, k.key));
+    if (k.canonical_when_set && value == canonical_value(get_value(defaults, k.key))) continue;
+    out += std::string(k.key) + " = " + value + "\n";
+  }
   return out;
 }
 
@@ -272,6 +283,9 @@ CanonicalRecord parse_canonical(const std::string& text, const std::string& sour
 
   CanonicalRecord rec;
   for (const auto& k : manifest_keys()) {
+    // A key written only when set: absent, it keeps its default (the text re-serialized
+    // below must then omit it too).
+    if (k.canonical_when_set && !in.next_is_entry(k.key)) continue;
     const std::string_view raw = read_entry(in, k.key);
     auto v = parse_canonical_value(raw, k.kind);
     if (!v)

@@ -35,6 +35,9 @@ struct KeyInfo {
   ValueKind kind;
   std::string_view expected;  // "a float > 0": completes "expected ..." in messages
   ForkRule fork;
+  // Added after runs were published: its canonical line is written only when the value
+  // differs from the default, so every earlier record's text still parses and keeps its id.
+  bool canonical_when_set = false;
 };
 
 // Why a key under `rule` cannot change at a fork; empty for ForkRule::may_change.

@@ -28,6 +28,11 @@ struct GeometrySection {
   double width = 10.0;                 // y (span)
   double resting_height = 20.0;        // combined thickness of fine + coarse blocks
   double base_coarse_coverage = 0.28;  // share of base area covered by frozen coarse
+  // The frozen base's fines: their mean diameter in units of d, and their arrangement,
+  // "jittered" (a hexagonal monolayer jittered in x, y and height: a rough disordered base,
+  // the stand-in for the paper's jammed packing), "hexagonal" or "square" (flat lattices).
+  double base_diameter = 1.0;
+  std::string base_layout = "jittered";
 };
 
 struct RunSection {

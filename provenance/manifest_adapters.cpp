@@ -12,6 +12,8 @@ experiments::PileSpec pile_spec(const Manifest& m) {
   s.width = m.geometry.width;
   s.resting_height = m.geometry.resting_height;
   s.base_coarse_coverage = m.geometry.base_coarse_coverage;
+  s.base_diameter = m.geometry.base_diameter;
+  s.base_layout = experiments::parse_base_layout(m.geometry.base_layout);
   s.layout = experiments::parse_layout(m.initial.layout);
   return s;
 }

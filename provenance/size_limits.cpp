@@ -45,9 +45,10 @@ std::string g3(double v) {
 SizeEstimate estimate_size(const Manifest& m) {
   SizeEstimate e;
   const double area = m.geometry.length * m.geometry.width;
-  // A hexagonal monolayer of unit spheres under the pile, and the blocks at packing 0.6:
+  // A hexagonal monolayer of base spheres (diameter D) under the pile, and the blocks at packing 0.6:
   // volume / fine volume, fines at (1 - f_c) of it, coarse at f_c / alpha^3.
-  const double base = area / (std::sqrt(3.0) / 2.0);
+  const double D = m.geometry.base_diameter;
+  const double base = area / (D * D * std::sqrt(3.0) / 2.0);
   const double fine_volumes = 0.6 * area * m.geometry.resting_height / (std::numbers::pi / 6.0);
   const double a3 = m.particles.alpha * m.particles.alpha * m.particles.alpha;
   const double fc = m.particles.coarse_mass_fraction;

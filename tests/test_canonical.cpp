@@ -60,7 +60,8 @@ Manifest perturbed(const Manifest& m, const KeyInfo& k) {
                   *s + "x",
                   std::string(64, 'a'),
                   std::string("1"),
-                  std::string("2")};
+                  std::string("2"),
+                  std::string(*s == "square" ? "hexagonal" : "square")};
   } else {
     candidates = {!std::get<bool>(v)};
   }
@@ -83,18 +84,23 @@ TEST_CASE("the canonical text lists every key once, sorted, floats as bits", "[c
   const Manifest m;
   const std::string text = canonical_text(m, fixed_code());
   const auto lines = lines_of(text);
-  REQUIRE(lines.size() == 1 + manifest_keys().size() + 1 + 8);
+  // Keys added after runs were published are written only when set (keys.hpp).
+  std::size_t always = 0;
+  for (const auto& k : manifest_keys()) always += k.canonical_when_set ? 0 : 1;
+  REQUIRE(lines.size() == 1 + always + 1 + 8);
   CHECK(lines.front() == "chute canonical manifest v1");
   CHECK(text.back() == '\n');
 
   std::vector<std::string> keys;
-  for (std::size_t i = 1; i <= manifest_keys().size(); ++i)
+  for (std::size_t i = 1; i <= always; ++i)
     keys.push_back(lines[i].substr(0, lines[i].find(" = ")));
   CHECK(std::is_sorted(keys.begin(), keys.end()));
   CHECK(std::set<std::string>(keys.begin(), keys.end()).size() == keys.size());
-  // 35 parameters today (29 + the [initial] layout and LAMMPS-data keys): a new Manifest field must
-  // be added to the key registry too.
+  // 35 parameters always written (29 + the [initial] layout and LAMMPS-data keys), and the
+  // base's diameter and layout when set: a new Manifest field must be added to the key
+  // registry too, written only when set if published records lack it.
   CHECK(keys.size() == 35);
+  CHECK(manifest_keys().size() == 37);
 
   CHECK_THAT(text, Contains("\nrun.dt = f64:0x3f0a36e2eb1c432d\n"));  // 5e-5
   CHECK_THAT(text, Contains("\nparticles.seed = 1\n"));
@@ -146,8 +152,15 @@ TEST_CASE("changing any key changes the id", "[canonical]") {
     const std::string text = canonical_text(p, fixed_code());
     CHECK(run_id(text) != base_id);
     ids.insert(run_id(text));
-    // Exactly that key's line differs.
+    // Exactly that key's line differs (or, for a key written only when set, is added).
     const auto a = lines_of(base_text), b = lines_of(text);
+    if (k.canonical_when_set) {
+      REQUIRE(b.size() == a.size() + 1);
+      std::size_t added = 0;
+      for (const auto& line : b) added += line.rfind(std::string(k.key) + " = ", 0) == 0;
+      CHECK(added == 1);
+      continue;
+    }
     REQUIRE(a.size() == b.size());
     int differing = 0;
     for (std::size_t i = 0; i < a.size(); ++i)
@@ -267,4 +280,25 @@ TEST_CASE("the build info describes this binary", "[canonical]") {
   CHECK(std::regex_match(b.capnp_version, version));
   CHECK(std::regex_match(b.hdf5_version, version));
   CHECK(std::regex_match(b.zstd_version, version));
+}
+
+TEST_CASE("a key written only when set: absent it is its default, present it round-trips, "
+          "and its default spelled out is refused",
+          "[canonical]") {
+  const Manifest plain = parse_manifest("preset = \"tiny\"\n", "tiny.toml");
+  const std::string text = canonical_text(plain, fixed_code());
+  CHECK_THAT(text, !Contains("base_layout") && !Contains("base_diameter"));
+  CHECK(parse_canonical(text, "plain").manifest.geometry.base_layout == "jittered");
+  const Manifest square = parse_manifest(
+      "preset = \"tiny\"\n[geometry]\nbase_layout = \"square\"\nbase_diameter = 1.5\n", "sq.toml");
+  const std::string sq = canonical_text(square, fixed_code());
+  CHECK_THAT(sq, Contains("\ngeometry.base_diameter = f64:0x3ff8000000000000\n"
+                          "geometry.base_layout = \"square\"\ngeometry.length = "));
+  const CanonicalRecord back = parse_canonical(sq, "square");
+  CHECK(back.manifest.geometry.base_layout == "square");
+  CHECK(back.manifest.geometry.base_diameter == 1.5);
+  // The default written out would be a second text for the same run: refused.
+  std::string spelled = text;
+  spelled.insert(spelled.find("geometry.length = "), "geometry.base_layout = \"jittered\"\n");
+  CHECK_THROWS(parse_canonical(spelled, "spelled"));
 }

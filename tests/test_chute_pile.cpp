@@ -149,3 +149,57 @@ TEST_CASE("an unknown layout name is refused with the choices", "[experiments][p
   CHECK_THROWS_WITH(experiments::parse_layout("shuffled"),
                     Catch::Contains("\"stacked\", \"inverted\" or \"mixed\""));
 }
+
+TEST_CASE("the base as a variable: lattices of the asked spacing and layout, diameters of D, "
+          "and the asked coarse coverage",
+          "[experiments][pile]") {
+  for (const auto layout : {experiments::BaseLayout::square, experiments::BaseLayout::hexagonal}) {
+    experiments::PileSpec spec;
+    spec.alpha = 4.0;
+    spec.length = 30;
+    spec.width = 12;
+    spec.resting_height = 6;
+    spec.base_diameter = 1.5;
+    spec.base_layout = layout;
+    spec.base_coarse_coverage = 0.0;  // the lattice alone
+    const auto pile = experiments::build_pile(spec);
+    const auto& p = pile.state.particles;
+    const bool square = layout == experiments::BaseLayout::square;
+    // Square: 20 x 8 sites of 1.5 x 1.5; hexagonal: 20 x 10 rows 1.2 apart (rounded to an
+    // even count of the ideal 1.5 sqrt(3)/2 = 1.30), odd rows shifted by half a site.
+    const double ax = 30.0 / 20.0, ay = square ? 12.0 / 8.0 : 12.0 / 10.0;
+    std::size_t fines = 0;
+    for (std::size_t k = 0; k < pile.base_count; ++k) {
+      REQUIRE(p.frozen[k]);
+      REQUIRE(p.species[k] == core::Species::fine);
+      ++fines;
+      const double d = 2.0 * p.radius[k];
+      CHECK(d >= 1.5 * 0.9 - 1e-12);
+      CHECK(d <= 1.5 * 1.1 + 1e-12);
+      CHECK(p.position[k].z() == p.radius[k]);  // flat: resting on z = 0
+      const double row = p.position[k].y() / ay;
+      CHECK(row == Approx(std::round(row)).margin(1e-9));
+      const double shift = (!square && static_cast<long>(std::lround(row)) % 2) ? 0.5 : 0.0;
+      const double col = p.position[k].x() / ax - shift;
+      CHECK(col == Approx(std::round(col)).margin(1e-9));
+    }
+    CHECK(fines == (square ? 160u : 200u));
+  }
+  // With coarse spheres on 40 % of a square lattice's area: that coverage, the fines under
+  // them left out.
+  experiments::PileSpec spec;
+  spec.alpha = 4.0;
+  spec.length = 30;
+  spec.width = 12;
+  spec.resting_height = 6;
+  spec.base_layout = experiments::BaseLayout::square;
+  spec.base_coarse_coverage = 0.4;
+  const auto pile = experiments::build_pile(spec);
+  double coarse_area = 0.0;
+  for (std::size_t k = 0; k < pile.base_count; ++k)
+    if (pile.state.particles.species[k] == core::Species::coarse)
+      coarse_area += std::numbers::pi * std::pow(pile.state.particles.radius[k], 2);
+  CHECK(coarse_area / (30.0 * 12.0) ==
+        Approx(0.4).margin(std::numbers::pi * 2.2 * 2.2 / (30.0 * 12.0)));
+  CHECK(max_overlap(pile.state) <= 0.0);
+}
