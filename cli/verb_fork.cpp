@@ -26,6 +26,8 @@ struct ForkOptions {
   std::optional<std::string> store;
   int threads = 0;
   long long steps = -1;
+  std::optional<double> perturb;
+  std::optional<long long> member;
 };
 
 int fork_verb(const ForkOptions& o) {
@@ -40,6 +42,12 @@ int fork_verb(const ForkOptions& o) {
   request.parent_step = step;
   request.assignments = o.set;
   request.note = o.note;
+  if (o.perturb.has_value() != o.member.has_value())
+    throw std::invalid_argument("--perturb EPS and --member K go together (member 0 is the "
+                                "fork without them)");
+  if (o.perturb)
+    request.perturbation = provenance::ForkOrigin::Perturbation{
+        *o.perturb, static_cast<std::uint64_t>(*o.member)};
   provenance::DriverOptions d = terminal_driver_options();
   if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
   const auto r = provenance::fork_run(store, request, d);
@@ -61,6 +69,12 @@ void register_fork(CLI::App& app) {
                   "section.key=value to change (" + provenance::forkable_keys_text() +
                       "); repeatable");
   cmd->add_option("--note", o->note, "Free text recorded in the Forked event (not hashed)");
+  cmd->add_option("--perturb", o->perturb,
+                  "Scale every mobile velocity by 1 + EPS xi at the start (an ensemble member)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--member", o->member,
+                  "With --perturb: the member K >= 1 whose xi (RNG keyed by K and the id) it uses")
+      ->check(whole_number_at_least(1));
   add_store_option(cmd, o->store);
   cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
       ->check(thread_count());

@@ -209,6 +209,17 @@ void read_fork_part(LineReader& in, CanonicalRecord& rec) {
     fork.start_step = *start;
     line = in.next(kForkSetHeader);
   }
+  if (auto kv = split_line(line); kv && kv->first == "perturbation") {
+    auto eps = parse_canonical_value(kv->second, ValueKind::Float);
+    if (!eps || !(std::get<double>(*eps) > 0.0))
+      in.fail("perturbation: \"" + std::string(kv->second) + "\" is not a canonical float > 0");
+    const std::string_view m = read_entry(in, "perturbation_member");
+    auto member = parse_unsigned(m, 10);
+    if (!member || *member == 0)
+      in.fail("perturbation_member: \"" + std::string(m) + "\" is not a canonical integer >= 1");
+    fork.perturbation = ForkOrigin::Perturbation{std::get<double>(*eps), *member};
+    line = in.next(kForkSetHeader);
+  }
   if (line != kForkSetHeader) in.fail("expected \"[fork.set]\"");
   while (!in.at_end()) {
     const std::string_view line = in.next("a changed key");
@@ -263,6 +274,9 @@ std::string canonical_text(const Manifest& m, const BuildInfo& code, const ForkO
   out += "parent_run = " + quote(fork.parent_run) + "\n";
   out += "parent_step = " + std::to_string(fork.parent_step) + "\n";
   if (fork.start_step) out += "start_step = " + std::to_string(*fork.start_step) + "\n";
+  if (fork.perturbation)
+    out += "perturbation = " + canonical_value(Value(fork.perturbation->eps)) +
+           "\nperturbation_member = " + std::to_string(fork.perturbation->member) + "\n";
   out += std::string(kForkSetHeader) + "\n";
   for (const auto& [key, value] : fork.changes) out += key + " = " + canonical_value(value) + "\n";
   return out;

@@ -51,6 +51,15 @@ struct ForkOrigin {
   std::optional<std::uint64_t> start_step;
   // The child's step at which it starts from the parent's checkpoint.
   std::uint64_t child_start_step() const { return start_step.value_or(parent_step); }
+  // A member of a predictability ensemble: every mobile particle's velocity scaled by
+  // 1 + eps xi as the fork starts, xi uniform in [-1, 1) from the counter-based RNG keyed
+  // by (member, particle id) (fork.hpp). Unset for a plain fork, which has no such lines.
+  struct Perturbation {
+    double eps = 0.0;
+    std::uint64_t member = 0;  // >= 1
+    bool operator==(const Perturbation&) const = default;
+  };
+  std::optional<Perturbation> perturbation;
   bool operator==(const ForkOrigin&) const = default;
 };
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "core/rng.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/run_reference.hpp"
 #include "provenance/run_schedule.hpp"
@@ -35,6 +36,18 @@ bool same_grid(const experiments::ProfileGrid& a, const experiments::ProfileGrid
 }
 
 }  // namespace
+
+void apply_fork_start(const ForkOrigin& origin, const std::string& address, core::State& state) {
+  if (!origin.perturbation || address != origin.parent_checkpoint) return;
+  const auto& p = *origin.perturbation;
+  auto& particles = state.particles;
+  for (std::size_t k = 0; k < particles.size(); ++k) {
+    if (particles.frozen[k]) continue;
+    const double xi =
+        core::uniform(-1.0, 1.0, p.member, particles.id[k], core::Purpose::perturbation);
+    particles.velocity[k] *= 1.0 + p.eps * xi;
+  }
+}
 
 std::optional<std::uint64_t> renumbered_start(double parent_dt, double child_dt,
                                               std::uint64_t flow_start, std::uint64_t step) {
@@ -114,6 +127,15 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
         format_float(schedule.flow_time(child_start, plan.manifest.run.dt)) +
         "; set a longer run.duration");
 
+  if (request.perturbation) {
+    const auto& p = *request.perturbation;
+    if (!(p.eps > 0.0 && p.eps < 1.0))
+      throw ManifestError("--perturb " + format_float(p.eps) +
+                          ": expected a relative size in (0, 1), e.g. 1e-6");
+    if (p.member == 0)
+      throw ManifestError("--member 0: member 0 is the unperturbed fork (no --perturb)");
+    plan.origin.perturbation = p;
+  }
   plan.canonical = canonical_text(plan.manifest, code, plan.origin);
   plan.run_id = run_id(plan.canonical);
   return plan;
@@ -136,6 +158,9 @@ storage::Forked forked_event(const ForkOrigin& origin, const std::string& note) 
   e.parent_checkpoint = origin.parent_checkpoint;
   for (const auto& [key, value] : origin.changes)
     e.overrides += key + " = " + toml_literal(value) + "\n";
+  if (origin.perturbation)
+    e.overrides += "# velocities x (1 + " + format_float(origin.perturbation->eps) +
+                   " xi), member " + std::to_string(origin.perturbation->member) + "\n";
   e.note = note;
   return e;
 }

@@ -37,6 +37,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/state.hpp"
 #include "provenance/build_info.hpp"
 #include "provenance/canonical.hpp"
 #include "provenance/run_driver.hpp"
@@ -51,6 +52,7 @@ struct ForkRequest {
   std::uint64_t parent_step = 0;
   std::vector<std::string> assignments;  // "section.key=value", applied in order
   std::string note;
+  std::optional<ForkOrigin::Perturbation> perturbation;  // an ensemble member's
 };
 
 struct ForkPlan {
@@ -66,6 +68,20 @@ struct ForkPlan {
 // before the fork step. Reads the store only.
 ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
                    const BuildInfo& code = build_info());
+
+// A perturbed fork (`chute fork --perturb EPS --member K`, a member of a predictability
+// ensemble) starts from its parent's state with every mobile particle's velocity scaled by
+// 1 + EPS xi, xi uniform in [-1, 1) from the counter-based RNG keyed by (K, particle id,
+// Purpose::perturbation): the same perturbation for the same member on every machine,
+// recorded in the child's canonical [fork] part (perturbation, perturbation_member), so a
+// member reproduces by its hash. Its log records the parent's checkpoint as its start, as
+// any fork's does; the perturbation is applied wherever the child continues from that
+// state (its start, a resume or a profile rebuild from it, a replay), before the first
+// step. A plain fork with no change at all (member 0) reproduces its parent's bits.
+//
+// Applies `origin`'s perturbation to `state` if `address` is the fork's start object (the
+// parent's checkpoint); anything else (a checkpoint of the child's own) is left as it is.
+void apply_fork_start(const ForkOrigin& origin, const std::string& address, core::State& state);
 
 // The child's start step for a fork at parent step `step` that changes dt from parent_dt
 // to child_dt (see above), or nullopt at the flow start (t = 0 is step F in either clock).

@@ -10,6 +10,7 @@
 #include "core/simulation.hpp"
 #include "experiments/bursts.hpp"
 #include "provenance/canonical.hpp"
+#include "provenance/fork.hpp"
 #include "provenance/run_bursts.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/recorders.hpp"
@@ -307,9 +308,12 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   samplers.add(window_samples);
   if (request.snapshots) samplers.add(window_snapshots);
 
-  core::Simulation sim(
-      storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state,
-      simulation_params(m, /*tilted=*/true));
+  core::State state =
+      storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state;
+  // A perturbed fork's start is its parent's state, perturbed as it begins (fork.hpp).
+  if (const auto fork = parse_canonical(status.manifest, "run " + run.id()).fork)
+    apply_fork_start(*fork, start.address, state);
+  core::Simulation sim(std::move(state), simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +
          time_text(static_cast<double>(start.step - window.flow_start) * m.run.dt) +
          ", sampling every " + std::to_string(r.every_steps) + " steps from flow time " +

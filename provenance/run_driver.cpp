@@ -196,6 +196,7 @@ class Execution {
   // child's dt, stored and recorded as the child's own first checkpoint, and run from there.
   void start_renumbered(storage::Checkpoint start, std::uint64_t start_step) {
     const std::uint64_t parent_step = start.state.step;
+    apply_fork_start(*fork_, fork_->parent_checkpoint, start.state);  // if perturbed
     start.state.step = start_step;
     const std::string digest = core::to_hex(core::state_digest(start.state));
     const std::string address = storage::write_checkpoint(store_.objects(), start);
@@ -277,7 +278,9 @@ class Execution {
                                       std::to_string(start.flow_start_step) + " but run " +
                                       run_.id() + " recorded its flow start at step " +
                                       std::to_string(*logged));
-    sim_.emplace(start.state, simulation_params(m_, /*tilted=*/true));
+    core::State state = start.state;
+    if (fork_) apply_fork_start(*fork_, ref.address, state);  // a perturbed fork's start
+    sim_.emplace(std::move(state), simulation_params(m_, /*tilted=*/true));
     set_schedule(start.flow_start_step);
     invocation_start_ = ref.step;
     try {
@@ -321,6 +324,7 @@ class Execution {
         storage::read_verified_checkpoint(store_.objects(), first.address, first.digest);
     const std::uint64_t flow_start = start.flow_start_step;
     const storage::ProfilesMeta meta = profiles_meta(m_, run_, start.state.box, flow_start);
+    if (fork_) apply_fork_start(*fork_, first.address, start.state);  // a perturbed fork's start
     sim_.emplace(std::move(start.state), simulation_params(m_, /*tilted=*/true));
     set_schedule(flow_start);
     normalizer_ = {};

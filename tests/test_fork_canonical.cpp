@@ -119,3 +119,19 @@ TEST_CASE("a fork to a smaller dt records its renumbered start step, and only su
   bad.replace(bad.find("start_step = 96666"), 18, "start_step = 36666");
   REQUIRE_THROWS_WITH(parse_canonical(bad, "fork"), Contains("start_step"));
 }
+
+TEST_CASE("an ensemble member's perturbation is in its canonical [fork] part and round-trips",
+          "[canonical][fork]") {
+  Forked f = friction_fork();
+  f.origin.perturbation = ForkOrigin::Perturbation{1e-6, 3};
+  const std::string text = canonical_text(f.manifest, code(), f.origin);
+  REQUIRE_THAT(text, Contains("parent_step = 36666\nperturbation = f64:0x3eb0c6f7a0b5ed8d\n"
+                              "perturbation_member = 3\n[fork.set]\n"));
+  const CanonicalRecord back = parse_canonical(text, "member");
+  REQUIRE(back.fork == f.origin);
+  Forked plain = friction_fork();
+  CHECK(run_id(text) != run_id(canonical_text(plain.manifest, code(), plain.origin)));
+  std::string zero = text;
+  zero.replace(zero.find("perturbation_member = 3"), 23, "perturbation_member = 0");
+  REQUIRE_THROWS_WITH(parse_canonical(zero, "member"), Contains("perturbation_member"));
+}
