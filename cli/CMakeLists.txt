@@ -7,7 +7,7 @@ target_link_libraries(chute PRIVATE chute_provenance chute_experiments chute_sto
 # the binary. configure_file copies them at configure time and again whenever one changes
 # (CMake re-runs itself when a configured file's source is edited).
 foreach(script chute_plot.py chute_diff_plot.py chute_sweep_plot.py chute_campaign_plot.py
-               chute_bursts_plot.py)
+               chute_bursts_plot.py chute_ensemble_plot.py)
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/${script} ${CMAKE_CURRENT_BINARY_DIR}/${script}
                  COPYONLY)
 endforeach()

@@ -31,6 +31,7 @@ void register_verbs(CLI::App& app) {
   register_sweep(app);
   register_replay(app);
   register_bursts(app);
+  register_ensemble(app);
   register_campaign(app);
 }
 

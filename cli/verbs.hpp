@@ -26,6 +26,7 @@ void register_diff(CLI::App& app);
 void register_sweep(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_bursts(CLI::App& app);
+void register_ensemble(CLI::App& app);
 void register_campaign(CLI::App& app);
 
 }  // namespace chute::cli

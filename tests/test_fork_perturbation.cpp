@@ -109,3 +109,37 @@ TEST_CASE("ensemble members: --perturb and --member go together, and EPS is a sm
   CHECK(big.exit_code == 1);
   CHECK_THAT(big.err, Contains("expected a relative size in (0, 1)"));
 }
+
+TEST_CASE("chute ensemble: runs the members, checks member 0 against the parent, reports the "
+          "divergence, and gives the same bits twice",
+          "[workflows][fork][ensemble]") {
+  const Parent& p = parent();
+  ScratchDir dir;
+  const fs::path store = dir.path() / "store";
+  copy_store(p.store, store);
+  const std::string at = p.id + "@" + std::to_string(p.status.checkpoints[1].step);
+  const auto first = chute_ok({"ensemble", at, "--members", "3", "--perturbation", "1e-6",
+                               "--jobs", "2", "--store", store.string(), "--plot", "-o",
+                               (dir.path() / "e.png").string()});
+  REQUIRE_THAT(first.out, Contains("member 0 reproduces its parent's bits at"));
+  REQUIRE_THAT(first.err, Contains("3 members, 3 to run"));
+  CHECK(fs::file_size(dir.path() / "e.png") > 1000);
+  // Three members in the store besides the parent, each finished.
+  const storage::RunStore s(store);
+  std::vector<std::string> members;
+  for (const auto& id : s.list_runs())
+    if (id != p.id) members.push_back(id);
+  REQUIRE(members.size() == 3);
+  std::map<std::string, std::map<std::uint64_t, std::string>> before;
+  for (const auto& id : members) {
+    CHECK(s.status(id).finished);
+    before[id] = digests(store, id);
+  }
+  // Again: nothing to run, the same report. In a fresh copy: the same runs, the same bits.
+  const auto again = chute_ok({"ensemble", at, "--members", "3", "--store", store.string()});
+  CHECK_THAT(again.err, Contains("0 to run"));
+  const fs::path other = dir.path() / "other";
+  copy_store(p.store, other);
+  chute_ok({"ensemble", at, "--members", "3", "--store", other.string()});
+  for (const auto& id : members) CHECK(digests(other, id) == before[id]);
+}
