@@ -80,7 +80,11 @@ TEST_CASE("the progress line claims no rate it did not measure", "[workflows][me
                            (dir.path() / "s").string()});
   const auto line = r.err.substr(r.err.rfind("flowing"));
   INFO(line);
-  REQUIRE_THAT(line, Contains("step 10/10  -  steps/s  -  M particle-steps/s"));
+  REQUIRE_THAT(line, Contains("step 10/10  "));
+  // Either no rate ("-": under 50 ms) or one timed over at least 50 ms: at most 10 / 0.05.
+  const auto at = line.find("step 10/10  ") + std::string("step 10/10  ").size();
+  const std::string rate = line.substr(at, line.find(' ', at) - at);
+  if (rate != "-") CHECK(std::stod(rate) <= 200.0);
 }
 
 TEST_CASE("a duration between profile samples is said at the start", "[workflows][messages]") {
