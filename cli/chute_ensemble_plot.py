@@ -35,7 +35,7 @@ def main():
         if m["member"] == 0:
             continue
         axes[0].semilogy(m["time"], clean(m["rms"]), lw=0.9, label=f"member {m['member']}")
-        axes[1].semilogy(m["time"], clean(m["energy"]), lw=0.9)
+        axes[1].semilogy(m["energy_time"], clean(m["energy"]), lw=0.9)
     axes[0].set_xlabel("$t$ [$\\sqrt{d/g}$]")
     axes[0].set_ylabel("RMS displacement from member 0 [$d$]")
     axes[0].legend(fontsize=7)

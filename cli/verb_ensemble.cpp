@@ -30,6 +30,7 @@ struct EnsembleOptions {
   std::size_t members = 8;
   double eps = 1e-6;
   std::optional<double> until;
+  std::optional<double> checkpoint_every;
   std::size_t jobs = 1;
   int threads = 1;
   bool plot = false;
@@ -68,6 +69,7 @@ int ensemble(const EnsembleOptions& o) {
   r.members = o.members;
   r.eps = o.eps;
   r.until = o.until;
+  r.checkpoint_every = o.checkpoint_every;
 
   const auto requests = provenance::ensemble_requests(r);
   std::vector<std::string> ids;
@@ -133,6 +135,7 @@ int ensemble(const EnsembleOptions& o) {
       out << (k ? "," : "") << "{\"member\":" << m.member << ",\"next_burst\":"
           << json_num(m.next_burst_start) << ",\"time\":" << json_list(m.time)
           << ",\"rms\":" << json_list(m.rms_displacement)
+          << ",\"energy_time\":" << json_list(m.energy_time)
           << ",\"energy\":" << json_list(m.energy_difference) << "}";
     }
     out << "]}\n";
@@ -159,6 +162,10 @@ void register_ensemble(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--until", o->until, "Every member's run.duration (default: the parent's)")
       ->check(finite_non_negative());
+  cmd->add_option("--checkpoint-every", o->checkpoint_every,
+                  "The members' checkpoint interval: where the RMS displacement is measured "
+                  "(default: the parent's)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--jobs", o->jobs, "Members at once (default 1)")->check(whole_number_at_least(1));
   cmd->add_option("--threads", o->threads, "OpenMP threads per member (default 1)")
       ->check(thread_count());

@@ -53,13 +53,6 @@ std::map<double, double> energy_of(const storage::RunStore& store, const std::st
   return out;
 }
 
-double at_time(const std::map<double, double>& series, double t) {
-  const auto it = series.lower_bound(t - 1e-9);
-  return it != series.end() && std::abs(it->first - t) < 1e-6
-             ? it->second
-             : std::numeric_limits<double>::quiet_NaN();
-}
-
 }  // namespace
 
 std::vector<ForkRequest> ensemble_requests(const EnsembleRequest& r) {
@@ -70,6 +63,8 @@ std::vector<ForkRequest> ensemble_requests(const EnsembleRequest& r) {
     f.parent_run = r.parent_run;
     f.parent_step = r.parent_step;
     if (r.until) f.assignments.push_back("run.duration=" + format_float(*r.until));
+    if (r.checkpoint_every)
+      f.assignments.push_back("run.checkpoint_every=" + format_float(*r.checkpoint_every));
     f.note = "ensemble member " + std::to_string(k) + " of " + std::to_string(r.members) +
              (k == 0 ? " (unperturbed)" : ", velocities x (1 + " + format_float(r.eps) + " xi)");
     if (k > 0) f.perturbation = ForkOrigin::Perturbation{r.eps, k};
@@ -109,6 +104,13 @@ EnsembleReport analyse_ensemble(const storage::RunStore& store, const EnsembleRe
     m.finished = s.finished;
     m.next_burst_start = first_burst_after(store, ids[k], rep.fork_time);
     const auto energy = k == 0 ? zero_energy : energy_of(store, ids[k]);
+    // The kinetic energy at every sample both have after the fork (the same nominal times).
+    for (const auto& [t, ek] : energy) {
+      const auto z = zero_energy.find(t);
+      if (t <= rep.fork_time || z == zero_energy.end()) continue;
+      m.energy_time.push_back(t);
+      m.energy_difference.push_back(std::abs(ek - z->second) / z->second);
+    }
     for (const auto& c : s.checkpoints) {
       const auto z = zero_checkpoints.find(c.step);
       if (c.step <= r.parent_step || z == zero_checkpoints.end()) continue;
@@ -120,8 +122,6 @@ EnsembleReport analyse_ensemble(const storage::RunStore& store, const EnsembleRe
       const double t = rep.fork_time + static_cast<double>(c.step - r.parent_step) * dt;
       m.time.push_back(t);
       m.rms_displacement.push_back(rms_displacement(a, b));
-      const double e0 = at_time(zero_energy, t), ek = at_time(energy, t);
-      m.energy_difference.push_back(std::abs(ek - e0) / e0);
     }
     rep.members.push_back(std::move(m));
   }

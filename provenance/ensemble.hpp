@@ -27,6 +27,8 @@ struct EnsembleRequest {
   std::size_t members = 8;
   double eps = 1e-6;
   std::optional<double> until;  // run.duration of every member; default the parent's
+  std::optional<double> checkpoint_every;  // the members' checkpoint interval (finer: a
+                                           // finer divergence curve); default the parent's
 };
 
 // The members' fork requests and plans (their run ids), member 0 first.
@@ -38,8 +40,9 @@ struct MemberReport {
   bool finished = false;
   double next_burst_start = std::numeric_limits<double>::quiet_NaN();  // after the fork
   std::vector<double> time;              // flow times of the checkpoints shared with member 0
-  std::vector<double> rms_displacement;  // d
-  std::vector<double> energy_difference;  // |KE_K - KE_0| / KE_0
+  std::vector<double> rms_displacement;  // d, at those checkpoints
+  std::vector<double> energy_time;        // the kinetic-energy samples after the fork
+  std::vector<double> energy_difference;  // |KE_K - KE_0| / KE_0 at those samples
 };
 
 struct EnsembleReport {
