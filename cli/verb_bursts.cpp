@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli/json_text.hpp"
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
@@ -37,10 +38,6 @@ std::string num(double v) {
   return buf;
 }
 
-std::string json_num(double v) {
-  return std::isfinite(v) ? num(v) : "null";
-}
-
 std::string csv(const experiments::BurstCatalogue& c) {
   std::string out =
       "burst,start_time,start_step,peak_time,peak_step,end_time,end_step,peak_over_baseline,"
@@ -60,50 +57,43 @@ std::string csv(const experiments::BurstCatalogue& c) {
   return out;
 }
 
-template <class T, class F>
-std::string json_list(const std::vector<T>& v, F f) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + f(v[i]);
-  return out + "]";
-}
-
 // The catalogue, its statistics and (for the figure) the series it was found in.
 std::string json(const std::string& id, const experiments::BurstCatalogue& c,
                  const std::vector<experiments::KineticEnergySample>& energy,
                  const std::vector<double>& height_time, const std::vector<double>& height,
                  bool series) {
   std::string out = "{\"run\":\"" + id + "\",\"bursts\":" +
-                    json_list(c.bursts, [](const experiments::CataloguedBurst& e) {
+                    json_array(c.bursts, [](const experiments::CataloguedBurst& e) {
                       const auto& b = e.burst;
-                      return "{\"start_time\":" + json_num(b.start_time) +
+                      return "{\"start_time\":" + json_number(b.start_time) +
                              ",\"start_step\":" + std::to_string(b.start_step) +
-                             ",\"peak_time\":" + json_num(b.peak_time) +
+                             ",\"peak_time\":" + json_number(b.peak_time) +
                              ",\"peak_step\":" + std::to_string(b.peak_step) +
-                             ",\"end_time\":" + json_num(b.end_time) +
+                             ",\"end_time\":" + json_number(b.end_time) +
                              ",\"end_step\":" + std::to_string(b.end_step) +
-                             ",\"peak_over_baseline\":" + json_num(e.peak_over_baseline) +
-                             ",\"swelling\":" + json_num(e.swelling) +
-                             ",\"order_before\":" + json_num(e.order_before) +
-                             ",\"order_peak\":" + json_num(e.order_peak) +
-                             ",\"order_after\":" + json_num(e.order_after) +
-                             ",\"recovery_time\":" + json_num(e.recovery_time) +
-                             ",\"onset_height\":" + json_num(e.onset_height) +
+                             ",\"peak_over_baseline\":" + json_number(e.peak_over_baseline) +
+                             ",\"swelling\":" + json_number(e.swelling) +
+                             ",\"order_before\":" + json_number(e.order_before) +
+                             ",\"order_peak\":" + json_number(e.order_peak) +
+                             ",\"order_after\":" + json_number(e.order_after) +
+                             ",\"recovery_time\":" + json_number(e.recovery_time) +
+                             ",\"onset_height\":" + json_number(e.onset_height) +
                              ",\"checkpoint_step\":" +
                              (e.checkpoint_step ? std::to_string(*e.checkpoint_step) : "null") +
-                             ",\"checkpoint_time\":" + json_num(e.checkpoint_time) + "}";
+                             ",\"checkpoint_time\":" + json_number(e.checkpoint_time) + "}";
                     });
   const auto& s = c.statistics;
   out += ",\"statistics\":{\"count\":" + std::to_string(s.count) + ",\"waiting_times\":" +
-         json_list(s.waiting_times, json_num) + ",\"mean_wait\":" + json_num(s.mean_wait) +
-         ",\"cv\":" + json_num(s.cv) + "}";
+         json_array(s.waiting_times, json_number) + ",\"mean_wait\":" + json_number(s.mean_wait) +
+         ",\"cv\":" + json_number(s.cv) + "}";
   if (series) {
     out += ",\"energy\":{\"time\":" +
-           json_list(energy, [](const auto& e) { return json_num(e.time); }) + ",\"total\":" +
-           json_list(energy, [](const auto& e) { return json_num(e.total()); }) + "}";
-    out += ",\"height\":{\"time\":" + json_list(height_time, json_num) +
-           ",\"H\":" + json_list(height, json_num) + "}";
-    out += ",\"order\":{\"time\":" + json_list(c.order_time, json_num) +
-           ",\"order\":" + json_list(c.order, json_num) + "}";
+           json_array(energy, [](const auto& e) { return json_number(e.time); }) + ",\"total\":" +
+           json_array(energy, [](const auto& e) { return json_number(e.total()); }) + "}";
+    out += ",\"height\":{\"time\":" + json_array(height_time, json_number) +
+           ",\"H\":" + json_array(height, json_number) + "}";
+    out += ",\"order\":{\"time\":" + json_array(c.order_time, json_number) +
+           ",\"order\":" + json_array(c.order, json_number) + "}";
   }
   return out + "}\n";
 }

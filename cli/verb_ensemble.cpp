@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "cli/json_text.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
@@ -43,19 +44,6 @@ std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
-}
-
-std::string json_num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string json_list(const std::vector<double>& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + json_num(v[i]);
-  return out + "]";
 }
 
 int ensemble(const EnsembleOptions& o) {
@@ -128,15 +116,15 @@ int ensemble(const EnsembleOptions& o) {
   const auto json = scratch.path() / "ensemble.json";
   {
     std::ofstream out(json);
-    out << "{\"parent\":\"" << r.parent_run << "\",\"fork_time\":" << json_num(rep.fork_time)
-        << ",\"parent_next_burst\":" << json_num(rep.parent_next_burst_start) << ",\"members\":[";
+    out << "{\"parent\":\"" << r.parent_run << "\",\"fork_time\":" << json_number(rep.fork_time)
+        << ",\"parent_next_burst\":" << json_number(rep.parent_next_burst_start) << ",\"members\":[";
     for (std::size_t k = 0; k < rep.members.size(); ++k) {
       const auto& m = rep.members[k];
       out << (k ? "," : "") << "{\"member\":" << m.member << ",\"next_burst\":"
-          << json_num(m.next_burst_start) << ",\"time\":" << json_list(m.time)
-          << ",\"rms\":" << json_list(m.rms_displacement)
-          << ",\"energy_time\":" << json_list(m.energy_time)
-          << ",\"energy\":" << json_list(m.energy_difference) << "}";
+          << json_number(m.next_burst_start) << ",\"time\":" << json_array(m.time)
+          << ",\"rms\":" << json_array(m.rms_displacement)
+          << ",\"energy_time\":" << json_array(m.energy_time)
+          << ",\"energy\":" << json_array(m.energy_difference) << "}";
     }
     out << "]}\n";
   }
