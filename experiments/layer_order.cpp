@@ -20,23 +20,47 @@ struct Bulk {
   std::vector<double> z, d;
 };
 
+// The bins within a window: |j - k| * width < lambda / 2, i.e. up to this many on each side.
+std::size_t half_window(double width, double lambda) {
+  const double m = 0.5 * lambda / width;
+  return m > 1.0 ? static_cast<std::size_t>(std::ceil(m)) - 1 : 0;
+}
+
+// Moving means over +-half bins by prefix sums (linear in the bins: a paper-scale profile
+// has 10^4 of them), of the entries `use` marks.
+template <class T>
+std::vector<T> moving_mean(const std::vector<T>& value, const std::vector<char>& use,
+                           std::size_t half) {
+  const std::size_t n = value.size();
+  std::vector<T> sum(n + 1, T{});
+  std::vector<std::size_t> count(n + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    sum[k + 1] = sum[k] + (use[k] ? value[k] : T{});
+    count[k + 1] = count[k] + (use[k] ? 1 : 0);
+  }
+  std::vector<T> mean(n, T{});
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t lo = k > half ? k - half : 0, hi = std::min(n - 1, k + half);
+    const std::size_t m = count[hi + 1] - count[lo];
+    if (m > 0) mean[k] = (sum[hi + 1] - sum[lo]) / static_cast<double>(m);
+  }
+  return mean;
+}
+
 Bulk detrended_bulk(const ZGrid& grid, const std::vector<double>& phi_c, double h, double lambda0,
                     const LayerOrderOptions& o) {
   Bulk b;
   const std::size_t n = std::min(grid.count, phi_c.size());
+  std::vector<double> value(phi_c.begin(), phi_c.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<char> defined(n);
+  for (std::size_t k = 0; k < n; ++k) defined[k] = std::isfinite(value[k]);
+  const auto trend = moving_mean(value, defined, half_window(grid.width, lambda0));
   for (std::size_t k = 0; k < n; ++k) {
     const double z = grid.centre(k);
-    if (!(z > o.bulk_low * h && z < o.bulk_high * h && std::isfinite(phi_c[k]))) continue;
-    double sum = 0.0;
-    std::size_t m = 0;
-    for (std::size_t j = 0; j < n; ++j)
-      if (std::abs(grid.centre(j) - z) < 0.5 * lambda0 && std::isfinite(phi_c[j])) {
-        sum += phi_c[j];
-        ++m;
-      }
+    if (!(z > o.bulk_low * h && z < o.bulk_high * h && defined[k])) continue;
     b.bin.push_back(k);
     b.z.push_back(z);
-    b.d.push_back(phi_c[k] - sum / static_cast<double>(m));
+    b.d.push_back(value[k] - trend[k]);
   }
   return b;
 }
@@ -77,21 +101,17 @@ LayerOrder layer_order(const ZGrid& grid, const std::vector<double>& phi_c, doub
   }
   const double x = std::numbers::pi * lambda0 / out.wavelength;
   out.order = best_raw / (1.0 - std::sin(x) / x);
-  // Local order: demodulation at the global wavelength, a moving mean over one wavelength.
+  // Local order: demodulation at the global wavelength, a moving mean over one wavelength
+  // of the bulk's bins.
   out.local.assign(grid.count, kNaN);
-  std::vector<std::complex<double>> c(n);
-  for (std::size_t i = 0; i < n; ++i)
-    c[i] = b.d[i] * std::polar(1.0, 2.0 * std::numbers::pi * b.z[i] / out.wavelength);
+  std::vector<std::complex<double>> c(grid.count);
+  std::vector<char> in_bulk(grid.count, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    std::complex<double> sum = 0.0;
-    std::size_t m = 0;
-    for (std::size_t j = 0; j < n; ++j)
-      if (std::abs(b.z[j] - b.z[i]) < 0.5 * out.wavelength) {
-        sum += c[j];
-        ++m;
-      }
-    out.local[b.bin[i]] = 2.0 * std::abs(sum) / static_cast<double>(m);
+    c[b.bin[i]] = b.d[i] * std::polar(1.0, 2.0 * std::numbers::pi * b.z[i] / out.wavelength);
+    in_bulk[b.bin[i]] = 1;
   }
+  const auto local = moving_mean(c, in_bulk, half_window(grid.width, out.wavelength));
+  for (std::size_t i = 0; i < n; ++i) out.local[b.bin[i]] = 2.0 * std::abs(local[b.bin[i]]);
   return out;
 }
 
