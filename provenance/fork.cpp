@@ -49,6 +49,15 @@ void apply_fork_start(const ForkOrigin& origin, const std::string& address, core
   }
 }
 
+std::vector<storage::CheckpointRef> own_checkpoints(const storage::RunStatus& status,
+                                                    const std::optional<ForkOrigin>& fork) {
+  const std::uint64_t from = fork ? fork->child_start_step() : 0;
+  std::vector<storage::CheckpointRef> own;
+  for (const auto& c : status.checkpoints)
+    if (c.step >= from) own.push_back(c);
+  return own;
+}
+
 std::optional<std::uint64_t> renumbered_start(double parent_dt, double child_dt,
                                               std::uint64_t flow_start, std::uint64_t step) {
   const auto refuse = [&](const std::string& why) {

@@ -83,6 +83,12 @@ ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
 // parent's checkpoint); anything else (a checkpoint of the child's own) is left as it is.
 void apply_fork_start(const ForkOrigin& origin, const std::string& address, core::State& state);
 
+// The checkpoints a run continues from (replay, a profile rebuild, the burst catalogue's
+// "checkpoint before"): all of its own; for a fork to a smaller dt, those from its
+// start_step on, not its parent's start checkpoint, whose step is in the parent's dt.
+std::vector<storage::CheckpointRef> own_checkpoints(const storage::RunStatus& status,
+                                                    const std::optional<ForkOrigin>& fork);
+
 // The child's start step for a fork at parent step `step` that changes dt from parent_dt
 // to child_dt (see above), or nullopt at the flow start (t = 0 is step F in either clock).
 // ManifestError naming run.dt for a larger dt or a fork time that is not a whole number of

@@ -74,13 +74,11 @@ ReplayPlan plan_replay(const storage::RunStore& store, const storage::RunStatus&
   const double dt = m.run.dt;
   // Only checkpoints whose objects are here can start a replay (an imported run carries
   // the ones it was exported with).
-  // A fork to a smaller dt holds its parent's checkpoint, whose step is in the parent's dt:
-  // it replays from its own checkpoints only, from start_step on (fork.hpp).
+  // A fork to a smaller dt replays from its own checkpoints only (fork.hpp).
   const auto fork = parse_canonical(status.manifest, "run " + status.run_id).fork;
-  const std::uint64_t own_from = fork ? fork->child_start_step() : 0;
   std::vector<storage::CheckpointRef> stored;
-  for (const auto& c : status.checkpoints)
-    if (c.step >= own_from && store.objects().contains(c.address)) stored.push_back(c);
+  for (const auto& c : own_checkpoints(status, fork))
+    if (store.objects().contains(c.address)) stored.push_back(c);
   if (stored.empty())
     throw std::runtime_error("run " + status.run_id + " has no stored checkpoint to replay from");
   std::sort(stored.begin(), stored.end(),

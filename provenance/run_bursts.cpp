@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "provenance/canonical.hpp"
+#include "provenance/fork.hpp"
 #include "storage/flow_start.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/profiles_integrity.hpp"
@@ -34,10 +35,9 @@ experiments::BurstCatalogue run_burst_catalogue(const storage::RunStore& store,
   // parent's start checkpoint at a step of the parent's dt: not one of its own).
   std::vector<std::pair<std::uint64_t, double>> checkpoints;
   const auto flow_start = storage::recorded_flow_start(store, status);
-  const std::uint64_t own_from = record.fork ? record.fork->child_start_step() : 0;
   if (flow_start)
-    for (const auto& c : status.checkpoints)
-      if (c.step >= *flow_start && c.step >= own_from && store.objects().contains(c.address))
+    for (const auto& c : own_checkpoints(status, record.fork))
+      if (c.step >= *flow_start && store.objects().contains(c.address))
         checkpoints.emplace_back(c.step,
                                  static_cast<double>(c.step - *flow_start) * record.manifest.run.dt);
   return experiments::catalogue_bursts(data.kinetic_energy, data.profiles, checkpoints, options);

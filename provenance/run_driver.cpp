@@ -311,12 +311,8 @@ class Execution {
            (kept.empty() ? "" : "; kept as " + kept) +
            "; recomputing them from the first checkpoint up to step " + std::to_string(ref.step));
     const storage::RunStatus status = run_.status();
-    // A fork renumbered to a smaller dt runs from its own first checkpoint, not from its
-    // parent's (whose step is in the parent's dt).
-    const std::uint64_t from = fork_ ? fork_->child_start_step() : 0;
-    std::vector<storage::CheckpointRef> own;
-    for (const auto& c : status.checkpoints)
-      if (c.step >= from) own.push_back(c);
+    // A fork renumbered to a smaller dt runs from its own first checkpoint (fork.hpp).
+    const std::vector<storage::CheckpointRef> own = own_checkpoints(status, fork_);
     const storage::CheckpointRef first =
         *std::min_element(own.begin(), own.end(),
                           [](const auto& a, const auto& b) { return a.step < b.step; });
