@@ -26,6 +26,6 @@ int submit_batch(const storage::RunStore& store, const provenance::Batch& batch,
 
 // Prints the state of every point of these batches (store and scheduler). Returns 0.
 int print_batch_status(const storage::RunStore& store,
-                       const std::vector<provenance::Batch>& batches);
+                       const std::vector<provenance::Batch>& batches, bool json = false);
 
 }  // namespace chute::cli

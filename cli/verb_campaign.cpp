@@ -6,7 +6,8 @@
 //           (then each run writes a checkpoint and stops), and publishes what it has: the
 //           finished points' manifests and bundles, the unfinished points' latest checkpoints
 //           as carried bundles. Repeating it continues; a finished campaign does nothing.
-//   status  one line per point: state, flow time reached, segregation index so far.
+//   status  one line per point: state, flow time reached, segregation index so far (--json:
+//           one JSON array of the points; with --budget an object of the points' costs).
 //   report  summary.csv and the figures in the results folder, from the store.
 #include <chrono>
 #include <cmath>
@@ -15,8 +16,10 @@
 #include <string>
 #include <thread>
 
+#include "cli/json_text.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/python_script.hpp"
+#include "cli/run_json.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/campaign.hpp"
@@ -36,6 +39,7 @@ struct CampaignOptions {
   double hours = 0.0;  // 0: no limit
   double progress_every = 60.0;
   bool budget = false;
+  bool json = false;
   double rate = 8.0e6;
 };
 
@@ -74,9 +78,10 @@ int run(const CampaignOptions& o) {
   options.executable = std::filesystem::read_symlink("/proc/self/exe");
   options.jobs = o.jobs;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  options.threads = o.threads > 0 ? o.threads
-                                  : static_cast<int>(std::max<std::size_t>(
-                                        1, cores / std::max<std::size_t>(1, o.jobs)));
+  options.threads =
+      o.threads > 0
+          ? o.threads
+          : static_cast<int>(std::max<std::size_t>(1, cores / std::max<std::size_t>(1, o.jobs)));
   options.notice = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
   options.progress_every = o.progress_every;
   const auto start = std::chrono::steady_clock::now();
@@ -93,9 +98,11 @@ int run(const CampaignOptions& o) {
     budget_spent = true;
     return true;
   };
-  std::fprintf(stderr, "campaign %s: %zu of %zu points to run (the others are published), %zu at "
-               "once, %d thread%s each\n", c.name.c_str(), points.size(), c.points.size(), o.jobs,
-               options.threads, options.threads == 1 ? "" : "s");
+  std::fprintf(stderr,
+               "campaign %s: %zu of %zu points to run (the others are published), %zu at "
+               "once, %d thread%s each\n",
+               c.name.c_str(), points.size(), c.points.size(), o.jobs, options.threads,
+               options.threads == 1 ? "" : "s");
   const auto sweep_rows = provenance::run_sweep(store, points, options);
   for (const auto& change : provenance::publish_points(store, c))
     std::fprintf(stderr, "%s\n", change.c_str());
@@ -105,8 +112,8 @@ int run(const CampaignOptions& o) {
   for (const auto& r : sweep_rows) {
     failed += r.outcome == provenance::PointOutcome::failed;
     if (!r.log_tail.empty())
-      std::fprintf(stderr, "run %s failed; the end of its output:\n%s", r.run_id.substr(0, 12).c_str(),
-                   r.log_tail.c_str());
+      std::fprintf(stderr, "run %s failed; the end of its output:\n%s",
+                   r.run_id.substr(0, 12).c_str(), r.log_tail.c_str());
   }
   for (const auto& r : rows) open += r.state != "finished";
   if (open > 0)
@@ -137,15 +144,46 @@ void print_budget(const provenance::Campaign& c, double rate) {
               "", "", "", total, total / rate / 3600.0, rate);
 }
 
+std::string budget_json(const provenance::Campaign& c, double rate) {
+  double total = 0.0;
+  JsonArray points;
+  for (const auto& p : c.points) {
+    total += p.particle_steps();
+    points.add(JsonObject()
+                   .text("point", p.label)
+                   .count("particles", p.mobile_particles)
+                   .count("coarse", p.coarse_particles)
+                   .count("steps", p.steps)
+                   .number("particle_steps", p.particle_steps())
+                   .number("core_hours", p.particle_steps() / rate / 3600.0)
+                   .str());
+  }
+  return JsonObject()
+      .text("campaign", c.name)
+      .number("rate_particle_steps_per_s", rate)
+      .raw("points", points.str())
+      .number("total_particle_steps", total)
+      .number("total_core_hours", total / rate / 3600.0)
+      .str();
+}
+
 int status(const CampaignOptions& o) {
   provenance::Campaign c = load(o);
   if (o.budget) {
-    print_budget(c, o.rate);
+    if (o.json)
+      std::printf("%s\n", budget_json(c, o.rate).c_str());
+    else
+      print_budget(c, o.rate);
     return 0;
   }
   const storage::RunStore store = open_store(o.store);
   provenance::bind_recorded_runs(store, c);
-  print_rows(provenance::campaign_rows(store, c));
+  const auto rows = provenance::campaign_rows(store, c);
+  if (!o.json) {
+    print_rows(rows);
+    return 0;
+  }
+  std::printf("%s\n", json_array(rows, campaign_row_json).c_str());
   return 0;
 }
 
@@ -168,13 +206,13 @@ int report(const CampaignOptions& o) {
   std::printf("wrote %s\n", csv.string().c_str());
   std::printf("f_c* (the index crosses zero: coarse sink below it, rise above it):\n");
   for (const auto& f : provenance::fc_star(rows)) {
-    const std::string v =
-        std::isfinite(f.value) ? num(f.value, "%.2f")
-        : f.below_grid ? "below " + num(f.lowest) + " (every point from there to " +
-                             num(f.highest) + " is usual)"
-        : f.above_grid ? "above " + num(f.highest) + " (every point from " + num(f.lowest) +
-                             " to there is reverse)"
-                       : "-";
+    const std::string v = std::isfinite(f.value) ? num(f.value, "%.2f")
+                          : f.below_grid
+                              ? "below " + num(f.lowest) + " (every point from there to " +
+                                    num(f.highest) + " is usual)"
+                          : f.above_grid ? "above " + num(f.highest) + " (every point from " +
+                                               num(f.lowest) + " to there is reverse)"
+                                         : "-";
     std::printf("  alpha %-4s %s  (%zu point%s with an index)\n",
                 provenance::format_float(f.alpha).c_str(), v.c_str(), f.points,
                 f.points == 1 ? "" : "s");
@@ -193,7 +231,8 @@ int report(const CampaignOptions& o) {
 
 void register_campaign(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "campaign", "Run, follow and report a study's grid of runs (experiments/campaigns/NAME.toml)");
+      "campaign",
+      "Run, follow and report a study's grid of runs (experiments/campaigns/NAME.toml)");
   cmd->require_subcommand(1);
   auto o = std::make_shared<CampaignOptions>();
   auto add_common = [&](CLI::App* sub) {
@@ -207,24 +246,30 @@ void register_campaign(CLI::App& app) {
   add_common(run_cmd);
   run_cmd->add_option("--jobs", o->jobs, "Runs at once (default 1)")
       ->check(whole_number_at_least(1));
-  run_cmd->add_option("--threads", o->threads,
-                      "OpenMP threads per run (default: the cores divided by --jobs)")
+  run_cmd
+      ->add_option("--threads", o->threads,
+                   "OpenMP threads per run (default: the cores divided by --jobs)")
       ->check(thread_count());
-  run_cmd->add_option("--hours", o->hours,
-                      "Wall-time budget: then every run checkpoints and stops (default: none)")
+  run_cmd
+      ->add_option("--hours", o->hours,
+                   "Wall-time budget: then every run checkpoints and stops (default: none)")
       ->check(finite_non_negative());
-  run_cmd->add_option("--progress-every", o->progress_every,
-                      "Seconds between progress lines of the running points (default 60)")
+  run_cmd
+      ->add_option("--progress-every", o->progress_every,
+                   "Seconds between progress lines of the running points (default 60)")
       ->check(finite_non_negative());
   run_cmd->callback([o] { set_exit_code(run(*o)); });
   auto* status_cmd = cmd->add_subcommand("status", "One line per point: state and progress");
   add_common(status_cmd);
   status_cmd->add_flag("--budget", o->budget,
                        "The cost of every point before it runs: particles, steps, core-hours");
-  status_cmd->add_option("--rate", o->rate,
-                         "Particle-steps per second per core for --budget (default 8e6, "
-                         "measured for an alpha = 8 pile on this project's machines)")
+  status_cmd
+      ->add_option("--rate", o->rate,
+                   "Particle-steps per second per core for --budget (default 8e6, "
+                   "measured for an alpha = 8 pile on this project's machines)")
       ->check(CLI::PositiveNumber);
+  status_cmd->add_flag("--json", o->json,
+                       "One JSON array of the points (with --budget: an object of their costs)");
   status_cmd->callback([o] { set_exit_code(status(*o)); });
   auto* report_cmd = cmd->add_subcommand(
       "report", "Publish finished points, write summary.csv and the figures to the results folder");

@@ -1,11 +1,13 @@
 // chute diff RUN_A RUN_B [--field phi_c,phi,vx] [--window T1:T2] [-o PNG]: per-field L2 and
 // maximum differences of the two runs' time-averaged profiles on z and on z/H
 // (provenance/diff.hpp), each run's H and segregation index, and a PNG overlaying them
-// drawn by chute_diff_plot.py (installed next to the chute binary).
+// drawn by chute_diff_plot.py (installed next to the chute binary). --json prints the same
+// numbers as one JSON object instead, and no figure (stdout stays one JSON document).
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
+#include "cli/json_text.hpp"
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
@@ -23,6 +25,7 @@ struct DiffOptions {
   std::string window;
   std::string output;
   bool no_plot = false;
+  bool json = false;
   std::optional<std::string> store;
 };
 
@@ -36,6 +39,34 @@ int draw(const std::filesystem::path& json, const std::string& png) {
   return run_python_script("chute diff", "chute_diff_plot.py", {json.string(), "-o", png});
 }
 
+std::string diff_json(const provenance::DiffReport& r) {
+  JsonArray runs;
+  for (const auto* run : {&r.a, &r.b})
+    runs.add(JsonObject()
+                 .text("label", run == &r.a ? "A" : "B")
+                 .text("run_id", run->run_id)
+                 .count("samples", run->samples)
+                 .number("flow_height_d", run->flow_height)
+                 .number("index_last", run->segregation_last)
+                 .number("index_mean", run->segregation_mean)
+                 .number("window_start_tau", run->first_time)
+                 .number("window_end_tau", run->last_time)
+                 .flag("steady", run->steady.steady)
+                 .str());
+  JsonArray fields;
+  for (const auto& f : r.fields)
+    fields.add(JsonObject()
+                   .text("field", f.field)
+                   .number("l2_z", f.l2_z)
+                   .number("max_z", f.max_z)
+                   .count("points_z", f.on_z.x.size())
+                   .number("l2_z_over_h", f.l2_scaled)
+                   .number("max_z_over_h", f.max_scaled)
+                   .count("points_z_over_h", f.on_scaled.x.size())
+                   .str());
+  return JsonObject().raw("runs", runs.str()).raw("fields", fields.str()).str();
+}
+
 int diff(const DiffOptions& o) {
   const auto fields = provenance::parse_field_list(o.fields);
   std::optional<provenance::TimeWindow> window;
@@ -44,6 +75,10 @@ int diff(const DiffOptions& o) {
   storage::RunStore store = open_store(o.store);
   const std::string a = store.resolve_run(o.run_a), b = store.resolve_run(o.run_b);
   const auto r = provenance::diff_runs(store, a, b, fields, window);
+  if (o.json) {
+    std::printf("%s\n", diff_json(r).c_str());
+    return 0;
+  }
 
   std::printf("%-4s %-14s %8s %12s %12s %10s  %-17s %s\n", "", "run", "samples", "H", "S (last)",
               "S (mean)", "window", "steady");
@@ -86,6 +121,7 @@ void register_diff(CLI::App& app) {
   cmd->add_option("-o,--output", o->output,
                   "PNG to write (default: chute-diff-<A>-<B>.png in the current folder)");
   cmd->add_flag("--no-plot", o->no_plot, "Print the table only");
+  cmd->add_flag("--json", o->json, "The table as one JSON object, and no figure");
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(diff(*o)); });
 }

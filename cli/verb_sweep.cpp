@@ -11,9 +11,9 @@
 #include <string>
 #include <thread>
 
-#include "cli/python_script.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/output_path.hpp"
+#include "cli/python_script.hpp"
 #include "cli/slurm_cli.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
@@ -37,6 +37,7 @@ struct SweepOptions {
   bool no_plot = false;
   SlurmCliOptions slurm;
   bool status = false;
+  bool json = false;
   bool gather = false;
 };
 
@@ -120,14 +121,15 @@ provenance::Batch sweep_batch(const storage::RunStore& store,
 int sweep(const SweepOptions& o) {
   if (o.status + o.gather + o.slurm.slurm > 1)
     throw std::invalid_argument("--slurm, --status and --gather are separate steps: give one");
+  if (o.json && !o.status) throw std::invalid_argument("--json goes with --status");
   if (o.status && o.manifest.empty()) {
     const storage::RunStore store = open_store(o.store);
-    return print_batch_status(store, provenance::list_batches(store));
+    return print_batch_status(store, provenance::list_batches(store), o.json);
   }
   const auto points = planned_points(o);
   refuse_output_inside_store(o.plot, o.store);
   storage::RunStore store = open_store(o.store);
-  if (o.status) return print_batch_status(store, {sweep_batch(store, points)});
+  if (o.status) return print_batch_status(store, {sweep_batch(store, points)}, o.json);
   if (o.slurm.slurm) {
     if (o.jobs != 1 || o.threads != 0)
       throw std::invalid_argument(
@@ -189,6 +191,7 @@ void register_sweep(CLI::App& app) {
   cmd->add_flag("--status", o->status,
                 "State of the sweep's points in the store and in Slurm (every Slurm batch of "
                 "the store without a manifest)");
+  cmd->add_flag("--json", o->json, "With --status: one JSON array of the batches and points");
   cmd->add_flag("--gather", o->gather,
                 "Table and figure of a sweep run elsewhere (--slurm), from the store");
   add_store_option(cmd, o->store);

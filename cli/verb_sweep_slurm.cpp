@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "cli/json_text.hpp"
 #include "cli/slurm_cli.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/slurm_scheduler.hpp"
@@ -88,8 +89,43 @@ int submit_batch(const storage::RunStore& store, const provenance::Batch& batch,
   return 0;
 }
 
+namespace {
+
+std::string point_json(const provenance::PointStatus& s) {
+  return JsonObject()
+      .count("task_index", s.point.index)
+      .number("alpha", s.point.alpha)
+      .number("coarse_mass_fraction", s.point.coarse_mass_fraction)
+      .text("run_id", s.point.run_id)
+      .text("state", s.state)
+      .text("task", s.task)
+      .text("scheduler", s.scheduler)
+      .text("detail", s.detail)
+      .flag("active", s.active)
+      .str();
+}
+
+}  // namespace
+
 int print_batch_status(const storage::RunStore& store,
-                       const std::vector<provenance::Batch>& batches) {
+                       const std::vector<provenance::Batch>& batches, bool json) {
+  if (json) {
+    JsonArray out(",\n ");
+    for (const auto& b : batches) {
+      const auto points = provenance::batch_status(store, b, /*need_scheduler=*/false);
+      std::size_t finished = 0;
+      for (const auto& p : points) finished += p.state == "finished" ? 1 : 0;
+      out.add(JsonObject()
+                  .text("batch", b.name)
+                  .text("directory", b.directory.string())
+                  .count("finished", finished)
+                  .count("points_total", points.size())
+                  .raw("points", json_array(points, point_json))
+                  .str());
+    }
+    std::printf("%s\n", out.str().c_str());
+    return 0;
+  }
   if (batches.empty()) std::printf("no Slurm batch in store %s\n", store.root().c_str());
   for (const auto& b : batches) {
     const auto points = provenance::batch_status(store, b, /*need_scheduler=*/false);

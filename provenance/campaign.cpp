@@ -17,6 +17,7 @@
 #include "provenance/keys.hpp"
 #include "provenance/manifest_adapters.hpp"
 #include "provenance/run_driver.hpp"
+#include "provenance/run_summary.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
 #include "storage/flow_start.hpp"
@@ -28,8 +29,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kTopKeys[] = {"name", "description", "results", "grid", "manifest",
-                                    "per_alpha", "variants"};
+constexpr const char* kTopKeys[] = {"name",     "description", "results", "grid",
+                                    "manifest", "per_alpha",   "variants"};
 
 [[noreturn]] void bad(const fs::path& file, const std::string& key, const std::string& what) {
   throw ManifestError(file.string() + ": " + key + ": " + what);
@@ -49,7 +50,9 @@ std::vector<double> number_list(const toml::table& grid, const fs::path& file,
 }
 
 // "8" -> 8.0 for the per_alpha keys; nullopt if the key is not a number.
-std::optional<double> alpha_key(const std::string& key) { return parse_float(key); }
+std::optional<double> alpha_key(const std::string& key) {
+  return parse_float(key);
+}
 
 // Merges `patch` into `base`, tables recursively, other values replaced.
 void merge(toml::table& base, const toml::table& patch) {
@@ -152,8 +155,8 @@ std::vector<std::pair<double, const toml::table*>> per_alpha_patches(
   return per_alpha;
 }
 
-// The variants tables, in name order (as TOML tables iterate): a name (part of each point's label and file
-// names, so letters, digits, '-' and '_') and a manifest patch. None: one unnamed variant.
+// The variants tables, in name order (as TOML tables iterate): a name (part of each point's label
+// and file names, so letters, digits, '-' and '_') and a manifest patch. None: one unnamed variant.
 struct Variant {
   std::string name;
   const toml::table* patch = nullptr;
@@ -172,8 +175,8 @@ std::vector<Variant> read_variants(const toml::table& doc, const fs::path& file)
     });
     if (!plain) bad(file, "variants." + name, "expected a name of letters, digits, '-' and '_'");
     if (!value.as_table())
-      bad(file, "variants." + name, "expected a table of manifest keys, e.g. [variants." + name +
-                                        ".initial]");
+      bad(file, "variants." + name,
+          "expected a table of manifest keys, e.g. [variants." + name + ".initial]");
     out.push_back({name, value.as_table()});
   }
   return out;
@@ -332,8 +335,7 @@ std::vector<std::string> import_carried(storage::RunStore& store, Campaign& c) {
   for (const auto& p : c.points) {
     const fs::path bundle = carry_bundle(c, p);
     std::error_code ec;
-    if (store.has_run(p.point.run_id) || published_status(c, p) ||
-        !fs::is_regular_file(bundle, ec))
+    if (store.has_run(p.point.run_id) || published_status(c, p) || !fs::is_regular_file(bundle, ec))
       continue;
     const ImportResult r = import_bundle(store, bundle);
     if (!records_point(store.status(r.run_id).manifest, p))
@@ -396,40 +398,6 @@ std::vector<std::string> publish_points(const storage::RunStore& store, const Ca
   return changes;
 }
 
-namespace {
-
-// A row's results from its point's verified profile file: the final index and, from the
-// file's summary if it has one, the steady state, bursts, flow height and window mean index.
-void read_profile_results(const fs::path& profiles, const storage::RunStatus& s, CampaignRow& row) {
-  storage::ReadOptions series_only;
-  series_only.profiles_from_step = std::numeric_limits<std::uint64_t>::max();
-  storage::verify_run_profiles(profiles, s);
-  const auto data = storage::read_profiles(profiles, series_only);
-  if (!data.profiles.empty()) {
-    row.index_final = data.profiles.back().segregation.index_normalized;
-    row.index_final_raw = data.profiles.back().segregation.index;
-  }
-  if (data.summary) {
-    const auto& sum = *data.summary;
-    row.steady = std::isfinite(sum.steady.kinetic_energy_tolerance)
-                     ? (sum.steady.steady ? "yes" : "no")
-                     : "-";
-    row.bursts = sum.bursts.size();
-    row.flow_height = sum.flow_height;
-    double total = 0.0;
-    std::size_t n = 0;
-    for (const auto& tp : data.profiles)
-      if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
-          std::isfinite(tp.segregation.index_normalized)) {
-        total += tp.segregation.index_normalized;
-        ++n;
-      }
-    if (n > 0) row.index_window_mean = total / static_cast<double>(n);
-  }
-}
-
-}  // namespace
-
 std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Campaign& c) {
   std::vector<CampaignRow> rows;
   for (const auto& p : c.points) {
@@ -458,10 +426,18 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
     }
     const storage::RunStatus& s = *status;
     row.profiles = profiles;
-    row.state = s.finished ? "finished" : s.failure ? "failed" : s.stop ? "stopped" : "unfinished";
+    row.state = run_state(s);
     if (const auto start = storage::recorded_flow_start(store, s); start && s.last_step >= *start)
       row.flow_time = static_cast<double>(s.last_step - *start) * p.point.manifest.run.dt;
-    if (!s.checkpoints.empty()) read_profile_results(profiles, s, row);
+    if (!s.checkpoints.empty()) {
+      const RunResults r = read_run_results(profiles, s);
+      row.index_final = r.index_final;
+      row.index_final_raw = r.index_final_raw;
+      row.index_window_mean = r.index_window_mean;
+      row.steady = r.steady;
+      row.bursts = r.bursts.value_or(0);
+      row.flow_height = r.flow_height;
+    }
     rows.push_back(row);
   }
   return rows;
@@ -481,13 +457,13 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
       std::any_of(rows.begin(), rows.end(), [](const auto& r) { return !r.variant.empty(); });
   std::string out =
       "alpha,f_c,run_id,state,flow_time,duration,index_final,index_window_mean,index_final_raw,"
-      "steady,bursts,flow_height" + std::string(variants ? ",variant" : "") + "\n";
+      "steady,bursts,flow_height" +
+      std::string(variants ? ",variant" : "") + "\n";
   for (const auto& r : rows)
     out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
            "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
            num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
-           "," + r.steady + "," +
-           std::to_string(r.bursts) + "," + num(r.flow_height) +
+           "," + r.steady + "," + std::to_string(r.bursts) + "," + num(r.flow_height) +
            (variants ? "," + r.variant : std::string()) + "\n";
   return out;
 }
