@@ -33,6 +33,7 @@ void register_verbs(CLI::App& app) {
   register_bursts(app);
   register_ensemble(app);
   register_campaign(app);
+  register_report(app);
 }
 
 }  // namespace chute::cli

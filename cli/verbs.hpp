@@ -28,5 +28,6 @@ void register_replay(CLI::App& app);
 void register_bursts(CLI::App& app);
 void register_ensemble(CLI::App& app);
 void register_campaign(CLI::App& app);
+void register_report(CLI::App& app);
 
 }  // namespace chute::cli
