@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -156,7 +158,9 @@ void add_pairs(const storage::RunStore& store, const ReportOptions& o, Model& m,
     if (run_python_script("chute report", "chute_diff_plot.py",
                           {data.string(), "-o", png.string()}) == 0) {
       figure = "compare/" + name + ".png";
-      site.copy(png, figure);
+      // Drawn anew each time: written only if its bytes differ (matplotlib's are stable).
+      std::ifstream in(png, std::ios::binary);
+      site.write(figure, std::string(std::istreambuf_iterator<char>(in), {}));
     }
     site.write("compare/" + name + ".html",
                report::pair_page(m, m.runs.at(a), m.runs.at(b), diff, figure));
