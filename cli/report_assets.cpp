@@ -22,7 +22,9 @@ tr.finished td.state { color: #060; } tr.failed td.state, tr.damaged td.state { 
 tr.stopped td.state, tr.unfinished td.state { color: #a60; }
 code, pre { font-family: ui-monospace, monospace; font-size: 12.5px; }
 pre { background: #f6f6f8; padding: 0.6em; overflow-x: auto; border: 1px solid #ddd; }
-.figures img { max-width: 48%; margin: 0.3em; border: 1px solid #ddd; }
+.figures { display: grid; grid-template-columns: repeat(auto-fill, minmax(360px, 1fr));
+           gap: 0.5em; }
+.figures img { width: 100%; height: 340px; object-fit: contain; border: 1px solid #ddd; }
 .filter { margin: 0.5em 0; } .filter input { width: 28em; padding: 3px; }
 svg text { font: 11px system-ui, sans-serif; }
 svg a text { fill: #124; text-decoration: underline; }

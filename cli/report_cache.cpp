@@ -6,8 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "storage/atomic_file.hpp"
-#include "storage/posix_io.hpp"
+#include "cli/report_site.hpp"
 
 namespace chute::cli::report {
 
@@ -169,10 +168,7 @@ void save_cached(const std::filesystem::path& file, const std::string& key, cons
   fields(copy.summary, copy.manifest, w);
   for (const auto& [k, v] : e.keys) w.line("key." + k, v);
   w.line("end", "1");  // a torn file lacks it
-  std::filesystem::create_directories(file.parent_path());
-  storage::TempFile temp(file.parent_path());
-  storage::write_all(temp.fd(), w.out.data(), w.out.size(), temp.path());
-  temp.commit(file, 0644);
+  replace_file(file, w.out);
 }
 
 }  // namespace chute::cli::report

@@ -17,7 +17,7 @@ namespace chute::cli::report {
 // stored under another key, or it cannot be read (then the run is simply read again).
 std::optional<RunEntry> load_cached(const std::filesystem::path& file, const std::string& key);
 
-// Stores `e` (its summary, manifest and keys) under `key`, through a temporary and a rename.
+// Stores `e` (its summary, manifest and keys) under `key` (report::replace_file).
 void save_cached(const std::filesystem::path& file, const std::string& key, const RunEntry& e);
 
 }  // namespace chute::cli::report

@@ -46,11 +46,11 @@ std::string index_row(const RunEntry& e) {
   std::string row = "<tr class=\"" + escape(s.state) +
                     "\"><td><input type=\"checkbox\" class=\"pick\" value=\"" + escape(s.run_id) +
                     "\"></td><td>" + run_link(s.run_id, "") + "</td>" + text_cell(s.state, "state");
-  if (s.state == "damaged") return row + "<td colspan=\"11\">" + escape(s.damage) + "</td></tr>\n";
+  if (s.state == "damaged") return row + "<td colspan=\"12\">" + escape(s.damage) + "</td></tr>\n";
   row += num_cell(s.alpha, "%.3g") + num_cell(s.coarse_mass_fraction, "%.3g") +
          num_cell(s.angle_deg, "%.3g") + num_cell(s.flow_time) + num_cell(s.duration) +
          num_cell(s.results.index_final, "%.3f") + num_cell(s.results.index_window_mean, "%.3f") +
-         text_cell(steady_text(s)) +
+         num_cell(s.results.index_final_raw, "%.3f") + text_cell(steady_text(s)) +
          num_cell(s.results.bursts ? static_cast<double>(*s.results.bursts) : NAN, "%.0f") +
          num_cell(s.results.flow_height, "%.3g");
   row += s.fork ? "<td>" + run_link(s.fork->parent_run_id, "") + "@" +
@@ -71,13 +71,15 @@ std::string index_page(const Model& m) {
       " runs</span> &middot; <a id=\"compare-link\" "
       "href=\"compare.html\">compare selected runs</a></div>\n";
   body +=
-      "<p class=\"muted\">Click a column to sort it. S: the segregation index normalized "
-      "to +1 at the start of flow (last sample; mean over the averaging window); H: the "
-      "flow height of the window average in d; flow time in &tau; = &radic;(d/g).</p>\n";
+      "<p class=\"muted\">Click a column to sort it. S: the segregation index normalized to "
+      "+1 at the start of flow, as for the paper's stacked starts (last sample; mean over the "
+      "averaging window), meaningless where the start is mixed (its index near 0); S raw: "
+      "2(COM<sub>c</sub> &minus; COM<sub>f</sub>)/H of the last sample; H: the flow height of "
+      "the window average in d; flow time in &tau; = &radic;(d/g).</p>\n";
   body +=
       "<table class=\"sortable\" id=\"runs\"><thead><tr><th>pick</th><th>run</th>"
       "<th>status</th><th>&alpha;</th><th>f_c</th><th>angle</th><th>flow time</th>"
-      "<th>duration</th><th>S (final)</th><th>S (window)</th><th>steady</th>"
+      "<th>duration</th><th>S (final)</th><th>S (window)</th><th>S raw</th><th>steady</th>"
       "<th>bursts</th><th>H</th><th>parent</th></tr></thead>\n<tbody>\n";
   for (const auto& [id, e] : m.runs) body += index_row(e);
   body += "</tbody></table>\n";

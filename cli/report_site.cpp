@@ -4,8 +4,7 @@
 #include <iterator>
 #include <system_error>
 
-#include "storage/atomic_file.hpp"
-#include "storage/posix_io.hpp"
+#include <stdexcept>
 
 namespace chute::cli::report {
 
@@ -64,6 +63,22 @@ std::string page(const std::string& title, const std::string& root, const std::s
          "\n</main>\n</body>\n</html>\n";
 }
 
+void replace_file(const fs::path& target, const std::string& bytes) {
+  fs::create_directories(target.parent_path());
+  const fs::path temp = target.parent_path() / (".tmp-" + target.filename().string());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(temp, ec);
+      throw std::runtime_error("cannot write " + temp.string() + " (disk full?)");
+    }
+  }
+  fs::rename(temp, target);
+}
+
 Site::Site(fs::path root) : root_(std::move(root)) {
   fs::create_directories(root_);
 }
@@ -85,10 +100,7 @@ void Site::write(const std::string& relative, const std::string& text) {
       }
     }
   }
-  fs::create_directories(target.parent_path());
-  storage::TempFile temp(target.parent_path());
-  storage::write_all(temp.fd(), text.data(), text.size(), temp.path());
-  temp.commit(target, 0644);
+  replace_file(target, text);
   ++written_;
 }
 
@@ -100,13 +112,10 @@ void Site::copy(const fs::path& source, const std::string& relative) {
     ++unchanged_;
     return;
   }
-  fs::create_directories(target.parent_path());
   std::ifstream in(source, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in.good() && !in.eof()) throw std::runtime_error("cannot read " + source.string());
-  storage::TempFile temp(target.parent_path());
-  storage::write_all(temp.fd(), bytes.data(), bytes.size(), temp.path());
-  temp.commit(target, 0644);
+  replace_file(target, bytes);
   fs::last_write_time(target, fs::last_write_time(source));
   ++written_;
 }

@@ -1,7 +1,7 @@
 // The folder `chute report` writes: pages and copied figures, each file written only when
 // its bytes change (so a second report of an unchanged store writes nothing, and a browser
 // or rsync sees only what moved), through a temporary and a rename (a reader never sees a
-// half-written page). Also the HTML text rules every page follows: everything from the
+// half-written page; not fsynced: the report can always be written again). Also the HTML text rules every page follows: everything from the
 // store is escaped, and data for the page's script is JSON inside a non-executable
 // <script type="application/json"> element (cli/json_text.hpp escapes "<" there).
 #pragma once
@@ -19,6 +19,11 @@ std::string escape(std::string_view text);
 // A whole page: the shared style and script (assets/), a navigation bar, `body`. `root` is
 // the relative path from the page to the site's top ("" or "../").
 std::string page(const std::string& title, const std::string& root, const std::string& body);
+
+// A temporary beside `target`, then a rename: a reader sees the old file or the new one.
+// Not fsynced: the report is derived from the store and is simply written again after a
+// crash, and a thousand fsyncs would make a first report of a large store wait on the disk.
+void replace_file(const std::filesystem::path& target, const std::string& bytes);
 
 class Site {
  public:

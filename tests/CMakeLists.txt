@@ -88,14 +88,17 @@ add_test(NAME "layers: an upward include fails to build"
 set_tests_properties("layers: an upward include fails to build" PROPERTIES RUN_SERIAL TRUE)
 # The store's JSON and its HTML report (issue 31), driven from Python through the chute
 # binary; the browser test runs Chromium headless and keeps its screenshots in
-# test-artifacts/ (77: skipped where chromium is missing, a failure where
-# CHUTE_REQUIRE_CHROMIUM=1, as in CI).
+# test-artifacts/ (77: skipped where chromium is missing, a failure under CI=true, as in
+# .ci/test).
 add_test(NAME "report: --json of every listing verb against its text"
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_json_output.py
                  $<TARGET_FILE:chute>)
 add_test(NAME "report: chute report's pages, links and scripts in headless Chromium"
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report_browser.py
                  $<TARGET_FILE:chute> ${PROJECT_BINARY_DIR}/test-artifacts)
+add_test(NAME "report: the README's worked Python example runs"
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_readme_example.py
+                 ${PROJECT_SOURCE_DIR})
 set_tests_properties("report: --json of every listing verb against its text"
                      "report: chute report's pages, links and scripts in headless Chromium"
                      PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

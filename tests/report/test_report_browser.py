@@ -6,7 +6,8 @@ in the rendered DOM, sorting, filtering and picking runs through scripted clicks
 (click_harness.html), the compare page's script, and a hostile fork note that runs no
 script. Screenshots of the index and a run page go to ARTIFACTS.
 Usage: test_report_browser.py CHUTE_BINARY ARTIFACTS
-Without chromium it exits 77 (skipped), unless CHUTE_REQUIRE_CHROMIUM=1 (CI), where it fails."""
+Without chromium it exits 77 (skipped), except under CI=true, where it fails (the tests'
+one policy for missing tools, tests/support/missing_tool.hpp)."""
 import html.parser
 import json
 import os
@@ -129,10 +130,10 @@ def check_in_browser(browser, s, report, tmp, artifacts):
 def main():
     chute, artifacts = sys.argv[1], pathlib.Path(sys.argv[2])
     browser = chromium()
-    if browser is None and os.environ.get("CHUTE_REQUIRE_CHROMIUM") != "1":
+    if browser is None and os.environ.get("CI") != "true":
         print("SKIPPED: chromium is not installed (apt-get install chromium)")
         sys.exit(77)
-    assert browser, "CHUTE_REQUIRE_CHROMIUM=1 but chromium is not installed"
+    assert browser, "CI=true but chromium is not installed (apt-get install chromium)"
     with tempfile.TemporaryDirectory(prefix="chute-report-test-") as t:
         tmp = pathlib.Path(t)
         s = store_fixture.build(chute, tmp)
