@@ -1,4 +1,11 @@
-// SHA-256 state digest over canonical bytes: two states agree iff their digests agree.
+// SHA-256 state digest over canonical bytes of the dynamic state: equal digests mean equal
+// positions, velocities, spins, forces, torques and contact histories (up to SHA-256
+// collisions), not equal states in every field. It does not hash the radii, masses,
+// species, the frozen flags, the periodic image counters or the box: a change of mass or of
+// the frozen flag shows in the following steps' forces and velocities, a change of radius
+// in the contacts; two states that differ only in those fields at one step share its
+// digest. The checkpoint object (storage/checkpoint.hpp) holds every field, and its address
+// covers them all.
 #pragma once
 
 #include <array>

@@ -1,8 +1,9 @@
 // The data types of the paper's observables: z-profiles, time series, fits, bursts, g_cc.
 //
-// Header-only on purpose: storage/ writes and reads these values (HDF5) without linking
-// the code in experiments/ that computes them, so every function here is inline and
-// none does physics. Units are the project's: length d (mean fine diameter), time
+// Value types only: storage/ writes and reads them (HDF5), and the functions here are
+// inline helpers of the types, none doing physics (that is in observables_*.cpp). storage/
+// does link chute_experiments (for the LAMMPS model mapping its input script spells out),
+// so nothing here relies on being header-only. Units are the project's: length d (mean fine diameter), time
 // sqrt(d/g), velocity sqrt(g d), mass rho d^3 (density 1: a fine sphere's mass is pi/6),
 // energy rho g d^4 (that mass times g d).
 #pragma once

@@ -47,14 +47,6 @@ int stop_signal() {
   return g_stop_signal.load();
 }
 
-void request_stop(int signal_number) {
-  g_stop_signal.store(signal_number);
-}
-
-void clear_stop_request() {
-  g_stop_signal.store(0);
-}
-
 std::string signal_name(int signal_number) {
   switch (signal_number) {
     case SIGTERM:

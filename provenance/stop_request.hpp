@@ -22,12 +22,6 @@ void ignore_file_size_signal();
 // The signal that asked for a stop, or 0.
 int stop_signal();
 
-// Records a stop request as a handler would (tests; a program that wants to stop a run).
-void request_stop(int signal_number);
-
-// Forgets a stop request (tests run several drivers in one process).
-void clear_stop_request();
-
 // Thrown where a stop cannot wait for a checkpoint (while settling, which has none).
 struct StopRequested {};
 

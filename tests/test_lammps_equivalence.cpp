@@ -18,6 +18,7 @@
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 #include "support/storage_fixtures.hpp"
+#include "support/missing_tool.hpp"
 
 using namespace chute;
 using core::Vec3;
@@ -296,10 +297,7 @@ Motion check_equivalence(const core::State& start_written, const core::Simulatio
 }  // namespace
 
 TEST_CASE("Chute and LAMMPS agree on a dense bidisperse pack (paper model)", "[lammps]") {
-  if (!lammps_available()) {
-    WARN("lmp is not on PATH: skipping the LAMMPS equivalence test (apt install lammps)");
-    return;
-  }
+  if (!lammps_available()) CHUTE_MISSING_TOOL("lmp is not on PATH (apt install lammps)");
   // Fast enough (|v| up to 2) that in 1000 steps the lists are rebuilt, histories carried
   // over, and particles cross the periodic box, where LAMMPS remaps them only when it
   // re-neighbours and Chute every step.
@@ -309,10 +307,7 @@ TEST_CASE("Chute and LAMMPS agree on a dense bidisperse pack (paper model)", "[l
 }
 
 TEST_CASE("Chute and LAMMPS agree with tangential damping and another restitution", "[lammps]") {
-  if (!lammps_available()) {
-    WARN("lmp is not on PATH: skipping the LAMMPS equivalence test (apt install lammps)");
-    return;
-  }
+  if (!lammps_available()) CHUTE_MISSING_TOOL("lmp is not on PATH (apt install lammps)");
   // A tangential dashpot makes the step-0 torques nonzero (the springs start at zero), and
   // e = 0.7 needs another Tsuji input value.
   core::SimulationParams p = chute_params();
@@ -324,10 +319,7 @@ TEST_CASE("Chute and LAMMPS agree with tangential damping and another restitutio
 
 TEST_CASE("on the floor LAMMPS's wall/gran applies torque with the arm r, Chute r - delta/2",
           "[lammps]") {
-  if (!lammps_available()) {
-    WARN("lmp is not on PATH: skipping the LAMMPS floor test (apt install lammps)");
-    return;
-  }
+  if (!lammps_available()) CHUTE_MISSING_TOOL("lmp is not on PATH (apt install lammps)");
   // Mobile spheres pressed into the bare floor with random velocities and spins (never the
   // case in a chute, where a complete base covers the floor). Forces agree; torques differ
   // by exactly the arm ratio r / (r - delta/2): the one convention the two codes do not

@@ -1,6 +1,7 @@
 // The HDF5 profile file: round trip, byte-identical rewrites, resume after a kill,
 // reading a killed run's file, and an independent read with Python's h5py.
 #include <catch2/catch.hpp>
+#include "support/missing_tool.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -523,10 +524,8 @@ TEST_CASE("a reopened file appends after its samples", "[observables][profiles_h
 }
 
 TEST_CASE("the profile file reads back with h5py", "[observables][profiles_h5]") {
-  if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) {
-    WARN("/usr/bin/python3 lacks h5py: skipping the Python read-back");
-    return;
-  }
+  if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0)
+    CHUTE_MISSING_TOOL("/usr/bin/python3 lacks h5py (apt install python3-h5py)");
   const fs::path path = scratch("python.h5");
   {
     SegregationNormalizer norm;

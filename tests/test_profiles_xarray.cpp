@@ -14,6 +14,7 @@
 #include "storage/run_store.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
+#include "support/missing_tool.hpp"
 
 using namespace chute;
 using namespace std::chrono_literals;
@@ -54,11 +55,9 @@ test::CommandResult check_with_xarray(const fs::path& file, const std::string& p
 
 TEST_CASE("a fresh run's profiles.h5 opens in xarray with coordinates, units and its manifest",
           "[e2e][xarray]") {
-  if (std::system("/usr/bin/python3 -c 'import xarray, h5netcdf' > /dev/null 2>&1") != 0) {
-    FAIL(
-        "/usr/bin/python3 lacks xarray or h5netcdf (install python3-xarray python3-h5netcdf, "
-        ".ci/packages.txt)");
-  }
+  if (std::system("/usr/bin/python3 -c 'import xarray, h5netcdf' > /dev/null 2>&1") != 0)
+    CHUTE_MISSING_TOOL("/usr/bin/python3 lacks xarray or h5netcdf (apt install python3-xarray "
+                       "python3-h5netcdf)");
   test::ScratchDir dir;
   const fs::path store = dir.path() / "store";
   const std::string manifest =

@@ -3,8 +3,8 @@
 // by pid when the test process ends). The real `chute` binary submits; the library only
 // looks at what the tasks wrote.
 //
-// Where Slurm cannot start (not installed, not root) the tests say so and pass; with
-// CHUTE_REQUIRE_SLURM=1 (what CI sets) that is a failure instead.
+// Where Slurm cannot start (not installed, not root) the tests say so and stop; under
+// CI=true (what .ci/test sets) that is a failure instead (tests/support/missing_tool.hpp).
 //
 // Slurm's own clock is coarse: slurmctld checks time limits, and sends the --signal
 // warning, about every 30 s, and a requeued job waits 2 minutes before it may start again.
@@ -33,6 +33,7 @@
 #include "storage/run_store.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
+#include "support/missing_tool.hpp"
 
 using namespace chute;
 using namespace std::chrono_literals;
@@ -109,9 +110,8 @@ class Cluster {
 bool have_cluster() {
   Cluster& c = Cluster::get();
   if (c.up()) return true;
-  const char* required = std::getenv("CHUTE_REQUIRE_SLURM");
-  if (required != nullptr && std::string(required) == "1")
-    FAIL("CHUTE_REQUIRE_SLURM=1 but the Slurm test cluster did not start: " << c.why());
+  if (test::missing_tool_fails())
+    FAIL("CI=true but the Slurm test cluster did not start: " << c.why());
   WARN("SKIPPED: no Slurm cluster could be started here: " << c.why());
   return false;
 }
