@@ -10,10 +10,18 @@ namespace chute::experiments {
 ProfileGrid profile_grid(const GridSpec& spec) {
   ProfileGrid g;
   g.z_min = 0.0;
-  g.z_max = 1.8 * spec.resting_height + 2.0 * spec.alpha + 5.0;
+  g.z_max = profile_grid_height(spec.resting_height, spec.alpha);
   g.bin_width = spec.bin_width;
   g.variance_bin_width = spec.variance_bin_width;
   return g;
+}
+
+double profile_grid_height(double resting_height, double alpha) {
+  return 1.8 * resting_height + 2.0 * alpha + 5.0;
+}
+
+double resting_height_for_grid(double height, double alpha) {
+  return (height - 2.0 * alpha - 5.0) / 1.8;
 }
 
 core::Vec3 chute_gravity(double angle_deg) {

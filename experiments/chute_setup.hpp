@@ -38,9 +38,18 @@ struct GridSpec {
 };
 
 // The z grid of every profile of a run: fixed up front so all samples share one grid,
-// [0, 1.8 resting_height + 2 alpha + 5). Flowing piles dilate by 10-20 %, which leaves
-// room to spare.
+// [0, profile_grid_height). Flowing piles dilate by 10-20 %, which leaves room to spare.
 ProfileGrid profile_grid(const GridSpec& spec);
+
+// The grid's height, 1.8 resting_height + 2 alpha + 5 (d): the one statement of the rule.
+double profile_grid_height(double resting_height, double alpha);
+
+// Its inverse: the resting height whose grid is `height` high.
+double resting_height_for_grid(double height, double alpha);
+
+// The rule as the manifest error messages spell it.
+inline constexpr const char* kProfileGridRule =
+    "1.8 geometry.resting_height + 2 particles.alpha + 5";
 
 // The kinetic energy per mobile particle (m g d) below which a pile counts as settled,
 // unless a run says otherwise (the manifest's run.settle_kinetic_energy defaults to it).

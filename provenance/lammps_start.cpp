@@ -52,11 +52,12 @@ PinnedStart pin_lammps_start(const Manifest& manifest, const std::filesystem::pa
 void require_profiles_cover(const PinnedStart& start, const std::filesystem::path& manifest_file) {
   if (start.top <= profile_height_limit(start.manifest)) return;
   char text[200];
-  std::snprintf(text, sizeof text,
-                "the pile in %s reaches z = %.4g, above what the profiles cover; set "
-                "geometry.resting_height to at least %.4g",
-                start.manifest.initial.lammps_data.c_str(), start.top,
-                (start.top * 1.2 - 2.0 * start.manifest.particles.alpha - 5.0) / 1.8);
+  std::snprintf(
+      text, sizeof text,
+      "the pile in %s reaches z = %.4g, above what the profiles cover; set "
+      "geometry.resting_height to at least %.4g",
+      start.manifest.initial.lammps_data.c_str(), start.top,
+      experiments::resting_height_for_grid(start.top * 1.2, start.manifest.particles.alpha));
   throw ManifestError(manifest_file.string() + ": geometry.resting_height: " + text);
 }
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/periodic_box.hpp"
+#include "experiments/chute_setup.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/manifest.hpp"
 #include "storage/lammps_data.hpp"
@@ -71,10 +73,7 @@ StabilityLimit stability_limit(const Manifest& m) {
 }
 
 double minimum_box_side(const Manifest& m) {
-  const double r_max = m.particles.alpha * (1.0 + m.particles.size_spread) / 2.0;
-  // A periodic image must never be a neighbour candidate twice: the box spans at least two
-  // interaction ranges (largest contact distance plus the neighbour-list margin).
-  return 2.0 * (2.0 * r_max + 0.5);
+  return core::minimum_periodic_side(m.particles.alpha * (1.0 + m.particles.size_spread) / 2.0);
 }
 
 void validate_manifest(const Manifest& m, const std::string& source_name) {
@@ -95,9 +94,9 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
     if (value < side)
       throw ManifestError(source_name + ": " + key + " = " + format_float(value) +
                           " is smaller than twice the largest interaction range, " +
-                          format_float(side) + " = 2 * (2 r_max + 0.5) for particles.alpha " +
-                          format_float(m.particles.alpha) + " and particles.size_spread " +
-                          format_float(m.particles.size_spread));
+                          format_float(side) + " = " + core::kMinimumPeriodicSideRule +
+                          " for particles.alpha " + format_float(m.particles.alpha) +
+                          " and particles.size_spread " + format_float(m.particles.size_spread));
   }
 
   const StabilityLimit limit = stability_limit(m);
@@ -129,15 +128,15 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
 
   // The profile grid spans z_min..z_max (experiments::profile_grid); a bin wider than that
   // leaves no bin, one far narrower leaves more bins than memory holds.
-  const double height = 1.8 * m.geometry.resting_height + 2.0 * m.particles.alpha + 5.0;
+  const double height =
+      experiments::profile_grid_height(m.geometry.resting_height, m.particles.alpha);
   for (auto [key, value] : {std::pair{"output.bin_width", m.output.bin_width},
                             std::pair{"output.variance_bin_width", m.output.variance_bin_width}}) {
     if (!(value <= height) || !(height / value <= 1.0e7))
       throw ManifestError(source_name + ": " + key + " = " + format_float(value) +
                           ": expected a width between " + sci(height / 1.0e7) + " and " +
-                          format_float(height) +
-                          " (the profile grid's height, 1.8 geometry.resting_height + "
-                          "2 particles.alpha + 5, in at most 1e7 bins)");
+                          format_float(height) + " (the profile grid's height, " +
+                          experiments::kProfileGridRule + ", in at most 1e7 bins)");
   }
   if (!std::isfinite(m.geometry.length) || !std::isfinite(m.geometry.width) ||
       !std::isfinite(m.geometry.resting_height))
@@ -147,15 +146,15 @@ void validate_manifest(const Manifest& m, const std::string& source_name) {
   // samples, or a window too short to hold one, the whole run would be simulated and then
   // fail (issue 28). average_window = 0 averages every sample.
   if (m.run.duration > 0.0 && !(m.output.profile_every > 0.0))
-    throw ManifestError(source_name + ": output.profile_every = " +
-                        format_float(m.output.profile_every) +
+    throw ManifestError(source_name +
+                        ": output.profile_every = " + format_float(m.output.profile_every) +
                         ": a run that flows needs profile samples for its summary (expected a "
-                        "time > 0, at most run.duration = " + format_float(m.run.duration) + ")");
+                        "time > 0, at most run.duration = " +
+                        format_float(m.run.duration) + ")");
   if (m.output.average_window != 0.0 && !(m.output.average_window >= m.run.dt))
-    throw ManifestError(source_name + ": output.average_window = " +
-                        format_float(m.output.average_window) +
-                        ": expected 0 (every sample) or at least one step, run.dt = " +
-                        format_float(m.run.dt));
+    throw ManifestError(
+        source_name + ": output.average_window = " + format_float(m.output.average_window) +
+        ": expected 0 (every sample) or at least one step, run.dt = " + format_float(m.run.dt));
 }
 
 }  // namespace chute::provenance

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/periodic_box.hpp"
 #include "core/sha256.hpp"
 
 namespace chute::storage {
@@ -285,13 +286,12 @@ class Reader {
       x = core::Vec3(px, py, x.z());
       r_max = std::max(r_max, p_.radius[k]);
     }
-    // Chute's neighbor search needs each periodic side to span two interaction ranges.
-    const double side = 2.0 * (2.0 * r_max + 0.5);
+    const double side = core::minimum_periodic_side(r_max);
     if (lx < side || ly < side)
       fail_file("the box (" + fmt(lx) + " x " + fmt(ly) +
                 ") is smaller than twice the "
                 "largest interaction range, " +
-                fmt(side) + " = 2 * (2 r_max + 0.5)");
+                fmt(side) + " = " + core::kMinimumPeriodicSideRule);
     s.particles = std::move(p_);
     s.canonicalize();
     return s;
