@@ -248,7 +248,7 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
     ++result.checkpoints;
   }
   // A data-file start travels with the run: reproduce needs it.
-  const Manifest manifest = parse_canonical(status.manifest, "run " + run_id).manifest;
+  const Manifest manifest = recorded_manifest(status);
   if (starts_from_lammps_data(manifest)) {
     const std::string& address = manifest.initial.lammps_data_sha256;
     store.objects().get(address, "LAMMPS data start");

@@ -290,6 +290,14 @@ std::string manifest_run_id(const Manifest& m, const BuildInfo& code) {
   return run_id(canonical_text(m, code));
 }
 
+CanonicalRecord recorded_record(const storage::RunStatus& status) {
+  return parse_canonical(status.manifest, "run " + status.run_id + " (RunCreated)");
+}
+
+Manifest recorded_manifest(const storage::RunStatus& status) {
+  return recorded_record(status).manifest;
+}
+
 CanonicalRecord parse_canonical(const std::string& text, const std::string& source_name) {
   LineReader in(text, source_name);
   if (in.next("the header") != kHeader)

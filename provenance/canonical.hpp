@@ -34,6 +34,7 @@
 #include "provenance/build_info.hpp"
 #include "provenance/keys.hpp"
 #include "provenance/manifest.hpp"
+#include "storage/run_status.hpp"
 
 namespace chute::provenance {
 
@@ -87,5 +88,11 @@ struct CanonicalRecord {
 // exact canonical bytes (canonical_text of the result equals `text`) and a manifest that
 // passes validate_manifest; throws ManifestError naming `source_name` and the line.
 CanonicalRecord parse_canonical(const std::string& text, const std::string& source_name);
+
+// The canonical record a run was created with, read back from its RunCreated event (errors
+// name "run <id> (RunCreated)"), and its manifest: the one way to read a recorded run's
+// parameters.
+CanonicalRecord recorded_record(const storage::RunStatus& status);
+Manifest recorded_manifest(const storage::RunStatus& status);
 
 }  // namespace chute::provenance

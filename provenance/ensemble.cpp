@@ -78,8 +78,7 @@ EnsembleReport analyse_ensemble(const storage::RunStore& store, const EnsembleRe
   EnsembleReport rep;
   const storage::RunStatus parent = store.status(r.parent_run);
   const auto flow_start = storage::recorded_flow_start(store, parent);
-  const double dt =
-      parse_canonical(parent.manifest, "run " + r.parent_run).manifest.run.dt;
+  const double dt = recorded_manifest(parent).run.dt;
   rep.fork_time = flow_start ? static_cast<double>(r.parent_step - *flow_start) * dt : 0.0;
   rep.parent_next_burst_start = first_burst_after(store, r.parent_run, rep.fork_time);
 

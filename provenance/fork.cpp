@@ -81,8 +81,7 @@ std::optional<std::uint64_t> renumbered_start(double parent_dt, double child_dt,
 ForkPlan plan_fork(const storage::RunStore& store, const ForkRequest& request,
                    const BuildInfo& code) {
   const storage::RunStatus parent = store.status(request.parent_run);
-  const CanonicalRecord parent_record =
-      parse_canonical(parent.manifest, "run " + parent.run_id + " (RunCreated)");
+  const CanonicalRecord parent_record = recorded_record(parent);
 
   const storage::CheckpointRef start = checkpoint_at_step(parent, request.parent_step);
   if (!store.objects().contains(start.address))

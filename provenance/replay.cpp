@@ -75,7 +75,7 @@ ReplayPlan plan_replay(const storage::RunStore& store, const storage::RunStatus&
   // Only checkpoints whose objects are here can start a replay (an imported run carries
   // the ones it was exported with).
   // A fork to a smaller dt replays from its own checkpoints only (fork.hpp).
-  const auto fork = parse_canonical(status.manifest, "run " + status.run_id).fork;
+  const auto fork = recorded_record(status).fork;
   std::vector<storage::CheckpointRef> stored;
   for (const auto& c : own_checkpoints(status, fork))
     if (store.objects().contains(c.address)) stored.push_back(c);
@@ -279,7 +279,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   storage::ActiveRun run = store.open_run(request.run_id);
   if (!run.recovery_warning().empty()) notice(run.recovery_warning());
   const storage::RunStatus status = run.status();
-  const Manifest m = parse_canonical(status.manifest, "run " + run.id() + " (RunCreated)").manifest;
+  const Manifest m = recorded_manifest(status);
 
   const ReplayPlan window = plan_replay(store, status, m, request);
   ReplayResult r = window.result;
@@ -309,7 +309,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   core::State state =
       storage::read_verified_checkpoint(store.objects(), start.address, start.digest).state;
   // A perturbed fork's start is its parent's state, perturbed as it begins (fork.hpp).
-  if (const auto fork = parse_canonical(status.manifest, "run " + run.id()).fork)
+  if (const auto fork = recorded_record(status).fork)
     apply_fork_start(*fork, start.address, state);
   core::Simulation sim(std::move(state), simulation_params(m, /*tilted=*/true));
   notice("replaying run " + run.id().substr(0, 12) + " from its checkpoint at flow time " +

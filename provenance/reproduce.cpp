@@ -40,8 +40,7 @@ ReproduceReport reproduce_status(const storage::RunStatus& status,
                                  const storage::ObjectStore* objects, const std::string& source,
                                  const ReproduceOptions& options) {
   const std::string& run_id = status.run_id;
-  const CanonicalRecord record =
-      parse_canonical(status.manifest, "run " + run_id + " (RunCreated)");
+  const CanonicalRecord record = recorded_record(status);
 
   ReproduceReport report;
   report.run_id = status.run_id;

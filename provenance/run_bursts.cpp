@@ -14,7 +14,7 @@ namespace chute::provenance {
 experiments::CatalogueOptions catalogue_options(const storage::RunStore& store,
                                                 const std::string& run_id) {
   const storage::RunStatus status = store.status(run_id);
-  const Manifest m = parse_canonical(status.manifest, "run " + run_id + " (RunCreated)").manifest;
+  const Manifest m = recorded_manifest(status);
   experiments::CatalogueOptions o;
   o.energy.factor = m.output.burst_factor;
   o.order.alpha = m.particles.alpha;
@@ -30,7 +30,7 @@ experiments::BurstCatalogue run_burst_catalogue(const storage::RunStore& store,
     throw std::runtime_error("run " + run_id + " has no profile file " + path.string());
   storage::verify_run_profiles(path, status);
   const storage::ProfilesData data = storage::read_profiles(path);
-  const CanonicalRecord record = parse_canonical(status.manifest, "run " + run_id);
+  const CanonicalRecord record = recorded_record(status);
   // The run's own checkpoints, with their flow times (a fork to a smaller dt holds its
   // parent's start checkpoint at a step of the parent's dt: not one of its own).
   std::vector<std::pair<std::uint64_t, double>> checkpoints;

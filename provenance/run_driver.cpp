@@ -514,10 +514,6 @@ class Execution {
 
 }  // namespace
 
-Manifest recorded_manifest(const storage::RunStatus& status) {
-  return parse_canonical(status.manifest, "run " + status.run_id + " (RunCreated)").manifest;
-}
-
 RunResult start_run(storage::RunStore& store, const Manifest& manifest,
                     const DriverOptions& options, const std::string* lammps_data) {
   if (starts_from_lammps_data(manifest)) {
@@ -551,7 +547,7 @@ RunResult resume_run(storage::RunStore& store, const std::string& run_id,
   if (!run.recovery_warning().empty() && options.notice) options.notice(run.recovery_warning());
   const storage::RunStatus status = run.status();
   require_genuine(status, run_id);
-  const CanonicalRecord record = parse_canonical(status.manifest, "run " + run_id);
+  const CanonicalRecord record = recorded_record(status);
   if (record.code.commit != build_info().commit || record.code.dirty != build_info().dirty ||
       record.code.flags != build_info().flags || record.code.compiler != build_info().compiler) {
     if (options.notice)

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "provenance/canonical.hpp"  // recorded_manifest, which its callers use beside it
 #include "provenance/manifest.hpp"
 #include "storage/run_store.hpp"
 
@@ -72,8 +73,5 @@ RunResult start_recorded_run(storage::RunStore& store, const std::string& canoni
 // from its parent checkpoint).
 RunResult resume_run(storage::RunStore& store, const std::string& run_id,
                      const DriverOptions& options = {});
-
-// The manifest a run was created with, read back from its RunCreated event.
-Manifest recorded_manifest(const storage::RunStatus& status);
 
 }  // namespace chute::provenance
