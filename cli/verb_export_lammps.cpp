@@ -5,8 +5,6 @@
 // steps, then writes DIR/state.data (positions, image flags, velocities, spins at %.17g;
 // types 1 fine, 2 coarse, 3 fine base, 4 coarse base) and DIR/in.chute, an input for
 // Debian's LAMMPS with the same model.
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +17,7 @@
 #include "cli/output_path.hpp"
 #include "cli/progress.hpp"
 #include "cli/run_checkpoint.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"
@@ -63,8 +62,8 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
     std::fprintf(stderr, bar ? "\n%s\n" : "%s\n", text.c_str());  // ends the progress line
     bar.reset();
   };
-  callbacks.settling = [&](const core::Simulation& sim, std::uint64_t step,
-                           std::uint64_t max_steps, double ke) {
+  callbacks.settling = [&](const core::Simulation& sim, std::uint64_t step, std::uint64_t max_steps,
+                           double ke) {
     if (!bar) bar.emplace("settling", max_steps, sim.particles().size());
     char buf[64];
     std::snprintf(buf, sizeof buf, "KE/particle %.3g", ke);
@@ -75,7 +74,7 @@ core::Simulation settled_start(const provenance::Manifest& m, const std::string&
 
 int export_lammps(const ExportOptions& o) {
   refuse_output_inside_store(o.out_dir, o.store);
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   if (o.steps < 0 || o.lammps_steps < 0 || o.dump_every < 0)
     throw std::invalid_argument("export-lammps: step counts must be >= 0");
   std::error_code ec;
@@ -140,8 +139,7 @@ void register_export_lammps(CLI::App& app) {
   cmd->add_option("-o,--output", o->out_dir, "Folder for state.data and in.chute")->required();
   cmd->add_option("--steps", o->steps, "Flowing steps after the tilt, before writing (default 0)")
       ->check(whole_number_at_least(0));
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
+  add_threads_option(cmd, o->threads);
   cmd->add_option("--lammps-steps", o->lammps_steps,
                   "`run` length written into in.chute (default 1000; lmp -var steps N overrides)")
       ->check(whole_number_at_least(0));

@@ -1,14 +1,13 @@
 // chute fork RUN@STEP --set key=value ... [--note TEXT]: a new run continuing the parent's
 // checkpoint at STEP with changed parameters (provenance/fork.hpp), executed like `chute
 // run`. Repeating the command continues an interrupted fork.
-#include <omp.h>
-
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "cli/driver_progress.hpp"
 #include "cli/option_checks.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/fork.hpp"
@@ -31,7 +30,7 @@ struct ForkOptions {
 };
 
 int fork_verb(const ForkOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   const provenance::RunReference point =
@@ -43,13 +42,14 @@ int fork_verb(const ForkOptions& o) {
   request.assignments = o.set;
   request.note = o.note;
   if (o.perturb.has_value() != o.member.has_value())
-    throw std::invalid_argument("--perturb EPS and --member K go together (member 0 is the "
-                                "fork without them)");
+    throw std::invalid_argument(
+        "--perturb EPS and --member K go together (member 0 is the "
+        "fork without them)");
   if (o.perturb)
-    request.perturbation = provenance::ForkOrigin::Perturbation{
-        *o.perturb, static_cast<std::uint64_t>(*o.member)};
+    request.perturbation =
+        provenance::ForkOrigin::Perturbation{*o.perturb, static_cast<std::uint64_t>(*o.member)};
   provenance::DriverOptions d = terminal_driver_options();
-  if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
+  apply_steps(o.steps, d);
   const auto r = provenance::fork_run(store, request, d);
   std::printf("fork %s of %s@%llu\n", r.run_id.c_str(), request.parent_run.c_str(),
               static_cast<unsigned long long>(step));
@@ -65,9 +65,9 @@ void register_fork(CLI::App& app) {
   auto o = std::make_shared<ForkOptions>();
   cmd->add_option("point", o->point, "RUN@STEP: the parent run and one of its checkpoint steps")
       ->required();
-  cmd->add_option("--set", o->set,
-                  "section.key=value to change (" + provenance::forkable_keys_text() +
-                      "); repeatable");
+  cmd->add_option(
+      "--set", o->set,
+      "section.key=value to change (" + provenance::forkable_keys_text() + "); repeatable");
   cmd->add_option("--note", o->note, "Free text recorded in the Forked event (not hashed)");
   cmd->add_option("--perturb", o->perturb,
                   "Scale every mobile velocity by 1 + EPS xi at the start (an ensemble member)")
@@ -76,11 +76,8 @@ void register_fork(CLI::App& app) {
                   "With --perturb: the member K >= 1 whose xi (RNG keyed by K and the id) it uses")
       ->check(whole_number_at_least(1));
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
-  cmd->add_option("--steps", o->steps,
-                  "Stop after this many flowing steps (resumable; default: the whole duration)")
-      ->check(whole_number_at_least(0));
+  add_threads_option(cmd, o->threads);
+  add_steps_option(cmd, o->steps);
   cmd->callback([o] { set_exit_code(fork_verb(*o)); });
 }
 

@@ -1,13 +1,12 @@
 // chute replay RUN --from T1 --to T2 [--every DT] [--snapshots], or --burst K: re-simulate a
 // window of a run with finer sampling into runs/<id>/slices/<from>-<to>.h5, verifying the
 // recorded digests it passes (provenance/replay.hpp).
-#include <omp.h>
-
 #include <cstdio>
 #include <string>
 
 #include "cli/driver_progress.hpp"
 #include "cli/option_checks.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/keys.hpp"
@@ -27,7 +26,7 @@ struct ReplayOptions {
 };
 
 int replay(const ReplayOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   storage::RunStore store = open_store(o.store);
   provenance::ReplayRequest request;
   request.run_id = store.resolve_run(o.run);
@@ -89,8 +88,7 @@ void register_replay(CLI::App& app) {
                   "dividing it)")
       ->check(finite_non_negative());
   cmd->add_flag("--snapshots", o->snapshots, "Write an OVITO snapshot at every sample");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
+  add_threads_option(cmd, o->threads);
   add_store_option(cmd, o->store);
   cmd->callback([o] { set_exit_code(replay(*o)); });
 }

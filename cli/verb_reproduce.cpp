@@ -2,14 +2,13 @@
 // compare every recorded digest as it passes (provenance/reproduce.hpp). Exit 0 when all
 // agree, 1 at the first difference. --until verifies the first T time units of flow only:
 // a reader can check the first hour of a day-long published run.
-#include <omp.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "cli/driver_progress.hpp"
 #include "cli/option_checks.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/keys.hpp"
@@ -27,7 +26,7 @@ struct ReproduceOptions {
 };
 
 int reproduce(const ReproduceOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   const provenance::DriverOptions terminal = terminal_driver_options();
   provenance::ReproduceOptions options;
   options.progress = terminal.progress;
@@ -89,10 +88,11 @@ void register_reproduce(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "reproduce", "Re-execute a run (or a bundle) in a scratch store and verify every digest");
   auto o = std::make_shared<ReproduceOptions>();
-  cmd->add_option("source", o->source, "Run id or unique prefix, a bundle file, or a published record's folder")->required();
+  cmd->add_option("source", o->source,
+                  "Run id or unique prefix, a bundle file, or a published record's folder")
+      ->required();
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
+  add_threads_option(cmd, o->threads);
   cmd->add_option("--until", o->until,
                   "Verify only up to this flow time (time units after the tilt) and stop")
       ->check(finite_non_negative());

@@ -1,10 +1,9 @@
 // chute resume RUN [--until T]: continue a run from its latest checkpoint.
-#include <omp.h>
-
 #include <cstdio>
 
 #include "cli/driver_progress.hpp"
 #include "cli/option_checks.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/run_driver.hpp"
@@ -21,7 +20,7 @@ struct ResumeOptions {
 };
 
 int resume(const ResumeOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   const std::string id = store.resolve_run(o.run);
@@ -41,8 +40,7 @@ void register_resume(CLI::App& app) {
   add_store_option(cmd, o->store);
   cmd->add_option("--until", o->until, "Stop at this flow time (default: the run's duration)")
       ->check(finite_non_negative());
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
+  add_threads_option(cmd, o->threads);
   cmd->callback([o] { set_exit_code(resume(*o)); });
 }
 

@@ -3,14 +3,13 @@
 // last line printed is the final digest. --continue resumes the run instead if it exists
 // (what a Slurm task runs, since a requeued task starts the same command again); --slurm
 // submits the run to Slurm as a one-task batch (cli/verb_sweep_slurm.cpp).
-#include <omp.h>
-
 #include <cstdio>
 #include <string>
 
 #include "cli/driver_progress.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/slurm_cli.hpp"
+#include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/canonical.hpp"
@@ -52,7 +51,7 @@ int submit(const RunOptions& o, const provenance::Manifest& m) {
 }
 
 int run(const RunOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  apply_threads(o.threads);
   const provenance::Manifest m = provenance::load_manifest(o.manifest);
   if (o.slurm.slurm) return submit(o, m);
   // A data-file start is read, checked and pinned before the store is opened.
@@ -70,7 +69,7 @@ int run(const RunOptions& o) {
   provenance::install_stop_handlers();
   storage::RunStore store = open_store(o.store);
   provenance::DriverOptions d = terminal_driver_options();
-  if (o.steps >= 0) d.max_flow_steps = static_cast<std::uint64_t>(o.steps);
+  apply_steps(o.steps, d);
   const auto r = o.continue_existing && store.has_run(id) && !store.read_events(id).events.empty()
                      ? provenance::resume_run(store, id, d)
                  : pinned ? provenance::start_run(store, pinned->manifest, d, &pinned->bytes)
@@ -86,11 +85,8 @@ void register_run(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   cmd->add_option("manifest", o->manifest, "Manifest (TOML)")->required();
   add_store_option(cmd, o->store);
-  cmd->add_option("--threads", o->threads, "OpenMP threads (results do not depend on it)")
-      ->check(thread_count());
-  cmd->add_option("--steps", o->steps,
-                  "Stop after this many flowing steps (resumable; default: the whole duration)")
-      ->check(whole_number_at_least(0));
+  add_threads_option(cmd, o->threads);
+  add_steps_option(cmd, o->steps);
   cmd->add_flag("--continue", o->continue_existing,
                 "If the run exists, resume it (a finished one: nothing to do)");
   cmd->add_option("--expect-id", o->expect_id,
