@@ -138,7 +138,7 @@ test::KillCondition kill_condition(const Kill& kill, const fs::path& store, cons
   const fs::path run_dir = store / "runs" / id;
   std::error_code ec;
   for (const auto& t : temporaries_in(run_dir)) w->old_rewrites[t] = fs::last_write_time(t, ec);
-  return [kill, w, store, run_dir](const CommandResult& so_far) {
+  return [kill, w, store, run_dir](const provenance::CapturedOutput& so_far) {
     if (!w->seen) {
       bool now = false;
       switch (kill.anchor) {
