@@ -16,6 +16,11 @@ class SerialComm final : public Comm {
     if (send.size() != 1) throw std::logic_error("serial exchange needs exactly one buffer");
     return send;
   }
+  void exchange_peers(const std::vector<int>& peers, const std::vector<std::string>&,
+                      std::vector<std::string>& recv, bool) override {
+    if (!peers.empty()) throw std::logic_error("a single rank has no peers");
+    recv.clear();
+  }
   std::uint64_t max(std::uint64_t value) override { return value; }
   void sum(std::vector<std::uint64_t>&) override {}
   void broadcast(std::string&, int) override {}

@@ -23,15 +23,22 @@ class PeerFailed : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// What this rank has moved through the communicator (benchmarks and the README's halo
-// figures; not part of any state). Bytes sent to other ranks only: a rank's buffer to
-// itself is not a message.
+// What this rank has moved through the communicator (benchmarks, the README's halo
+// figures and the run log; not part of any state). Bytes sent to other ranks only: a
+// rank's buffer to itself is not a message.
 struct CommCounters {
-  std::uint64_t exchange_bytes = 0;  // halo updates, ghosts and migrants (exchange)
-  std::uint64_t exchanges = 0;
+  std::uint64_t exchange_bytes = 0;  // halo updates, ghosts and migrants (both exchanges)
+  std::uint64_t exchanges = 0;       // calls of exchange() and exchange_peers()
+  // Point-to-point messages this rank sent in exchanges: one per peer in exchange_peers()
+  // (empty ones too: they cost a latency), 2 (P - 1) in an all-to-all exchange() (its counts
+  // and its bytes), which the engine only falls back to when a migrant must skip a rank.
+  std::uint64_t messages = 0;
+  std::uint64_t all_to_all = 0;       // calls of exchange()
   std::uint64_t gather_bytes = 0;     // state and energy gathers onto the leader
   std::uint64_t broadcast_bytes = 0;  // the leader's calls (headers, initial states)
   std::uint64_t reductions = 0;       // max and sum of integers
+  // Wall-clock time inside the communicator's calls, waiting for peers included.
+  std::uint64_t nanoseconds = 0;
 };
 
 class Comm {
@@ -41,6 +48,15 @@ class Comm {
   virtual int size() const = 0;
   // Sends send[r] to every rank r (send.size() == size()); returns what each rank sent here.
   virtual std::vector<std::string> exchange(const std::vector<std::string>& send) = 0;
+  // Sends send[i] to rank peers[i] only and leaves in recv[i] what peers[i] sent here: the
+  // exchange between neighbouring sub-domains, whose cost does not grow with the rank
+  // count. The relation must be symmetric (r lists s exactly when s lists r) and a rank
+  // never lists itself. If `sizes_known`, recv[i] already has the size of peers[i]'s
+  // message (a ghost update, whose size is fixed between rebuilds) and a message of
+  // another size is an error; otherwise recv[i] takes the size sent. recv's strings are
+  // reused, so a caller that keeps them between calls allocates nothing in the steady state.
+  virtual void exchange_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
+                              std::vector<std::string>& recv, bool sizes_known) = 0;
   // The maximum of `value` over all ranks.
   virtual std::uint64_t max(std::uint64_t value) = 0;
   // Element-wise sums of `values` (same length on every rank), in place.

@@ -3,6 +3,7 @@
 #include <mpi.h>
 #include <sched.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -28,6 +29,28 @@ int as_count(std::size_t n) {
 
 // The tag of a failure notice on the notice communicator (the only messages on it).
 constexpr int kFailureTag = 1;
+// The tag of the neighbour exchanges on their own communicator (the only messages on it).
+// Messages between two ranks with one tag on one communicator are received in the order
+// they were sent, so consecutive exchanges never mix, even when a rank runs ahead.
+constexpr int kPeerTag = 2;
+
+// Adds the wall-clock time of its scope to a counter: the time a rank spends in
+// communication, waiting for slower peers included.
+class CommTimer {
+ public:
+  explicit CommTimer(std::uint64_t& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~CommTimer() {
+    total_ += static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                              std::chrono::steady_clock::now() - start_)
+                                              .count());
+  }
+  CommTimer(const CommTimer&) = delete;
+  CommTimer& operator=(const CommTimer&) = delete;
+
+ private:
+  std::uint64_t& total_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 // Every collective is started non-blocking and waited for by wait(), which also looks for
 // a failure notice from another rank: a rank that throws in the middle of a step stops
@@ -42,6 +65,9 @@ class MpiComm final : public Comm {
     // notices travel apart from the engine's collectives, so they never match one
     check(MPI_Comm_dup(MPI_COMM_WORLD, &notices_), "Comm_dup");
     MPI_Comm_set_errhandler(notices_, MPI_ERRORS_RETURN);
+    // neighbour messages apart from the collectives and the notices
+    check(MPI_Comm_dup(MPI_COMM_WORLD, &peers_), "Comm_dup");
+    MPI_Comm_set_errhandler(peers_, MPI_ERRORS_RETURN);
   }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -50,6 +76,7 @@ class MpiComm final : public Comm {
     if (static_cast<int>(send.size()) != size_)
       throw std::logic_error("exchange needs one buffer per rank");
     usable();
+    const CommTimer timer(counters_.nanoseconds);
     std::vector<int> scount(size_), rcount(size_), sdisp(size_), rdisp(size_);
     std::string sbuf;
     for (int r = 0; r < size_; ++r) {
@@ -59,6 +86,8 @@ class MpiComm final : public Comm {
       if (r != rank_) counters_.exchange_bytes += send[r].size();
     }
     ++counters_.exchanges;
+    ++counters_.all_to_all;
+    counters_.messages += 2 * static_cast<std::uint64_t>(size_ - 1);
     MPI_Request req;
     check(MPI_Ialltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD,
                         &req),
@@ -79,8 +108,53 @@ class MpiComm final : public Comm {
     return out;
   }
 
+  void exchange_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
+                      std::vector<std::string>& recv, bool sizes_known) override {
+    const std::size_t n = peers.size();
+    if (send.size() != n || (sizes_known && recv.size() != n))
+      throw std::logic_error("exchange_peers needs one buffer per peer");
+    for (int r : peers)
+      if (r == rank_ || r < 0 || r >= size_) throw std::logic_error("a peer out of range");
+    usable();
+    const CommTimer timer(counters_.nanoseconds);
+    recv.resize(n);
+    ++counters_.exchanges;
+    counters_.messages += n;
+    // requests_[i]: the send to peers[i]; requests_[n + i]: the receive from it
+    requests_.assign(2 * n, MPI_REQUEST_NULL);
+    statuses_.resize(2 * n);
+    if (sizes_known)
+      for (std::size_t i = 0; i < n; ++i)
+        check(MPI_Irecv(recv[i].data(), as_count(recv[i].size()), MPI_BYTE, peers[i], kPeerTag,
+                        peers_, &requests_[n + i]),
+              "Irecv");
+    for (std::size_t i = 0; i < n; ++i) {
+      counters_.exchange_bytes += send[i].size();
+      // MPI_Isend does not write the buffer; the cast only meets the C signature
+      check(MPI_Isend(const_cast<char*>(send[i].data()), as_count(send[i].size()), MPI_BYTE,
+                      peers[i], kPeerTag, peers_, &requests_[i]),
+            "Isend");
+    }
+    if (!sizes_known) receive_sized_by_sender(peers, recv);
+    for (unsigned spins = 0;; ++spins) {
+      int done = 0;
+      check(MPI_Testall(as_count(2 * n), requests_.data(), &done, statuses_.data()), "Testall");
+      if (done) break;
+      take_notice();
+      if (spins > 100) sched_yield();
+    }
+    if (sizes_known)
+      for (std::size_t i = 0; i < n; ++i) {
+        int got = 0;
+        MPI_Get_count(&statuses_[n + i], MPI_BYTE, &got);
+        if (static_cast<std::size_t>(got) != recv[i].size())
+          throw std::runtime_error("a neighbour exchange of another size than expected");
+      }
+  }
+
   std::uint64_t max(std::uint64_t value) override {
     usable();
+    const CommTimer timer(counters_.nanoseconds);
     ++counters_.reductions;
     std::uint64_t out = 0;
     MPI_Request req;
@@ -92,6 +166,7 @@ class MpiComm final : public Comm {
 
   void sum(std::vector<std::uint64_t>& values) override {
     usable();
+    const CommTimer timer(counters_.nanoseconds);
     ++counters_.reductions;
     MPI_Request req;
     check(MPI_Iallreduce(MPI_IN_PLACE, values.data(), as_count(values.size()), MPI_UINT64_T,
@@ -100,6 +175,8 @@ class MpiComm final : public Comm {
     wait(req, "Allreduce");
   }
 
+  // Not timed: a follower waits here between the leader's calls, which is idle time
+  // (the leader's I/O), not communication.
   void broadcast(std::string& bytes, int root) override {
     usable();
     std::uint64_t n = bytes.size();
@@ -114,6 +191,7 @@ class MpiComm final : public Comm {
 
   std::vector<std::string> gather(const std::string& bytes, int root) override {
     usable();
+    const CommTimer timer(counters_.nanoseconds);
     const int n = as_count(bytes.size());
     if (rank_ != root) counters_.gather_bytes += bytes.size();
     std::vector<int> counts(rank_ == root ? size_ : 0), disp(counts.size());
@@ -198,7 +276,37 @@ class MpiComm final : public Comm {
     throw PeerFailed(failure_);
   }
 
+  // Matches each peer's message as it arrives (a matched probe, so no other receive can
+  // take it), sizes its buffer and starts the receive into requests_[n + i].
+  void receive_sized_by_sender(const std::vector<int>& peers, std::vector<std::string>& recv) {
+    const std::size_t n = peers.size();
+    std::size_t left = n;
+    std::vector<char> matched(n, 0);
+    for (unsigned spins = 0; left > 0; ++spins) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (matched[i]) continue;
+        int flag = 0;
+        MPI_Message msg;
+        MPI_Status st;
+        check(MPI_Improbe(peers[i], kPeerTag, peers_, &flag, &msg, &st), "Improbe");
+        if (!flag) continue;
+        int count = 0;
+        MPI_Get_count(&st, MPI_BYTE, &count);
+        recv[i].resize(static_cast<std::size_t>(count));
+        check(MPI_Imrecv(recv[i].data(), count, MPI_BYTE, &msg, &requests_[n + i]), "Imrecv");
+        matched[i] = 1;
+        --left;
+      }
+      if (left == 0) break;
+      take_notice();
+      if (spins > 100) sched_yield();
+    }
+  }
+
   int rank_ = 0, size_ = 1;
+  MPI_Comm peers_ = MPI_COMM_NULL;
+  std::vector<MPI_Request> requests_;
+  std::vector<MPI_Status> statuses_;
   MPI_Comm notices_ = MPI_COMM_NULL;
   bool broken_ = false;
   std::string failure_;
