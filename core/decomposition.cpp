@@ -50,6 +50,27 @@ std::vector<double> place_cuts(const std::vector<std::uint64_t>& cost, int parts
   return cut;
 }
 
+// The parts k of `cut` whose interval comes within `reach` of part i's on a circle of
+// length `length` (i itself included). Usually i - 1, i, i + 1; more only if the cuts ever
+// left a part narrower than the ghost width.
+std::vector<int> parts_within(const std::vector<double>& cut, int i, double reach,
+                              double length) {
+  const int n = static_cast<int>(cut.size()) - 1;
+  std::vector<int> out;
+  for (int k = 0; k < n; ++k) {
+    if (k == i) {
+      out.push_back(k);
+      continue;
+    }
+    // gap from i's end to k's start and from k's end to i's start, each read forward
+    double ahead = cut[k] - cut[i + 1], behind = cut[i] - cut[k + 1];
+    if (ahead < 0) ahead += length;
+    if (behind < 0) behind += length;
+    if (std::min(ahead, behind) < reach) out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace
 
 Decomposition::Decomposition(const Box& box, int ranks, double ghost_width)
@@ -118,6 +139,20 @@ int Decomposition::owner(const Vec3& x) const {
     return std::clamp(k, 0, n - 1);
   };
   return part(ycut_, x.y()) * px_ + part(xcut_, x.x());
+}
+
+std::vector<int> Decomposition::neighbours(int r) const {
+  const int ix = r % px_, iy = r / px_;
+  // Wider than near()'s margin, so that near(s, x, w) for some x in r's sub-domain and
+  // w <= ghost_width always makes s a neighbour; an extra neighbour only costs an empty
+  // message.
+  const double reach = width_ * (1.0 + 1e-6) + 1e-6;
+  std::vector<int> out;
+  for (int y : parts_within(ycut_, iy, reach, box_.ly))
+    for (int x : parts_within(xcut_, ix, reach, box_.lx))
+      if (y * px_ + x != r) out.push_back(y * px_ + x);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 bool Decomposition::near(int r, const Vec3& x, double width) const {

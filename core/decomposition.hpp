@@ -31,6 +31,12 @@ class Decomposition {
   // and y (periodically; a little wider than exact, since an extra ghost costs nothing).
   bool near(int r, const Vec3& x, double width) const;
 
+  // The ranks other than r whose sub-domains come within the ghost width of r's (sharing a
+  // face, an edge or a corner, periodically), ascending: the only ranks a particle of r's
+  // can be a ghost of while it lies in r's sub-domain. Symmetric (s is a neighbour of r
+  // exactly when r is one of s), as the neighbour exchanges need. Changes only with the cuts.
+  std::vector<int> neighbours(int r) const;
+
   // Moves the cuts so that each column (x) and row (y) of sub-domains holds about equal
   // cost. `x_cost[b]`, `y_cost[b]`: summed cost of the particles in bin b of bins() equal
   // bins along x and y, over all ranks (so every rank computes the same cuts).
