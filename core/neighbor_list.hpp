@@ -72,19 +72,33 @@ inline bool wrap_once(double& x, double length, std::int32_t& image) {
   return x >= 0.0 && x < length;
 }
 
+// Where a rank's particles start along x and y, so that its grids cover only its
+// sub-domain and ghost layer instead of the whole box: along a flagged axis, coordinates
+// are read from `x0` (`y0`) onward, periodically, and binned without the wrap when the
+// particles span little enough of the box that no pair within reach can be closer
+// through the wrap than directly; otherwise that axis is binned whole. Which cells the
+// particles fall in never changes a pair's distance, which is always the minimum image of
+// the stored positions: only how many empty cells a build allocates and visits.
+struct BinOrigin {
+  bool x = false, y = false;
+  double x0 = 0, y0 = 0;  // in [0, lx) and [0, ly)
+};
+
 class NeighborList {
  public:
   // Builds the list for the particles as they are now. Frozen-frozen pairs are skipped:
   // they never move, so their force is never needed. Particles from index `owned` on are
   // ghosts (copies owned by another rank): pairs of two ghosts are skipped too, since no
-  // force of this rank's particles depends on them. Default: no ghosts.
-  void build(const Particles& p, const Box& box, double skin, std::size_t owned = SIZE_MAX);
+  // force of this rank's particles depends on them. Default: no ghosts, the whole box.
+  void build(const Particles& p, const Box& box, double skin, std::size_t owned = SIZE_MAX,
+             const BinOrigin& origin = {});
 
   const std::vector<CandidatePair>& pairs() const { return pairs_; }
 
   // A memory order that groups particles by fine-grid cell (z, then y, then x), for
   // cache locality.
-  std::vector<std::size_t> spatial_order(const Particles& p, const Box& box) const;
+  std::vector<std::size_t> spatial_order(const Particles& p, const Box& box,
+                                         const BinOrigin& origin = {}) const;
 
  private:
   std::vector<CandidatePair> pairs_;
