@@ -246,15 +246,33 @@ State Simulation::state() const {
 Simulation::RankTotals Simulation::rank_totals() const {
   const Impl& s = *impl_;
   lead_and_prepare(s, Op::rank_totals, {}, [] {});
-  auto local = [&] {
-    const CommCounters& c = s.comm->counters();
-    return std::vector<std::uint64_t>{c.exchange_bytes,    c.exchanges,  c.gather_bytes,
-                                      c.broadcast_bytes,   c.reductions, s.n_own,
-                                      s.p.size() - s.n_own};
-  };
-  std::vector<std::uint64_t> v = local();
-  if (s.role != Impl::Role::alone) collective(s, [&] { s.comm->sum(v); });
-  return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+  // read before this call's own reductions, so that they are not counted in it
+  const CommCounters c = s.comm->counters();
+  std::vector<std::uint64_t> v{c.exchange_bytes, c.exchanges, c.gather_bytes, c.broadcast_bytes,
+                               c.reductions,     s.n_own,     s.p.size() - s.n_own,
+                               c.messages,       c.all_to_all, c.nanoseconds};
+  RankTotals t;
+  t.max_messages = c.messages;
+  t.max_exchange_bytes = c.exchange_bytes;
+  t.max_comm_nanoseconds = c.nanoseconds;
+  if (s.role != Impl::Role::alone)
+    collective(s, [&] {
+      s.comm->sum(v);
+      t.max_messages = s.comm->max(t.max_messages);
+      t.max_exchange_bytes = s.comm->max(t.max_exchange_bytes);
+      t.max_comm_nanoseconds = s.comm->max(t.max_comm_nanoseconds);
+    });
+  t.exchange_bytes = v[0];
+  t.exchanges = v[1];
+  t.gather_bytes = v[2];
+  t.broadcast_bytes = v[3];
+  t.reductions = v[4];
+  t.owned = v[5];
+  t.ghosts = v[6];
+  t.messages = v[7];
+  t.all_to_all = v[8];
+  t.comm_nanoseconds = v[9];
+  return t;
 }
 
 double Simulation::kinetic_energy() const {

@@ -54,10 +54,11 @@ struct SimulationStats {
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
   bool batched_pairs = false;       // the last force evaluation used PairKernel::batched
   // Over ranks: particles that changed owner at rebuilds (all ranks, cumulative), ghosts
-  // held by this rank, and this rank's touching pairs with a ghost (split over two ranks)
-  // at the last force evaluation.
+  // held by this rank, the neighbours it exchanges with, and this rank's touching pairs
+  // with a ghost (split over two ranks) at the last force evaluation.
   std::uint64_t migrated = 0;
   std::size_t ghosts = 0;
+  std::size_t neighbour_ranks = 0;  // the ranks this one exchanges with (at most 8)
   std::size_t split_touching_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
   // the closing and the first half kick, drift and rebuild check; neighbour rebuilds; pair
@@ -121,6 +122,11 @@ class Simulation {
   struct RankTotals {
     std::uint64_t exchange_bytes = 0, exchanges = 0, gather_bytes = 0, broadcast_bytes = 0,
                   reductions = 0, owned = 0, ghosts = 0;
+    // point-to-point messages of the exchanges (CommCounters::messages), the all-to-all
+    // fallbacks among them, and the time in communication (summed over ranks)
+    std::uint64_t messages = 0, all_to_all = 0, comm_nanoseconds = 0;
+    // the largest of any one rank: its messages, exchange bytes and time in communication
+    std::uint64_t max_messages = 0, max_exchange_bytes = 0, max_comm_nanoseconds = 0;
   };
   RankTotals rank_totals() const;
 

@@ -76,9 +76,17 @@ struct Simulation::Impl {
   std::optional<Decomposition> domain;
   double largest_radius = 0;  // of the whole pile: the ghost width is 2 of it + skin
   std::size_t n_own = 0;      // p[0, n_own) are owned here, the rest are ghosts
-  // Per destination rank, the owned particles it holds as ghosts, in the order it stores
-  // them (fixed between rebuilds, so a step's update is positions and velocities only).
+  // This rank's neighbours under the current cuts (Decomposition::neighbours, ascending):
+  // the only ranks its ghosts and migrants go to. Slot i of the vectors below is peers[i].
+  std::vector<int> peers;
+  // Per peer, the owned particles it holds as ghosts, in the order it stores them (fixed
+  // between rebuilds, so a step's update is positions and velocities only).
   std::vector<std::vector<std::uint32_t>> ghost_send;
+  // Per peer, the ghosts it sent here at the last rebuild: the size of its updates.
+  std::vector<std::size_t> ghosts_from;
+  // Per peer, the messages of the last exchange, kept so that a step's ghost update
+  // reuses their memory instead of allocating.
+  std::vector<std::string> peer_send, peer_recv;
   mutable State gathered;  // the leader's copy of the whole state for particles()
 
   bool distributed() const { return domain.has_value(); }
@@ -288,6 +296,17 @@ struct Simulation::Impl {
   // ghosts from every sub-domain within the ghost width. Leaves pending_pairs and
   // pending_wall holding every history a local pair can need.
   void redistribute();
+
+  // Particles to their owners under the new cuts, with their histories: to the
+  // neighbours only, unless some particle's new owner is no neighbour (cuts that moved
+  // more than a sub-domain, as at the first rebuild after the initial equal cuts); then,
+  // on every rank alike, one all-to-all. Arrivals are appended in rank order either way.
+  void migrate();
+
+  // Where this rank's grids start (core/neighbor_list.hpp): a ghost width before its
+  // sub-domain along each axis that is cut, so that it bins its sub-domain and ghost layer
+  // only. Alone, or along an uncut axis: the whole box.
+  BinOrigin bin_origin() const;
 
   // Between rebuilds: the ghosts' new positions and velocities, in the order of the last
   // rebuild's exchange. Exact bits, so a pair split over two ranks sees the same inputs.

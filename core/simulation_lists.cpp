@@ -72,7 +72,7 @@ void Simulation::Impl::rebuild() {
   }
   index_ids();
 
-  neighbors.build(p, box, params.skin, n_own);
+  neighbors.build(p, box, params.skin, n_own, bin_origin());
   const auto& cand = neighbors.pairs();
   outer_pairs.resize(cand.size());
   history.assign(3 * cand.size(), 0.0);
