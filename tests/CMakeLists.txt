@@ -24,14 +24,14 @@ add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 add_test(NAME "slurm: sweeps and long runs on a one-node cluster" COMMAND chute_tests "[slurm]")
 set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERTIES RUN_SERIAL TRUE)
 
-# MPI: the engine over 1-4 ranks (oversubscribed on small machines) gives the single
+# MPI: the engine over 1-4, 6, 9 and 16 ranks (oversubscribed on small machines) gives the single
 # process's digests (tests/mpi/). One binary with its own main, run under mpiexec.
 if(CHUTE_WITH_MPI)
   add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp)
   target_include_directories(chute_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(chute_mpi_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
   add_test(NAME "mpi: digests on 1 rank" COMMAND chute_mpi_tests "[mpi]")
-  foreach(ranks 2 3 4)
+  foreach(ranks 2 3 4 6 9 16)
     # --oversubscribe: more ranks than cores; mpi_yield_when_idle: waiting ranks give their
     # core away instead of spinning (the machine is shared)
     add_test(NAME "mpi: digests on ${ranks} ranks"

@@ -2,11 +2,14 @@
 // was started with (mpirun -np P) gives, step for step, the digest of the single-process
 // engine, for one and two threads, on an agitated alpha = 4 and alpha = 8 pile whose
 // particles cross the rank boundaries and the periodic faces and whose contacts open and
-// close across them. Run by CTest for P = 1, 2, 3, 4 (tests/CMakeLists.txt).
+// close across them. Run by CTest for P = 1, 2, 3, 4, 6, 9 (3 x 3) and 16 (4 x 4)
+// (tests/CMakeLists.txt).
 #include <omp.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/comm.hpp"
@@ -28,15 +31,27 @@ core::SimulationParams tilted() {
   return p;
 }
 
-// An alpha = 8 pile just wide enough for 3 ranks in x and 2 x 2 (sub-domains of at least
-// one coarse contact range + skin, 8.84 here), agitated like support/agitated_pile.hpp; the coarse
-// particles keep their size so that the ghost width stays small.
-core::State alpha8_pile() {
+// The grid of px x py sub-domains (px >= py) closest to square for `ranks`, which is the
+// one the decomposition picks when the box is at least as long as it is wide and fits.
+std::pair<int, int> square_grid(int ranks) {
+  int py = 1;
+  for (int f = 1; f * f <= ranks; ++f)
+    if (ranks % f == 0) py = f;
+  return {ranks / py, py};
+}
+
+// An alpha = 8 pile just wide enough for the ranks' grid: 27 x 18 for 3 ranks in x, 2 x 2
+// and 3 x 2 (sub-domains of at least one coarse contact range + skin, 8.84 here), 9 per
+// sub-domain beyond (27 x 27 for 3 x 3, 36 x 36 for 4 x 4); agitated like
+// support/agitated_pile.hpp. The coarse particles keep their size so that the ghost width
+// stays small.
+core::State alpha8_pile(int ranks) {
+  const auto [px, py] = square_grid(ranks);
   experiments::PileSpec spec;
   spec.alpha = 8.0;
   spec.coarse_mass_fraction = 0.5;
-  spec.length = 27.0;
-  spec.width = 18.0;
+  spec.length = std::max(27.0, 9.0 * px);
+  spec.width = std::max(18.0, 9.0 * py);
   spec.resting_height = 9.0;
   spec.seed = 5;
   core::State s = experiments::build_pile(spec).state;
@@ -79,6 +94,10 @@ struct Trace {
   std::vector<std::string> digests;  // after evaluate_forces, then every `every` steps
   std::vector<double> energies;
   core::SimulationStats stats;
+  // the communicator's totals over the steps, and the outer rebuilds among them
+  core::Simulation::RankTotals before, after;
+  std::uint64_t rebuilds = 0;
+  int steps = 0;
 };
 
 Trace trace(const core::State& s, std::shared_ptr<core::Comm> comm, int threads, int steps,
@@ -89,12 +108,17 @@ Trace trace(const core::State& s, std::shared_ptr<core::Comm> comm, int threads,
   Trace t;
   t.digests.push_back(core::to_hex(core::state_digest(sim.state())));
   t.energies.push_back(sim.kinetic_energy());
+  t.before = sim.rank_totals();
+  const std::uint64_t builds = sim.stats().neighbor_builds;
   for (int k = 0; k < steps; k += every) {
     sim.advance(every);
     t.digests.push_back(core::to_hex(core::state_digest(sim.state())));
     t.energies.push_back(sim.kinetic_energy());
+    t.steps += every;
   }
+  t.after = sim.rank_totals();
   t.stats = sim.stats();
+  t.rebuilds = t.stats.neighbor_builds - builds;
   return t;
 }
 
@@ -111,6 +135,28 @@ void check_crossings(const core::State& pile, int steps) {
   }
   CHECK(in_x > 0);
   CHECK(in_y > 0);
+}
+
+// The exchanges go to the neighbouring sub-domains only: a step's ghost update is one
+// message to each (a rebuild two: migrants, then ghosts), unless a migrant had to skip a
+// rank, when that rebuild's migration is one all-to-all. In these piles' grids every rank
+// has as many neighbours as the leader: 1 (2 x 1), 2 (3 x 1), 3 (2 x 2), 5 (3 x 2), and
+// 8 from 3 x 3 on, whatever the rank count.
+void check_messages(const Trace& t, int ranks) {
+  const std::uint64_t nb = t.stats.neighbour_ranks, p = static_cast<std::uint64_t>(ranks);
+  CHECK(nb >= 1);
+  CHECK(nb <= 8);
+  if (ranks >= 9) CHECK(nb == 8);
+  const std::uint64_t messages = t.after.messages - t.before.messages;
+  const std::uint64_t all_to_all = t.after.all_to_all - t.before.all_to_all;  // summed over ranks
+  REQUIRE(all_to_all % p == 0);
+  const std::uint64_t fallbacks = all_to_all / p;
+  INFO("steps " << t.steps << " rebuilds " << t.rebuilds << " all-to-all migrations "
+                << fallbacks << " neighbours " << nb);
+  CHECK(messages ==
+        p * (nb * (t.steps + t.rebuilds - fallbacks) + 2 * (p - 1) * fallbacks));
+  CHECK(t.after.exchange_bytes > t.before.exchange_bytes);
+  CHECK(t.after.max_messages >= t.after.messages / p);
 }
 
 void check_pile(const core::State& pile, int steps, int every) {
@@ -131,24 +177,31 @@ void check_pile(const core::State& pile, int steps, int every) {
       CHECK(t.stats.migrated > 0);              // particles changed owner
       CHECK(t.stats.ghosts > 0);
       CHECK(t.stats.split_touching_pairs > 0);  // contacts across a rank boundary
+      check_messages(t, ranks);
     }
   }
 }
 
 }  // namespace
 
+// The alpha = 4 pile sized for the ranks' grid: the shared 24 x 20 one up to 3 x 3, 24 x 24
+// for 4 x 4 (sub-domains of at least its ghost width, 5.0).
+core::State alpha4_pile(int ranks) {
+  return square_grid(ranks).second >= 4 ? test::agitated_pile(24.0, 24.0) : test::agitated_pile();
+}
+
 TEST_CASE("alpha 4 pile: the same digests on every rank count and thread count", "[mpi]") {
-  check_pile(drifting(test::agitated_pile()), 300, 100);
+  check_pile(drifting(alpha4_pile(core::world_comm()->size())), 300, 100);
 }
 
 TEST_CASE("alpha 8 pile: the same digests on every rank count and thread count", "[mpi]") {
-  const core::State pile = drifting(alpha8_pile());
+  const core::State pile = drifting(alpha8_pile(core::world_comm()->size()));
   REQUIRE(pile.particles.size() > 1000);
   check_pile(pile, 200, 100);
 }
 
 TEST_CASE("a state taken at one rank count continues at another to the same bits", "[mpi]") {
-  const core::State pile = drifting(test::agitated_pile());
+  const core::State pile = drifting(alpha4_pile(core::world_comm()->size()));
   const Trace reference = trace(pile, core::serial_comm(), 1, 200, 200);
   // P ranks for the first half, one for the second
   core::State half;
@@ -177,7 +230,7 @@ TEST_CASE("a state taken at one rank count continues at another to the same bits
 
 TEST_CASE("a box too small for the ranks is refused with the minimum size", "[mpi]") {
   const int ranks = core::world_comm()->size();
-  core::State s = test::agitated_pile();  // ghost width 2 * 2.24 + 0.15 = 4.63
+  core::State s = alpha4_pile(ranks);  // ghost width 2 * 2.43 + 0.15 = 5.01
   if (ranks == 1) {
     CHECK_NOTHROW(core::Simulation(s, tilted(), core::world_comm()));
     return;

@@ -10,12 +10,14 @@
 
 namespace chute::test {
 
-inline core::State agitated_pile() {
+// The default 24 x 20 is the pile the golden digest pins; a wider one serves rank grids
+// whose sub-domains would be narrower than the ghost width (5.0 here) in 20.
+inline core::State agitated_pile(double length = 24.0, double width = 20.0) {
   experiments::PileSpec spec;
   spec.alpha = 4.0;
   spec.coarse_mass_fraction = 0.5;
-  spec.length = 24.0;
-  spec.width = 20.0;
+  spec.length = length;
+  spec.width = width;
   spec.resting_height = 6.0;
   spec.seed = 11;
   core::State s = experiments::build_pile(spec).state;
