@@ -5,7 +5,8 @@
 //   bench_engine --alpha 2 --fc 0.5 --length 40 --width 40 --height 20 --tile 4x4
 //                [--settle T] [--flow N] [-o DIR] ...   build one first (bench/tiled_start)
 //   --phases: also print the seconds spent in each phase of the step (PHASES line)
-//   mpirun -np P bench_engine --data state.data --threads 1   the same over P ranks
+//   mpirun -np P bench_engine --data state.data --threads 1   the same over P ranks, with a
+//                COMM line: messages, bytes and time in communication per rank and step
 //
 // A thin client of the run pipeline: it picks a start source (a data file, a manifest's
 // settled pile, or the benchmark's tiled pile) and times the bare engine on it, with no
@@ -166,6 +167,34 @@ core::State start_state(Options& o) {
   return bench::build_tiled_start(o.tiled, o.model);
 }
 
+// Over ranks, what the timed steps moved, per rank and step (averages over the ranks),
+// and the time the ranks spent in communication (waiting for slower peers included): the
+// COMM line. Messages are the exchanges' point-to-point ones (8 per step once every rank
+// has 8 neighbours, whatever P; a rebuild adds one more exchange); the reductions are the
+// integer maxima and sums, each one collective; the counts exclude the two rank_totals
+// calls around the steps.
+void print_comm(const core::Simulation& sim, const core::Simulation::RankTotals& a,
+                const core::Simulation::RankTotals& b, std::uint64_t steps, double seconds,
+                std::uint64_t builds_before) {
+  const double per = static_cast<double>(steps) * sim.ranks();
+  // each rank_totals call makes one sum and three maxima, counted by the next
+  constexpr double kTotalsReductions = 4;
+  std::printf(
+      "COMM ranks=%d neighbours=%zu messages_per_rank_step=%.3f bytes_per_rank_step=%.0f "
+      "all_to_all=%llu reductions_per_rank_step=%.3f rebuilds=%llu comm_seconds_per_rank=%.3f "
+      "comm_share=%.1f%% ghosts_per_rank=%.0f\n",
+      sim.ranks(), sim.stats().neighbour_ranks,
+      static_cast<double>(b.messages - a.messages) / per,
+      static_cast<double>(b.exchange_bytes - a.exchange_bytes) / per,
+      static_cast<unsigned long long>((b.all_to_all - a.all_to_all) / sim.ranks()),
+      (static_cast<double>(b.reductions - a.reductions) - kTotalsReductions * sim.ranks()) / per,
+      static_cast<unsigned long long>(sim.stats().neighbor_builds - builds_before),
+      1e-9 * static_cast<double>(b.comm_nanoseconds - a.comm_nanoseconds) / sim.ranks(),
+      100.0 * 1e-9 * static_cast<double>(b.comm_nanoseconds - a.comm_nanoseconds) / sim.ranks() /
+          seconds,
+      static_cast<double>(b.ghosts) / sim.ranks());
+}
+
 }  // namespace
 
 int lead(int argc, char** argv) {
@@ -202,10 +231,14 @@ int lead(int argc, char** argv) {
       core::Simulation sim(start, params);
       sim.evaluate_forces();  // as LAMMPS's setup, outside the timed loop as there
       sim.time_phases(o.phases);
+      const bool ranked = sim.ranks() > 1;
+      const core::Simulation::RankTotals before = ranked ? sim.rank_totals() : core::Simulation::RankTotals{};
+      const auto builds = sim.stats().neighbor_builds;
       const auto t0 = std::chrono::steady_clock::now();
       const std::clock_t c0 = std::clock();
       sim.advance(o.steps);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (ranked) print_comm(sim, before, sim.rank_totals(), o.steps, s, builds);
       // CPU share of the threads: well below 100% means other work took the cores.
       const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / (s * t);
       const core::Digest d = core::state_digest(sim.state());

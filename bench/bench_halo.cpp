@@ -11,7 +11,8 @@
 // `RESULT ranks=2 particles=... owned=... ghosts=... steps=... rebuilds=... bytes_per_step=...
 // rebuild_bytes=...` (rebuild_bytes: the exchange of the engine's first rebuild, ghost records)
 // (ghosts: summed over ranks, at the end; bytes: all ranks' sends to other ranks, per step;
-// exchanges and integer reductions: per rank and step).
+// exchanges, their point-to-point messages and integer reductions: per rank and step;
+// all_to_all: the migrations that fell back to one; neighbours: the leader's).
 #include <omp.h>
 
 #include <chrono>
@@ -95,14 +96,17 @@ int lead(const Options& o) {
   std::printf(
       "RESULT ranks=%d threads=%d particles=%zu owned=%llu ghosts=%llu steps=%llu rebuilds=%llu "
       "bytes_per_step=%.0f rebuild_bytes=%llu exchanges_per_rank_step=%.3f reductions_per_rank_step=%.3f "
-      "seconds=%.3f\n",
+      "messages_per_rank_step=%.3f all_to_all=%llu neighbours=%zu seconds=%.3f\n",
       sim.ranks(), o.threads, start.particles.size(), (unsigned long long)after.owned,
       (unsigned long long)after.ghosts, (unsigned long long)o.steps,
       (unsigned long long)(sim.stats().neighbor_builds - builds),
       static_cast<double>(after.exchange_bytes - before.exchange_bytes) / n,
       (unsigned long long)built.exchange_bytes,
       static_cast<double>(after.exchanges - before.exchanges) / n / sim.ranks(),
-      static_cast<double>(after.reductions - before.reductions) / n / sim.ranks(), seconds);
+      static_cast<double>(after.reductions - before.reductions) / n / sim.ranks(),
+      static_cast<double>(after.messages - before.messages) / n / sim.ranks(),
+      (unsigned long long)((after.all_to_all - before.all_to_all) / sim.ranks()),
+      sim.stats().neighbour_ranks, seconds);
   return 0;
 }
 
