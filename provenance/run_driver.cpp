@@ -431,9 +431,18 @@ class Execution {
     const std::string profiles_sha256 = writer_->publish();
     const std::string address =
         storage::write_checkpoint(store_.objects(), {st, schedule_->flow_start_step});
-    run_.append(storage::Advanced{last_checkpoint_step_, step, digest,
-                                  static_cast<std::uint32_t>(sim_->ranks()),
-                                  static_cast<std::uint32_t>(omp_get_max_threads())});
+    storage::Advanced advanced{last_checkpoint_step_, step, digest,
+                               static_cast<std::uint32_t>(sim_->ranks()),
+                               static_cast<std::uint32_t>(omp_get_max_threads())};
+    if (sim_->ranks() > 1) {
+      // the communicator counts for the process's life: the segment's share is the change
+      const core::Simulation::RankTotals now = sim_->rank_totals();
+      advanced.messages = now.messages - comm_recorded_.messages;
+      advanced.exchange_bytes = now.exchange_bytes - comm_recorded_.exchange_bytes;
+      advanced.comm_nanoseconds = now.comm_nanoseconds - comm_recorded_.comm_nanoseconds;
+      comm_recorded_ = now;
+    }
+    run_.append(advanced);
     run_.append(storage::Checkpointed{step, digest, address, profiles_sha256});
     writer_->commit();
     last_checkpoint_step_ = step;
@@ -504,6 +513,8 @@ class Execution {
   Recorders samplers_;
   std::uint64_t last_checkpoint_step_ = 0;
   std::string last_digest_;
+  // Over ranks: the communicator's totals when the last Advanced record was written.
+  core::Simulation::RankTotals comm_recorded_;
   std::uint64_t invocation_start_ = 0;  // the step this invocation resumed from
   std::uint64_t settling_step_ = 0;     // the last settling check's step
   // While recomputing profiles: checkpoints up to this step are verified, not recorded.

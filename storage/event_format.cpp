@@ -81,6 +81,17 @@ std::string format_event(const Event& event) {
             std::string t = steps(e.from_step, e.to_step) + "  digest " + e.digest;
             if (e.ranks > 0)
               t += "  ranks " + std::to_string(e.ranks) + " threads " + std::to_string(e.threads);
+            // per rank and step: what a neighbour-only exchange keeps independent of P
+            if (e.ranks > 1 && e.to_step > e.from_step && e.messages > 0) {
+              const double per = static_cast<double>(e.to_step - e.from_step) * e.ranks;
+              char buf[160];
+              std::snprintf(buf, sizeof buf,
+                            "  per rank and step %.2f messages %.0f bytes %.1f us in communication",
+                            static_cast<double>(e.messages) / per,
+                            static_cast<double>(e.exchange_bytes) / per,
+                            1e-3 * static_cast<double>(e.comm_nanoseconds) / per);
+              t += buf;
+            }
             return t;
           },
           [](const Checkpointed& e) {

@@ -46,6 +46,13 @@ struct Advanced {
   # The bits do not depend on them; they say where the time went.
   ranks @3 :UInt32;
   threads @4 :UInt32;
+  # Over several ranks, what the segment's exchanges cost, summed over the ranks (0 on one
+  # process and in older logs): point-to-point messages, bytes sent to other ranks, and
+  # nanoseconds spent in communication. They count from the previous record of the same
+  # process (its start, for the first), and like ranks and threads never touch the bits.
+  messages @5 :UInt64;
+  exchangeBytes @6 :UInt64;
+  commNanoseconds @7 :UInt64;
 }
 
 # The state at step (with that digest) was stored as the object at address.

@@ -39,6 +39,9 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setDigest(ptr(r.digest));
                    b.setRanks(r.ranks);
                    b.setThreads(r.threads);
+                   b.setMessages(r.messages);
+                   b.setExchangeBytes(r.exchange_bytes);
+                   b.setCommNanoseconds(r.comm_nanoseconds);
                  },
                  [&](const Checkpointed& r) {
                    auto b = e.initCheckpointed();
@@ -101,7 +104,8 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
     case W::ADVANCED: {
       auto r = e.getAdvanced();
       return Advanced{r.getFromStep(), r.getToStep(), text(r.getDigest()), r.getRanks(),
-                      r.getThreads()};
+                      r.getThreads(), r.getMessages(), r.getExchangeBytes(),
+                      r.getCommNanoseconds()};
     }
     case W::CHECKPOINTED: {
       auto r = e.getCheckpointed();

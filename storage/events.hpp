@@ -24,6 +24,11 @@ struct Advanced {
   std::string digest;
   std::uint32_t ranks = 0;    // 0: not recorded (logs written before ranks were)
   std::uint32_t threads = 0;
+  // Over several ranks, summed over them (events.capnp): the exchanges' messages and bytes
+  // and the time in communication since the process's previous record; 0 otherwise.
+  std::uint64_t messages = 0;
+  std::uint64_t exchange_bytes = 0;
+  std::uint64_t comm_nanoseconds = 0;
   bool operator==(const Advanced&) const = default;
 };
 

@@ -336,3 +336,24 @@ TEST_CASE("the SHA-256 of published files round-trips and folds into the status"
   CHECK(fold({Event{0, 0, RunCreated{"x", "m"}}, Event{1, 0, Checkpointed{1, kDigestA, kAddress}}})
             .profiles_sha256.empty());
 }
+
+TEST_CASE("an Advanced record keeps its exchange counters and shows them per rank and step",
+          "[storage][event_log]") {
+  // 4 ranks over 1000 steps: 12 000 messages, 48 MB and 2 s in communication, summed
+  Advanced a{1000, 2000, kDigestA, 4, 2, 12000, 48000000, 2000000000};
+  const Event e{5, 0, a};
+  const Event back = decode_event(encode_event(e), "test");
+  REQUIRE(back == e);
+  CHECK(std::get<Advanced>(back.body).messages == 12000);
+  CHECK(std::get<Advanced>(back.body).exchange_bytes == 48000000);
+  CHECK(std::get<Advanced>(back.body).comm_nanoseconds == 2000000000);
+  const std::string line = format_event(back);
+  CHECK(line.find("ranks 4 threads 2  per rank and step 3.00 messages 12000 bytes 500.0 us in "
+                  "communication") != std::string::npos);
+  // one process (or a log from before the counters): nothing per rank is shown
+  a.ranks = 1;
+  CHECK(format_event(Event{5, 0, a}).find("per rank") == std::string::npos);
+  a.ranks = 4;
+  a.messages = a.exchange_bytes = a.comm_nanoseconds = 0;
+  CHECK(format_event(Event{5, 0, a}).find("per rank") == std::string::npos);
+}
