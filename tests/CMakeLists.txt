@@ -49,6 +49,21 @@ if(CHUTE_WITH_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
                    ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
   set_tests_properties("mpi: chute run and resume over 1, 3 and 4 ranks" PROPERTIES TIMEOUT 300)
+  # the same on 6 ranks (3 x 2), and on 9 (3 x 3) and 16 (4 x 4) with a base wide enough
+  # for their grids: every rank then has 8 neighbours
+  add_test(NAME "mpi: chute run and resume over 1, 4 and 6 ranks"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 6)
+  foreach(ranks 9 16)
+    add_test(NAME "mpi: chute run and resume over 1, 4 and ${ranks} ranks, a wider base"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow_wide.toml
+                     ${MPIEXEC_EXECUTABLE} ${ranks})
+  endforeach()
+  set_tests_properties("mpi: chute run and resume over 1, 4 and 6 ranks"
+                       "mpi: chute run and resume over 1, 4 and 9 ranks, a wider base"
+                       "mpi: chute run and resume over 1, 4 and 16 ranks, a wider base"
+                       PROPERTIES TIMEOUT 300)
   # a rank that throws (in a step, preparing a call) or is killed: failed in the log or the
   # job ended, the store intact, and resume on another rank count gives the same digest
   add_test(NAME "mpi: a failing or killed rank, then resume"

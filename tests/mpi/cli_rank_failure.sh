@@ -96,7 +96,7 @@ rc=$?
 set -e
 job=
 [ "$rc" -ne 0 ] || fail "mpirun exited 0 after a rank was killed"
-"$chute" log "${lid:0:12}" --store "$t/killed" | grep -q finished && fail "the killed run finished"
+grep -q finished <<< "$("$chute" log "${lid:0:12}" --store "$t/killed")" && fail "the killed run finished"
 "$chute" ls --store "$t/killed" > /dev/null || fail "chute ls reports the store damaged after the kill"
 objects_intact "$t/killed"
 resumed=$("${mpi[@]}" 2 "$chute" resume "${lid:0:12}" --store "$t/killed" | digest_of)

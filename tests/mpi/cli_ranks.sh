@@ -27,7 +27,7 @@ many=$(on "$ranks" run "$manifest" --store "$t/many" --threads 2 | digest_of)
 [ "$(objects "$t/many")" = "$(objects "$t/one")" ] || fail "checkpoint objects differ"
 cmp "$t"/one/runs/*/profiles.h5 "$t"/many/runs/*/profiles.h5 || fail "profiles.h5 differ"
 id=$(basename "$t"/one/runs/*)
-"$chute" log "${id:0:12}" --store "$t/many" | grep -q "advanced .* ranks $ranks threads 2" ||
+grep -q "advanced .* ranks $ranks threads 2" <<< "$("$chute" log "${id:0:12}" --store "$t/many")" ||
   fail "chute log does not show 'ranks $ranks threads 2'"
 
 # started on 4 ranks, stopped, resumed on 1, stopped again, finished on $ranks
@@ -38,6 +38,6 @@ moved=$(on "$ranks" resume "${id:0:12}" --store "$t/moved" | digest_of)
 # the stops add checkpoints off the schedule; every scheduled one is the same object
 [ -z "$(comm -23 <(objects "$t/one") <(objects "$t/moved"))" ] ||
   fail "a checkpoint object of the one-process run is missing after the resumes"
-"$chute" log "${id:0:12}" --store "$t/moved" | grep -q "ranks 4 threads" || fail "no 4-rank segment"
-"$chute" log "${id:0:12}" --store "$t/moved" | grep -q "ranks 1 threads" || fail "no 1-rank segment"
+grep -q "ranks 4 threads" <<< "$("$chute" log "${id:0:12}" --store "$t/moved")" || fail "no 4-rank segment"
+grep -q "ranks 1 threads" <<< "$("$chute" log "${id:0:12}" --store "$t/moved")" || fail "no 1-rank segment"
 echo "ok: $ranks ranks and 4 -> 1 -> $ranks ranks give $one"

@@ -40,7 +40,7 @@ fork_id=$(cd "$t/one/runs" && ls | grep -v "^$id$")
 [ "$(objects "$t/many")" = "$(objects "$t/one")" ] || fail "fork checkpoint objects differ"
 cmp "$t/one/runs/$fork_id/profiles.h5" "$t/many/runs/$fork_id/profiles.h5" ||
   fail "the fork's profiles.h5 differ"
-"$chute" log "${fork_id:0:12}" --store "$t/many" | grep -q "ranks $ranks threads" ||
+grep -q "ranks $ranks threads" <<< "$("$chute" log "${fork_id:0:12}" --store "$t/many")" ||
   fail "chute log does not show the fork's $ranks-rank segment"
 
 # replay a window with snapshots
