@@ -251,3 +251,49 @@ TEST_CASE("a box too small for the ranks is refused with the minimum size", "[mp
   ok.advance(5);
   CHECK(ok.step_count() == 5);
 }
+
+// A long thin pile (90 d x 6 d: one row of sub-domains, each at least the ghost width, 5.0)
+// whose particles beyond its first third are frozen where they are: frozen ones cost little,
+// so the first rebuild moves the cuts from equal widths into that third, and particles of
+// the middle sub-domains find their new owners several ranks away. From 5 ranks on (a row
+// of 5 or more, where a rank has non-neighbours) that migration must fall back to one
+// all-to-all; the bits are those of one process either way.
+TEST_CASE("a migration past the neighbours falls back to an all-to-all, same bits", "[mpi]") {
+  const int ranks = core::world_comm()->size();
+  experiments::PileSpec spec;
+  spec.alpha = 4.0;
+  spec.coarse_mass_fraction = 0.5;
+  spec.length = 90.0;
+  spec.width = 6.0;
+  spec.resting_height = 4.0;
+  spec.seed = 13;
+  core::State s = experiments::build_pile(spec).state;
+  auto& p = s.particles;
+  std::size_t mobile = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.frozen[k]) continue;
+    if (p.position[k].x() >= 30.0) {
+      p.frozen[k] = 1;
+      p.velocity[k] = core::Vec3::Zero();
+      p.angular_velocity[k] = core::Vec3::Zero();
+      continue;
+    }
+    ++mobile;
+    for (int c = 0; c < 3; ++c)
+      p.velocity[k][c] = core::uniform(-0.5, 0.5, 9, p.id[k], core::Purpose::test, c);
+  }
+  REQUIRE(mobile > 100);
+  const Trace reference = trace(s, core::serial_comm(), 1, 100, 50);
+  const std::uint64_t before = core::world_comm()->counters().all_to_all;
+  const Trace t = trace(s, core::world_comm(), 2, 100, 50);
+  // every rank takes the fallback alike: the leader's own count tells
+  const std::uint64_t fallbacks = core::world_comm()->counters().all_to_all - before;
+  INFO("ranks " << ranks << " all-to-all migrations " << fallbacks);
+  REQUIRE(t.digests.size() == reference.digests.size());
+  for (std::size_t k = 0; k < t.digests.size(); ++k) {
+    CHECK(t.digests[k] == reference.digests[k]);
+    CHECK(t.energies[k] == reference.energies[k]);
+  }
+  if (ranks >= 5) CHECK(fallbacks >= 1);
+  if (ranks < 3) CHECK(fallbacks == 0);  // every other rank is a neighbour
+}
