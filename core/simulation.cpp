@@ -27,7 +27,8 @@ enum class Op : std::uint8_t {
   state,
   kinetic_energy,
   stop,
-  rank_totals
+  rank_totals,
+  check_state
 };
 
 // A call every rank dropped because some rank could not prepare it (followers only).
@@ -289,6 +290,32 @@ double Simulation::kinetic_energy() const {
   return e;
 }
 
+std::size_t Simulation::particle_count() const {
+  return impl_->total_particles;
+}
+
+std::optional<ParticleProblem> Simulation::first_unsound_particle() const {
+  const Impl& s = *impl_;
+  lead_and_prepare(s, Op::check_state, {}, [] {});
+  const std::optional<ParticleProblem> own =
+      core::first_unsound_particle(s.p, s.n_own, s.params.dt, s.params.wall_z);
+  if (s.role == Impl::Role::alone) return own;
+  return collective(s, [&]() -> std::optional<ParticleProblem> {
+    // the smallest id with a problem is the largest complement; 0: none anywhere (an id
+    // of 2^64 - 1, whose complement is 0 too, is never made)
+    const std::uint64_t best = s.comm->max(own ? ~own->id : 0);
+    if (best == 0) return std::nullopt;
+    // a run about to stop: only now the text, from the rank that owns the particle
+    const std::uint64_t id = ~best;
+    const std::vector<std::string> texts =
+        s.comm->gather(own && own->id == id ? own->what : std::string(), 0);
+    ParticleProblem out{id, {}};
+    for (const std::string& t : texts)
+      if (!t.empty()) out.what = t;
+    return out;
+  });
+}
+
 void serve_simulations(const std::shared_ptr<Comm>& comm) {
   std::map<std::uint64_t, Simulation> sims;
   for (;;) {
@@ -348,6 +375,9 @@ void serve_simulations(const std::shared_ptr<Comm>& comm) {
           break;
         case Op::rank_totals:
           sim.rank_totals();
+          break;
+        case Op::check_state:
+          sim.first_unsound_particle();
           break;
         default:
           comm->abort("unknown call from the leader", 70);

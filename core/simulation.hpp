@@ -23,6 +23,7 @@
 #include "core/comm.hpp"
 #include "core/contact_law.hpp"
 #include "core/state.hpp"
+#include "core/state_check.hpp"
 
 namespace chute::core {
 
@@ -110,6 +111,16 @@ class Simulation {
 
   // Translational + rotational kinetic energy of the mobile particles, summed in id order.
   double kinetic_energy() const;
+
+  // The number of particles of the whole pile, on every rank, without communication (a
+  // progress line's count: particles().size() would gather the whole state for it).
+  std::size_t particle_count() const;
+
+  // core::first_unsound_particle over the whole pile, with no state gathered: each rank
+  // checks the particles it owns and the smallest id wins (an integer max over ranks), so
+  // the answer is the check of state().particles. Collective, like state(); the problem's
+  // text only on the leader.
+  std::optional<ParticleProblem> first_unsound_particle() const;
 
   const SimulationStats& stats() const;
 

@@ -76,6 +76,7 @@ struct Simulation::Impl {
   std::optional<Decomposition> domain;
   double largest_radius = 0;  // of the whole pile: the ghost width is 2 of it + skin
   std::size_t n_own = 0;      // p[0, n_own) are owned here, the rest are ghosts
+  std::size_t total_particles = 0;  // of the whole pile (every rank's), from the initial state
   // This rank's neighbours under the current cuts (Decomposition::neighbours, ascending):
   // the only ranks its ghosts and migrants go to. Slot i of the vectors below is peers[i].
   std::vector<int> peers;

@@ -88,6 +88,7 @@ void Simulation::Impl::step_once() {
 void Simulation::Impl::init(const State& initial, const SimulationParams& sp) {
   step = initial.step;
   box = initial.box;
+  total_particles = initial.particles.size();
   if (!(box.lx > 0.0 && box.ly > 0.0)) throw std::invalid_argument("box must be positive");
   check_params(sp);
   pending_pairs = initial.pair_history;

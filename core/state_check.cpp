@@ -1,5 +1,6 @@
 #include "core/state_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -39,8 +40,13 @@ std::optional<std::string> problem_of(const Particles& p, std::size_t k, double 
 
 std::optional<ParticleProblem> first_unsound_particle(const Particles& p, double dt,
                                                       std::optional<double> floor_z) {
+  return first_unsound_particle(p, p.size(), dt, floor_z);
+}
+
+std::optional<ParticleProblem> first_unsound_particle(const Particles& p, std::size_t count,
+                                                      double dt, std::optional<double> floor_z) {
   std::optional<ParticleProblem> first;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  for (std::size_t k = 0; k < std::min(count, p.size()); ++k) {
     if (first && p.id[k] > first->id) continue;
     if (auto what = problem_of(p, k, dt, floor_z)) first = ParticleProblem{p.id[k], *what};
   }

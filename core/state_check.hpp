@@ -22,5 +22,8 @@ struct ParticleProblem {
 // a mobile particle whose centre is below it by more than its radius has passed through.
 std::optional<ParticleProblem> first_unsound_particle(const Particles& p, double dt,
                                                       std::optional<double> floor_z);
+// The same over particles [0, count) of p only (a rank's owned particles, its ghosts after).
+std::optional<ParticleProblem> first_unsound_particle(const Particles& p, std::size_t count,
+                                                      double dt, std::optional<double> floor_z);
 
 }  // namespace chute::core

@@ -248,7 +248,7 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
   plan.at_step = [&](std::uint64_t, std::uint64_t now) {
     if (callbacks.progress)
       callbacks.progress(
-          {"replaying", now, start.step, r.to_step, sim.particles().size(), sim.kinetic_energy()});
+          {"replaying", now, start.step, r.to_step, sim.particle_count(), sim.kinetic_energy()});
     if (!verifier.due(now) && !samplers.due(now)) return;
     const core::State st = sim.state();
     if (verifier.due(now))

@@ -229,7 +229,7 @@ class Execution {
       settling_step_ = step;
       guard_state(sim);
       if (options_.progress)
-        options_.progress({"settling", step, 0, max_steps, sim.particles().size(), ke});
+        options_.progress({"settling", step, 0, max_steps, sim.particle_count(), ke});
       if (stop_signal() != 0) throw StopRequested{};
     };
     sim_.emplace(settled_pile(m_, callbacks));
@@ -492,7 +492,7 @@ class Execution {
                 double ke) {
     if (!options_.progress) return;
     options_.progress(
-        {phase, step, from, to, sim_->particles().size(), ke >= 0 ? ke : sim_->kinetic_energy()});
+        {phase, step, from, to, sim_->particle_count(), ke >= 0 ? ke : sim_->kinetic_energy()});
   }
 
   storage::RunStore& store_;

@@ -7,8 +7,8 @@
 namespace chute::provenance {
 
 void guard_state(const core::Simulation& sim) {
-  const auto problem =
-      core::first_unsound_particle(sim.particles(), sim.params().dt, sim.params().wall_z);
+  // checked where the particles are, without gathering the state onto the leader
+  const auto problem = sim.first_unsound_particle();
   if (!problem) return;
   throw UnsoundStateError(
       "unsound state at step " + std::to_string(sim.step_count()) + ": particle " +

@@ -297,3 +297,38 @@ TEST_CASE("a migration past the neighbours falls back to an all-to-all, same bit
   if (ranks >= 5) CHECK(fallbacks >= 1);
   if (ranks < 3) CHECK(fallbacks == 0);  // every other rank is a neighbour
 }
+
+// The run driver's state check between chunks, made where the particles are (no state
+// gathered): the same particle and text as the check of the gathered state, the smallest
+// id winning over ranks; none on a sound pile. The particle count needs no gather either.
+TEST_CASE("the state check over ranks names the particle the gathered state's check names",
+          "[mpi]") {
+  const int ranks = core::world_comm()->size();
+  core::State s = drifting(alpha4_pile(ranks));
+  const core::SimulationParams params = tilted();
+  {
+    core::Simulation sound(s, params, core::world_comm());
+    CHECK(sound.particle_count() == s.particles.size());
+    CHECK_FALSE(sound.first_unsound_particle().has_value());
+  }
+  // two runaway particles far apart (different ranks from 2 on), the later id first in x
+  auto& p = s.particles;
+  std::size_t low = p.size(), high = p.size();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.frozen[k]) continue;
+    if (p.position[k].x() < 0.25 * s.box.lx && (high == p.size() || p.id[k] > p.id[high])) high = k;
+    if (p.position[k].x() > 0.5 * s.box.lx && (low == p.size() || p.id[k] < p.id[low])) low = k;
+  }
+  REQUIRE(low < p.size());
+  REQUIRE(high < p.size());
+  p.velocity[high] = core::Vec3(1e5, 0, 0);
+  p.velocity[low] = core::Vec3(0, 2e5, 0);
+  const auto expected = core::first_unsound_particle(p, params.dt, params.wall_z);
+  REQUIRE(expected.has_value());
+  core::Simulation sim(s, params, core::world_comm());
+  const auto got = sim.first_unsound_particle();
+  REQUIRE(got.has_value());
+  CHECK(got->id == expected->id);
+  CHECK(got->what == expected->what);
+  CHECK(got->id == std::min(p.id[low], p.id[high]));
+}
