@@ -27,7 +27,8 @@ enum class Op : std::uint8_t {
   state,
   kinetic_energy,
   stop,
-  rank_totals
+  rank_totals,
+  check_state
 };
 
 // A call every rank dropped because some rank could not prepare it (followers only).
@@ -246,15 +247,33 @@ State Simulation::state() const {
 Simulation::RankTotals Simulation::rank_totals() const {
   const Impl& s = *impl_;
   lead_and_prepare(s, Op::rank_totals, {}, [] {});
-  auto local = [&] {
-    const CommCounters& c = s.comm->counters();
-    return std::vector<std::uint64_t>{c.exchange_bytes,    c.exchanges,  c.gather_bytes,
-                                      c.broadcast_bytes,   c.reductions, s.n_own,
-                                      s.p.size() - s.n_own};
-  };
-  std::vector<std::uint64_t> v = local();
-  if (s.role != Impl::Role::alone) collective(s, [&] { s.comm->sum(v); });
-  return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+  // read before this call's own reductions, so that they are not counted in it
+  const CommCounters c = s.comm->counters();
+  std::vector<std::uint64_t> v{c.exchange_bytes, c.exchanges, c.gather_bytes, c.broadcast_bytes,
+                               c.reductions,     s.n_own,     s.p.size() - s.n_own,
+                               c.messages,       c.all_to_all, c.nanoseconds};
+  RankTotals t;
+  t.max_messages = c.messages;
+  t.max_exchange_bytes = c.exchange_bytes;
+  t.max_comm_nanoseconds = c.nanoseconds;
+  if (s.role != Impl::Role::alone)
+    collective(s, [&] {
+      s.comm->sum(v);
+      t.max_messages = s.comm->max(t.max_messages);
+      t.max_exchange_bytes = s.comm->max(t.max_exchange_bytes);
+      t.max_comm_nanoseconds = s.comm->max(t.max_comm_nanoseconds);
+    });
+  t.exchange_bytes = v[0];
+  t.exchanges = v[1];
+  t.gather_bytes = v[2];
+  t.broadcast_bytes = v[3];
+  t.reductions = v[4];
+  t.owned = v[5];
+  t.ghosts = v[6];
+  t.messages = v[7];
+  t.all_to_all = v[8];
+  t.comm_nanoseconds = v[9];
+  return t;
 }
 
 double Simulation::kinetic_energy() const {
@@ -269,6 +288,32 @@ double Simulation::kinetic_energy() const {
          0.5 * 0.4 * m * r * r * s.p.angular_velocity[k].squaredNorm();
   }
   return e;
+}
+
+std::size_t Simulation::particle_count() const {
+  return impl_->total_particles;
+}
+
+std::optional<ParticleProblem> Simulation::first_unsound_particle() const {
+  const Impl& s = *impl_;
+  lead_and_prepare(s, Op::check_state, {}, [] {});
+  const std::optional<ParticleProblem> own =
+      core::first_unsound_particle(s.p, s.n_own, s.params.dt, s.params.wall_z);
+  if (s.role == Impl::Role::alone) return own;
+  return collective(s, [&]() -> std::optional<ParticleProblem> {
+    // the smallest id with a problem is the largest complement; 0: none anywhere (an id
+    // of 2^64 - 1, whose complement is 0 too, is never made)
+    const std::uint64_t best = s.comm->max(own ? ~own->id : 0);
+    if (best == 0) return std::nullopt;
+    // a run about to stop: only now the text, from the rank that owns the particle
+    const std::uint64_t id = ~best;
+    const std::vector<std::string> texts =
+        s.comm->gather(own && own->id == id ? own->what : std::string(), 0);
+    ParticleProblem out{id, {}};
+    for (const std::string& t : texts)
+      if (!t.empty()) out.what = t;
+    return out;
+  });
 }
 
 void serve_simulations(const std::shared_ptr<Comm>& comm) {
@@ -330,6 +375,9 @@ void serve_simulations(const std::shared_ptr<Comm>& comm) {
           break;
         case Op::rank_totals:
           sim.rank_totals();
+          break;
+        case Op::check_state:
+          sim.first_unsound_particle();
           break;
         default:
           comm->abort("unknown call from the leader", 70);

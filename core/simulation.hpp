@@ -23,6 +23,7 @@
 #include "core/comm.hpp"
 #include "core/contact_law.hpp"
 #include "core/state.hpp"
+#include "core/state_check.hpp"
 
 namespace chute::core {
 
@@ -54,10 +55,11 @@ struct SimulationStats {
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
   bool batched_pairs = false;       // the last force evaluation used PairKernel::batched
   // Over ranks: particles that changed owner at rebuilds (all ranks, cumulative), ghosts
-  // held by this rank, and this rank's touching pairs with a ghost (split over two ranks)
-  // at the last force evaluation.
+  // held by this rank, the neighbours it exchanges with, and this rank's touching pairs
+  // with a ghost (split over two ranks) at the last force evaluation.
   std::uint64_t migrated = 0;
   std::size_t ghosts = 0;
+  std::size_t neighbour_ranks = 0;  // the ranks this one exchanges with (at most 8)
   std::size_t split_touching_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
   // the closing and the first half kick, drift and rebuild check; neighbour rebuilds; pair
@@ -110,6 +112,16 @@ class Simulation {
   // Translational + rotational kinetic energy of the mobile particles, summed in id order.
   double kinetic_energy() const;
 
+  // The number of particles of the whole pile, on every rank, without communication (a
+  // progress line's count: particles().size() would gather the whole state for it).
+  std::size_t particle_count() const;
+
+  // core::first_unsound_particle over the whole pile, with no state gathered: each rank
+  // checks the particles it owns and the smallest id wins (an integer max over ranks), so
+  // the answer is the check of state().particles. Collective, like state(); the problem's
+  // text only on the leader.
+  std::optional<ParticleProblem> first_unsound_particle() const;
+
   const SimulationStats& stats() const;
 
   // Ranks the domain is decomposed over (1 for a single process).
@@ -121,6 +133,11 @@ class Simulation {
   struct RankTotals {
     std::uint64_t exchange_bytes = 0, exchanges = 0, gather_bytes = 0, broadcast_bytes = 0,
                   reductions = 0, owned = 0, ghosts = 0;
+    // point-to-point messages of the exchanges (CommCounters::messages), the all-to-all
+    // fallbacks among them, and the time in communication (summed over ranks)
+    std::uint64_t messages = 0, all_to_all = 0, comm_nanoseconds = 0;
+    // the largest of any one rank: its messages, exchange bytes and time in communication
+    std::uint64_t max_messages = 0, max_exchange_bytes = 0, max_comm_nanoseconds = 0;
   };
   RankTotals rank_totals() const;
 

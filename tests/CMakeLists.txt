@@ -24,14 +24,14 @@ add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 add_test(NAME "slurm: sweeps and long runs on a one-node cluster" COMMAND chute_tests "[slurm]")
 set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERTIES RUN_SERIAL TRUE)
 
-# MPI: the engine over 1-4 ranks (oversubscribed on small machines) gives the single
+# MPI: the engine over 1-4, 6, 9 and 16 ranks (oversubscribed on small machines) gives the single
 # process's digests (tests/mpi/). One binary with its own main, run under mpiexec.
 if(CHUTE_WITH_MPI)
   add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp)
   target_include_directories(chute_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(chute_mpi_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
   add_test(NAME "mpi: digests on 1 rank" COMMAND chute_mpi_tests "[mpi]")
-  foreach(ranks 2 3 4)
+  foreach(ranks 2 3 4 6 9 16)
     # --oversubscribe: more ranks than cores; mpi_yield_when_idle: waiting ranks give their
     # core away instead of spinning (the machine is shared)
     add_test(NAME "mpi: digests on ${ranks} ranks"
@@ -49,6 +49,21 @@ if(CHUTE_WITH_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
                    ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
   set_tests_properties("mpi: chute run and resume over 1, 3 and 4 ranks" PROPERTIES TIMEOUT 300)
+  # the same on 6 ranks (3 x 2), and on 9 (3 x 3) and 16 (4 x 4) with a base wide enough
+  # for their grids: every rank then has 8 neighbours
+  add_test(NAME "mpi: chute run and resume over 1, 4 and 6 ranks"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 6)
+  foreach(ranks 9 16)
+    add_test(NAME "mpi: chute run and resume over 1, 4 and ${ranks} ranks, a wider base"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow_wide.toml
+                     ${MPIEXEC_EXECUTABLE} ${ranks})
+  endforeach()
+  set_tests_properties("mpi: chute run and resume over 1, 4 and 6 ranks"
+                       "mpi: chute run and resume over 1, 4 and 9 ranks, a wider base"
+                       "mpi: chute run and resume over 1, 4 and 16 ranks, a wider base"
+                       PROPERTIES TIMEOUT 300)
   # a rank that throws (in a step, preparing a call) or is killed: failed in the log or the
   # job ended, the store intact, and resume on another rank count gives the same digest
   add_test(NAME "mpi: a failing or killed rank, then resume"
