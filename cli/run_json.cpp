@@ -83,6 +83,12 @@ void add_fields(JsonObject& o, const storage::EventBody& body) {
           [&](const storage::Advanced& e) {
             o.count("from_step", e.from_step).count("to_step", e.to_step).text("digest", e.digest);
             if (e.ranks > 0) o.count("ranks", e.ranks).count("threads", e.threads);
+            // Over several ranks: the exchanges since the process's previous record, summed
+            // over the ranks (the text shows them per rank and step).
+            if (e.ranks > 1)
+              o.count("messages", e.messages)
+                  .count("exchange_bytes", e.exchange_bytes)
+                  .count("comm_nanoseconds", e.comm_nanoseconds);
           },
           [&](const storage::Checkpointed& e) {
             o.count("step", e.step).text("digest", e.digest).text("object", e.address);
