@@ -51,11 +51,15 @@ endif()
 # provenance <- cli. The source root is nobody's include path; instead each layer's target
 # publishes a root of its own, <build>/layers/<layer>/, holding one link <layer> -> the
 # folder, so "core/state.hpp" resolves for every target that links chute_core and
-# "provenance/manifest.hpp" for none below chute_provenance: an upward include is a
+# "provenance/manifest/manifest.hpp" for none below chute_provenance: an upward include is a
 # missing file. tests/layers checks that it stays so.
 function(chute_layer_headers target layer)
-  set(root ${PROJECT_BINARY_DIR}/layers/${layer})
-  file(MAKE_DIRECTORY ${root})
+  # A nested layer ("provenance/run") gets the root layers/provenance_run/, holding
+  # provenance/run -> the folder: its siblings stay out of reach.
+  string(REPLACE "/" "_" root_name ${layer})
+  set(root ${PROJECT_BINARY_DIR}/layers/${root_name})
+  get_filename_component(link_parent ${root}/${layer} DIRECTORY)
+  file(MAKE_DIRECTORY ${link_parent})
   if(NOT IS_SYMLINK ${root}/${layer})
     file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${layer} ${root}/${layer} SYMBOLIC)
   endif()

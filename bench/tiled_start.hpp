@@ -2,7 +2,7 @@
 // a small one. One tile of the pile is settled with softer, more dissipative contacts,
 // stiffened to the timed model, copied side by side to the full box, tilted and flowed.
 //
-// A run's starts are `chute run`'s (provenance/start_sources.hpp; bench_engine --manifest
+// A run's starts are `chute run`'s (provenance/run/start_sources.hpp; bench_engine --manifest
 // uses them). This one exists because settling a 40 d x 40 d pile the run's way costs
 // minutes per case on two cores, and a benchmark only needs a realistic flowing state
 // that LAMMPS can read back (bench/engine_vs_lammps.sh writes it as a data file).

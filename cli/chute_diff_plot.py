@@ -3,7 +3,7 @@
 
 Usage: chute_diff_plot.py DIFF_JSON -o PNG
 
-DIFF_JSON is what provenance/diff.cpp writes (write_diff_json): per field the two runs'
+DIFF_JSON is what provenance/run/diff.cpp writes (write_diff_json): per field the two runs'
 values aligned on z/H and on z. One row per field: left against z/H, right against z,
 height upwards as in the paper's profile figures; the titles give the L2 (root mean
 square) and maximum differences. This script only draws: every number comes from chute.

@@ -7,8 +7,8 @@
 #include <memory>
 
 #include "cli/progress.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/stop_request.hpp"
 
 namespace chute::cli {
 

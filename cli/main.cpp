@@ -9,7 +9,7 @@
 #include "cli/mpi_world.hpp"
 #include "cli/verbs.hpp"
 #include "core/contact_batch.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/run/stop_request.hpp"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "provenance/campaign.hpp"
-#include "provenance/run_summary.hpp"
+#include "provenance/batch/campaign.hpp"
+#include "provenance/run/run_summary.hpp"
 #include "storage/events.hpp"
 
 namespace chute::cli::report {

@@ -6,7 +6,7 @@
 
 #include "cli/json_text.hpp"
 #include "cli/report_site.hpp"
-#include "provenance/keys.hpp"
+#include "provenance/manifest/keys.hpp"
 #include "storage/event_format.hpp"
 
 namespace chute::cli::report {

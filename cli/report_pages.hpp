@@ -5,7 +5,7 @@
 #include <string>
 
 #include "cli/report_model.hpp"
-#include "provenance/diff.hpp"
+#include "provenance/run/diff.hpp"
 
 namespace chute::cli::report {
 

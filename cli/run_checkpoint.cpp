@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "provenance/run_reference.hpp"
+#include "provenance/run/run_reference.hpp"
 #include "storage/checkpoint.hpp"
 
 namespace chute::cli {

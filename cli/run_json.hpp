@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "provenance/campaign.hpp"
-#include "provenance/run_summary.hpp"
+#include "provenance/batch/campaign.hpp"
+#include "provenance/run/run_summary.hpp"
 #include "storage/events.hpp"
 
 namespace chute::cli {

@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <vector>
 
-#include "provenance/slurm_batch.hpp"
+#include "provenance/batch/slurm_batch.hpp"
 #include "storage/run_store.hpp"
 
 namespace chute::cli {

@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "cli/option_checks.hpp"
-#include "provenance/run_driver.hpp"
+#include "provenance/run/run_driver.hpp"
 
 namespace chute::cli {
 

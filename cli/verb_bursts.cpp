@@ -15,8 +15,8 @@
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/run_bursts.hpp"
-#include "provenance/scratch_dir.hpp"
+#include "provenance/run/run_bursts.hpp"
+#include "provenance/run/scratch_dir.hpp"
 #include "storage/profiles_h5.hpp"
 
 namespace chute::cli {

@@ -1,5 +1,5 @@
 // chute campaign run|status|report NAME: a study's grid of runs defined in
-// experiments/campaigns/NAME.toml (provenance/campaign.hpp).
+// experiments/campaigns/NAME.toml (provenance/batch/campaign.hpp).
 //
 //   run     imports the points carried in the repository, runs (or resumes) every point not
 //           finished, at most --jobs at once, until done or --hours of wall time have gone
@@ -22,9 +22,9 @@
 #include "cli/run_json.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/campaign.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/batch/campaign.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/run/stop_request.hpp"
 #include "storage/atomic_file.hpp"
 
 namespace chute::cli {

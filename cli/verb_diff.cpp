@@ -1,6 +1,6 @@
 // chute diff RUN_A RUN_B [--field phi_c,phi,vx] [--window T1:T2] [-o PNG]: per-field L2 and
 // maximum differences of the two runs' time-averaged profiles on z and on z/H
-// (provenance/diff.hpp), each run's H and segregation index, and a PNG overlaying them
+// (provenance/run/diff.hpp), each run's H and segregation index, and a PNG overlaying them
 // drawn by chute_diff_plot.py (installed next to the chute binary). --json prints the same
 // numbers as one JSON object instead, and no figure (stdout stays one JSON document).
 #include <cstdio>
@@ -12,8 +12,8 @@
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/diff.hpp"
-#include "provenance/scratch_dir.hpp"
+#include "provenance/run/diff.hpp"
+#include "provenance/run/scratch_dir.hpp"
 
 namespace chute::cli {
 

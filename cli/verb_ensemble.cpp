@@ -1,5 +1,5 @@
 // chute ensemble RUN@STEP --members M --perturbation EPS [--until T] [--jobs N]: a
-// predictability ensemble of exact forks (provenance/ensemble.hpp). Runs the members that
+// predictability ensemble of exact forks (provenance/batch/ensemble.hpp). Runs the members that
 // are not finished yet as `chute fork` children (at most --jobs at once, their output in
 // STORE/ensembles/<parent>-<step>/member-K.log), checks that member 0 reproduces the
 // parent's bits, and reports each member's next burst and its divergence from member 0;
@@ -16,11 +16,11 @@
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/child_processes.hpp"
-#include "provenance/ensemble.hpp"
-#include "provenance/run_reference.hpp"
-#include "provenance/scratch_dir.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/batch/child_processes.hpp"
+#include "provenance/batch/ensemble.hpp"
+#include "provenance/run/run_reference.hpp"
+#include "provenance/run/scratch_dir.hpp"
+#include "provenance/run/stop_request.hpp"
 
 namespace chute::cli {
 

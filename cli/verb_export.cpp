@@ -1,5 +1,5 @@
 // chute export RUN -o FILE [--all|--latest]: the run as one self-contained bundle file
-// (provenance/bundle.hpp): manifest, event log, checkpoints (first and last, all, or the
+// (provenance/run/bundle.hpp): manifest, event log, checkpoints (first and last, all, or the
 // latest) and profiles.
 #include <cstdio>
 #include <string>
@@ -7,8 +7,8 @@
 #include "cli/output_path.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/bundle.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/run/bundle.hpp"
+#include "provenance/run/stop_request.hpp"
 
 namespace chute::cli {
 

@@ -22,12 +22,12 @@
 #include "cli/verbs.hpp"
 #include "core/simulation.hpp"
 #include "experiments/lammps_model.hpp"
-#include "provenance/lammps_start.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/manifest_adapters.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/run_stepping.hpp"
-#include "provenance/start_sources.hpp"
+#include "provenance/run/lammps_start.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/manifest_adapters.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/run_stepping.hpp"
+#include "provenance/run/start_sources.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
 
@@ -47,7 +47,7 @@ struct ExportOptions {
 
 // The manifest's starting state, settled: the built pile after the settling stage, or the
 // data file of [initial] as it is (a data file is taken as an already settled start); the
-// start `chute run` records for the same manifest (provenance/start_sources.hpp).
+// start `chute run` records for the same manifest (provenance/run/start_sources.hpp).
 core::Simulation settled_start(const provenance::Manifest& m, const std::string& manifest_path) {
   if (provenance::starts_from_lammps_data(m)) {
     const provenance::PinnedStart pinned = provenance::pin_lammps_start(m, manifest_path);

@@ -1,5 +1,5 @@
 // chute fork RUN@STEP --set key=value ... [--note TEXT]: a new run continuing the parent's
-// checkpoint at STEP with changed parameters (provenance/fork.hpp), executed like `chute
+// checkpoint at STEP with changed parameters (provenance/run/fork.hpp), executed like `chute
 // run`. Repeating the command continues an interrupted fork.
 #include <cstdio>
 #include <string>
@@ -10,9 +10,9 @@
 #include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/fork.hpp"
-#include "provenance/key_reference.hpp"
-#include "provenance/run_reference.hpp"
+#include "provenance/run/fork.hpp"
+#include "provenance/manifest/key_reference.hpp"
+#include "provenance/run/run_reference.hpp"
 
 namespace chute::cli {
 

@@ -5,7 +5,7 @@
 
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/bundle.hpp"
+#include "provenance/run/bundle.hpp"
 
 namespace chute::cli {
 

@@ -6,8 +6,8 @@
 #include "cli/json_text.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/key_reference.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/key_reference.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 namespace chute::cli {
 

@@ -14,7 +14,7 @@
 #include "cli/run_json.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/run_summary.hpp"
+#include "provenance/run/run_summary.hpp"
 
 namespace chute::cli {
 

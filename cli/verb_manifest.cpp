@@ -2,10 +2,10 @@
 #include <cstdio>
 
 #include "cli/verbs.hpp"
-#include "provenance/build_info.hpp"
-#include "provenance/canonical.hpp"
-#include "provenance/lammps_start.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/build_info.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/run/lammps_start.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 namespace chute::cli {
 

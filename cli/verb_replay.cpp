@@ -1,6 +1,6 @@
 // chute replay RUN --from T1 --to T2 [--every DT] [--snapshots], or --burst K: re-simulate a
 // window of a run with finer sampling into runs/<id>/slices/<from>-<to>.h5, verifying the
-// recorded digests it passes (provenance/replay.hpp).
+// recorded digests it passes (provenance/run/replay.hpp).
 #include <cstdio>
 #include <string>
 
@@ -9,8 +9,8 @@
 #include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/replay.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/run/replay.hpp"
 
 namespace chute::cli {
 

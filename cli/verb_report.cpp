@@ -23,10 +23,10 @@
 #include "cli/report_site.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/diff.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/scratch_dir.hpp"
+#include "provenance/run/diff.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/scratch_dir.hpp"
 
 namespace chute::cli {
 

@@ -1,5 +1,5 @@
 // chute reproduce RUN|BUNDLE [--until T]: re-execute a recorded run in a scratch store and
-// compare every recorded digest as it passes (provenance/reproduce.hpp). Exit 0 when all
+// compare every recorded digest as it passes (provenance/run/reproduce.hpp). Exit 0 when all
 // agree, 1 at the first difference. --until verifies the first T time units of flow only:
 // a reader can check the first hour of a day-long published run.
 #include <cstdio>
@@ -11,8 +11,8 @@
 #include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/reproduce.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/run/reproduce.hpp"
 
 namespace chute::cli {
 

@@ -6,7 +6,7 @@
 #include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/run_driver.hpp"
+#include "provenance/run/run_driver.hpp"
 
 namespace chute::cli {
 

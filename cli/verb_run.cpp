@@ -12,11 +12,11 @@
 #include "cli/stepping_options.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/canonical.hpp"
-#include "provenance/lammps_start.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/stop_request.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/run/lammps_start.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/stop_request.hpp"
 
 namespace chute::cli {
 

@@ -1,6 +1,6 @@
 // chute sweep MANIFEST.toml --alpha 2,4 --fc 0.3:0.5:0.1 [--jobs N]: one run per (alpha,
 // f_c) point, at most N `chute run` children at once; finished points are skipped and
-// unfinished ones resumed (provenance/sweep.hpp). Ends with a table of the points and a
+// unfinished ones resumed (provenance/batch/sweep.hpp). Ends with a table of the points and a
 // figure of their segregation index (chute_sweep_plot.py), whose path it prints.
 //
 // With --slurm the points go to Slurm as one job array instead (cli/verb_sweep_slurm.cpp);
@@ -18,9 +18,9 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "core/sha256.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/sweep.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/batch/sweep.hpp"
 
 namespace chute::cli {
 

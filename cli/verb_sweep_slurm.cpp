@@ -1,5 +1,5 @@
 // Submitting batches of runs to Slurm and reporting on them (cli/slurm_cli.hpp). The job
-// script and the point files live in the store (provenance/slurm_batch.hpp), so what was
+// script and the point files live in the store (provenance/batch/slurm_batch.hpp), so what was
 // sent can be read, and resubmitted, without Chute.
 #include <algorithm>
 #include <cstdio>
@@ -8,9 +8,9 @@
 
 #include "cli/json_text.hpp"
 #include "cli/slurm_cli.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/slurm_scheduler.hpp"
-#include "provenance/slurm_status.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/batch/slurm_scheduler.hpp"
+#include "provenance/batch/slurm_status.hpp"
 
 namespace chute::cli {
 

@@ -1,5 +1,5 @@
 // How small a periodic side may be: the one statement of the rule that the manifest check
-// (provenance/validate.cpp) and the LAMMPS data reader (storage/lammps_data.cpp) apply.
+// (provenance/manifest/validate.cpp) and the LAMMPS data reader (storage/lammps_data.cpp) apply.
 #pragma once
 
 namespace chute::core {

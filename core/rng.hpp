@@ -18,7 +18,7 @@ enum class Purpose : std::uint64_t {
   block_jitter = 4,
   block_order = 5,
   velocity = 6,
-  perturbation = 8,  // a fork's velocity perturbation (provenance/fork.hpp), keyed by member
+  perturbation = 8,  // a fork's velocity perturbation (provenance/run/fork.hpp), keyed by member
   test = 99,
 };
 

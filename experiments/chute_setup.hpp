@@ -3,7 +3,7 @@
 // The options here are this layer's own small structs, not a manifest: experiments/ sits
 // below provenance/ (README "Architecture"), and a benchmark or a test that only wants to
 // settle a pile should not have to invent a whole run's record to do it. The manifest's
-// adapters (provenance/manifest_adapters.hpp) fill these from a Manifest.
+// adapters (provenance/manifest/manifest_adapters.hpp) fill these from a Manifest.
 #pragma once
 
 #include <cstdint>

@@ -12,7 +12,7 @@ namespace chute::experiments {
 // The samples that belong to "the final `width` of the run whose last sample is at
 // end_time": those with end_time - width < t <= end_time. The start is exclusive so a
 // window of 2000 tau sampled every 200 tau holds 10 samples, each standing for its own
-// 200 tau. Decided on the samples' nominal times (provenance/run_schedule.hpp), with half a
+// 200 tau. Decided on the samples' nominal times (provenance/run/run_schedule.hpp), with half a
 // step of tolerance so rounding can neither add nor drop the sample at the window's start:
 // deciding it on rounded step counts let a 50 tau window sampled every 5 tau hold 11.
 // width == 0 means no limit (every sample up to end_time).

@@ -17,7 +17,7 @@ namespace chute::storage {
 
 // What a run is continued from: its complete state at one step, and the step its flow began
 // at (the settled, tilted start; a fork's is its parent's). Every output time is counted
-// from it: flow time = (step - flow_start_step) * dt (provenance/run_schedule.hpp).
+// from it: flow time = (step - flow_start_step) * dt (provenance/run/run_schedule.hpp).
 struct Checkpoint {
   core::State state;
   std::uint64_t flow_start_step = 0;  // <= state.step

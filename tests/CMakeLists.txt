@@ -81,11 +81,14 @@ endif()
 # by one: an upward include must fail as a missing header, the control must compile.
 set(_chute_probes)
 foreach(probe
-    "experiments_includes_provenance:chute_experiments:fail:provenance/manifest.hpp"
+    "experiments_includes_provenance:chute_experiments:fail:provenance/manifest/manifest.hpp"
     "experiments_includes_storage:chute_experiments:fail:storage/checkpoint.hpp"
-    "storage_includes_provenance:chute_storage:fail:provenance/keys.hpp"
+    "storage_includes_provenance:chute_storage:fail:provenance/manifest/keys.hpp"
     "core_includes_experiments:chute_core:fail:experiments/chute_setup.hpp"
-    "storage_includes_below:chute_storage:pass:-")
+    "storage_includes_below:chute_storage:pass:-"
+    "provenance_manifest_includes_run:chute_provenance_manifest:fail:provenance/run/run_driver.hpp"
+    "provenance_run_includes_batch:chute_provenance_run:fail:provenance/batch/sweep.hpp"
+    "provenance_batch_includes_below:chute_provenance_batch:pass:-")
   string(REPLACE ":" ";" parts ${probe})
   list(GET parts 0 name)
   list(GET parts 1 library)

@@ -1,4 +1,4 @@
-// Campaigns (provenance/campaign.hpp, `chute campaign`): planning a grid from one file with
+// Campaigns (provenance/batch/campaign.hpp, `chute campaign`): planning a grid from one file with
 // per-alpha geometry, the errors a bad file gets, and the life of a campaign through the
 // real binary: run, publish, reproduce a published point from its folder (whole and
 // --until), and a campaign stopped by its wall-time budget carried to a fresh store by the
@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "provenance/campaign.hpp"
-#include "provenance/canonical.hpp"
+#include "provenance/batch/campaign.hpp"
+#include "provenance/manifest/canonical.hpp"
 #include "storage/run_store.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "provenance/build_info.hpp"
-#include "provenance/canonical.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/build_info.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 using namespace chute::provenance;
 using Catch::Matchers::Contains;

@@ -11,8 +11,8 @@
 #include "experiments/observables_average.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "experiments/profiles.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/manifest_adapters.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/manifest_adapters.hpp"
 
 using namespace chute;
 

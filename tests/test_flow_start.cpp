@@ -8,9 +8,9 @@
 
 #include "core/digest.hpp"
 #include "core/sha256.hpp"
-#include "provenance/fork.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/run_driver.hpp"
+#include "provenance/run/fork.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/run_driver.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/flow_start.hpp"
 #include "storage/run_store.hpp"

@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <string>
 
-#include "provenance/canonical.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 using namespace chute::provenance;
 using Catch::Matchers::Contains;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "provenance/canonical.hpp"
+#include "provenance/manifest/canonical.hpp"
 #include "storage/run_store.hpp"
 #include "support/workflows_fixture.hpp"
 

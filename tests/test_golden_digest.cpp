@@ -13,8 +13,8 @@
 #include "core/rng.hpp"
 #include "core/simulation.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/start_sources.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/start_sources.hpp"
 #include "support/agitated_pile.hpp"
 
 using namespace chute;

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "provenance/key_reference.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/presets.hpp"
+#include "provenance/manifest/key_reference.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/presets.hpp"
 
 using namespace chute;
 using namespace chute::provenance;

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "provenance/canonical.hpp"
-#include "provenance/keys.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 using namespace chute::provenance;
 using Catch::Matchers::Contains;

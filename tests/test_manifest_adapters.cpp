@@ -1,11 +1,11 @@
-// The manifest in the terms of experiments/ (provenance/manifest_adapters.hpp): each
+// The manifest in the terms of experiments/ (provenance/manifest/manifest_adapters.hpp): each
 // option struct gets the manifest's values, so a run, export-lammps and the tests build,
 // settle and tilt the same chute.
 #include <catch2/catch.hpp>
 
 #include "experiments/chute_setup.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/manifest_adapters.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/manifest_adapters.hpp"
 
 using namespace chute;
 

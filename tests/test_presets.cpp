@@ -4,9 +4,9 @@
 #include <numbers>
 #include <string>
 
-#include "provenance/keys.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/presets.hpp"
+#include "provenance/manifest/keys.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/presets.hpp"
 
 using namespace chute;
 using Catch::Matchers::Contains;

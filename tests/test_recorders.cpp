@@ -1,4 +1,4 @@
-// The recorders of the run pipeline (provenance/recorders.hpp): what each is due at, what
+// The recorders of the run pipeline (provenance/run/recorders.hpp): what each is due at, what
 // it keeps, and that a set of them is asked in order with one state per step.
 #include <catch2/catch.hpp>
 
@@ -9,7 +9,7 @@
 
 #include "core/digest.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/recorders.hpp"
+#include "provenance/run/recorders.hpp"
 #include "support/storage_fixtures.hpp"
 #include "support/two_body.hpp"
 

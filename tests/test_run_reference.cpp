@@ -1,7 +1,7 @@
 // RUN and RUN@STEP: one parser and one checkpoint lookup for every verb that takes them.
 #include <catch2/catch.hpp>
 
-#include "provenance/run_reference.hpp"
+#include "provenance/run/run_reference.hpp"
 
 using namespace chute;
 using Catch::Contains;

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "provenance/manifest.hpp"
-#include "provenance/run_schedule.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/run_schedule.hpp"
 
 using namespace chute;
 using provenance::RunSchedule;

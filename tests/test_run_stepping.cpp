@@ -1,4 +1,4 @@
-// The one stepping loop (provenance/run_stepping.hpp): it stops at every due step, never
+// The one stepping loop (provenance/run/run_stepping.hpp): it stops at every due step, never
 // advances more than a chunk at once, honours a stop request before each advance, and
 // splitting the advance leaves the trajectory's bits as they are.
 #include <catch2/catch.hpp>
@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/digest.hpp"
-#include "provenance/run_stepping.hpp"
+#include "provenance/run/run_stepping.hpp"
 #include "support/two_body.hpp"
 
 using namespace chute;

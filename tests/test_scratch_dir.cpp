@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "provenance/child_processes.hpp"
-#include "provenance/scratch_dir.hpp"
+#include "provenance/batch/child_processes.hpp"
+#include "provenance/run/scratch_dir.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute::provenance;

@@ -1,4 +1,4 @@
-// A manifest is sized before anything is allocated (provenance/size_limits.hpp) and the
+// A manifest is sized before anything is allocated (provenance/manifest/size_limits.hpp) and the
 // values that cannot make a run (a step count past 2^53, a bin wider than the grid, a time
 // step above the tangential or damping limit) are refused with the key. Before, these ended
 // in bad_alloc, a silent spin, a settle that never ended or NaN reported as success.
@@ -6,10 +6,10 @@
 
 #include <string>
 
-#include "provenance/build_info.hpp"
-#include "provenance/canonical.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/size_limits.hpp"
+#include "provenance/manifest/build_info.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/manifest/size_limits.hpp"
 
 using namespace chute;
 using namespace chute::provenance;

@@ -1,4 +1,4 @@
-// The Slurm batch folder and job script (provenance/slurm_batch.hpp), without a cluster:
+// The Slurm batch folder and job script (provenance/batch/slurm_batch.hpp), without a cluster:
 // array lists, the script's options and its shell syntax, the files a batch leaves in the
 // store and how they read back, and requests refused before anything is written.
 #include <catch2/catch.hpp>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "provenance/slurm_batch.hpp"
+#include "provenance/batch/slurm_batch.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 

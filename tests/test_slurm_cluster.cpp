@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "core/sha256.hpp"
-#include "provenance/captured_command.hpp"
-#include "provenance/slurm_batch.hpp"
-#include "provenance/slurm_status.hpp"
+#include "provenance/batch/captured_command.hpp"
+#include "provenance/batch/slurm_batch.hpp"
+#include "provenance/batch/slurm_status.hpp"
 #include "storage/object_store.hpp"
 #include "storage/run_store.hpp"
 #include "support/cli_runner.hpp"

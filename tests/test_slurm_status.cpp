@@ -1,4 +1,4 @@
-// What `chute sweep --status` says without a scheduler to ask (provenance/slurm_status.hpp):
+// What `chute sweep --status` says without a scheduler to ask (provenance/batch/slurm_status.hpp):
 // the store's word for every point, the scheduler column saying why it is unknown, and a
 // refusal where a decision (submitting) would rest on a guess. With a cluster, the states
 // are tested in test_slurm_cluster.cpp.
@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "provenance/slurm_batch.hpp"
-#include "provenance/slurm_status.hpp"
+#include "provenance/batch/slurm_batch.hpp"
+#include "provenance/batch/slurm_status.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;

@@ -1,4 +1,4 @@
-// A LAMMPS data-file start is checked before any run exists (provenance/start_check.hpp):
+// A LAMMPS data-file start is checked before any run exists (provenance/run/start_check.hpp):
 // each of these used to end as a "finished" run with NaN or a nonsense pile.
 #include <catch2/catch.hpp>
 
@@ -7,8 +7,8 @@
 
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/lammps_start.hpp"
-#include "provenance/manifest_adapters.hpp"
+#include "provenance/run/lammps_start.hpp"
+#include "provenance/manifest/manifest_adapters.hpp"
 #include "storage/lammps_data.hpp"
 #include "support/storage_fixtures.hpp"
 

@@ -1,4 +1,4 @@
-// Start sources (provenance/start_sources.hpp): the settled pile a run starts from is the
+// Start sources (provenance/run/start_sources.hpp): the settled pile a run starts from is the
 // state `chute run` checkpoints at its flow start, and what export-lammps writes.
 #include <catch2/catch.hpp>
 
@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "core/digest.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/start_sources.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/start_sources.hpp"
 #include "storage/run_store.hpp"
 #include "support/storage_fixtures.hpp"
 

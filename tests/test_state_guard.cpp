@@ -1,4 +1,4 @@
-// The run driver's finite-state guard (provenance/state_guard.hpp): a run whose state turns
+// The run driver's finite-state guard (provenance/run/state_guard.hpp): a run whose state turns
 // non-finite or explodes ends with a failed record naming the step and the particle, and no
 // checkpoint of that state. Before, such runs ended "finished" with rc 0 and a digest.
 // The manifests here are built in code, past the validation that would refuse them, to
@@ -8,9 +8,9 @@
 #include "core/sha256.hpp"
 #include "experiments/chute_pile.hpp"
 #include "experiments/chute_setup.hpp"
-#include "provenance/manifest_adapters.hpp"
-#include "provenance/run_driver.hpp"
-#include "provenance/state_guard.hpp"
+#include "provenance/manifest/manifest_adapters.hpp"
+#include "provenance/run/run_driver.hpp"
+#include "provenance/run/state_guard.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/run_store.hpp"
 #include "support/storage_fixtures.hpp"

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "provenance/canonical.hpp"
-#include "provenance/sweep.hpp"
+#include "provenance/manifest/canonical.hpp"
+#include "provenance/batch/sweep.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute::provenance;

@@ -3,7 +3,7 @@
 #include <stdexcept>
 
 #include "fuzz_input.hpp"
-#include "provenance/canonical.hpp"
+#include "provenance/manifest/canonical.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

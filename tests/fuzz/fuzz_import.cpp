@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "fuzz_input.hpp"
-#include "provenance/bundle.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/scratch_dir.hpp"
+#include "provenance/run/bundle.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/scratch_dir.hpp"
 #include "storage/bundle_format.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"

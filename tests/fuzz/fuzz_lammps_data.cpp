@@ -1,11 +1,11 @@
 // The LAMMPS data reader, then the checks a data-file start must pass before a run is made
-// of it (provenance/start_check.hpp).
+// of it (provenance/run/start_check.hpp).
 #include <cstdint>
 #include <stdexcept>
 
 #include "fuzz_input.hpp"
-#include "provenance/manifest.hpp"
-#include "provenance/start_check.hpp"
+#include "provenance/manifest/manifest.hpp"
+#include "provenance/run/start_check.hpp"
 #include "storage/errors.hpp"
 #include "storage/lammps_data.hpp"
 

@@ -2,7 +2,7 @@
 #include <cstdint>
 
 #include "fuzz_input.hpp"
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/manifest.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -1,2 +1,2 @@
 // Must not compile: experiments/ sits below provenance/ (tests/layers/check_layers.cmake).
-#include "provenance/manifest.hpp"
+#include "provenance/manifest/manifest.hpp"

@@ -1,2 +1,2 @@
 // Must not compile: storage/ sits below provenance/.
-#include "provenance/keys.hpp"
+#include "provenance/manifest/keys.hpp"

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "provenance/captured_command.hpp"
+#include "provenance/batch/captured_command.hpp"
 #include "storage_fixtures.hpp"
 
 namespace chute::test {
@@ -50,7 +50,7 @@ struct CommandResult : provenance::CapturedOutput {
 };
 
 // Runs argv[0] (a path, not searched in PATH) with argv through Chute's one spawner
-// (provenance/captured_command.hpp), inheriting the environment, with stdin from
+// (provenance/batch/captured_command.hpp), inheriting the environment, with stdin from
 // /dev/null. If it has not exited `deadline` after the start it is sent SIGKILL
 // (result.killed); so it is as soon as `kill_when`, if given, returns true: it is called
 // every couple of milliseconds with the output so far, to kill at a moment the test

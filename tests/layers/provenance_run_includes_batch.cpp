@@ -1,0 +1,2 @@
+// Must not compile: provenance/run/ sits below provenance/batch/.
+#include "provenance/batch/sweep.hpp"
