@@ -190,9 +190,6 @@ void Simulation::time_phases(bool on) {
 std::uint64_t Simulation::step_count() const {
   return impl_->step;
 }
-double Simulation::time() const {
-  return static_cast<double>(impl_->step) * impl_->params.dt;
-}
 const SimulationParams& Simulation::params() const {
   return impl_->params;
 }

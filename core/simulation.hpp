@@ -96,7 +96,6 @@ class Simulation {
   void time_phases(bool on);
 
   std::uint64_t step_count() const;
-  double time() const;  // step_count() * dt
   const SimulationParams& params() const;
 
   // Changes gravity (tilting the chute after settling). Other parameters may change at a
