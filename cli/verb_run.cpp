@@ -13,8 +13,8 @@
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
 #include "provenance/manifest/canonical.hpp"
-#include "provenance/run/lammps_start.hpp"
 #include "provenance/manifest/manifest.hpp"
+#include "provenance/run/lammps_start.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "provenance/run/stop_request.hpp"
 
@@ -70,7 +70,7 @@ int run(const RunOptions& o) {
   storage::RunStore store = open_store(o.store);
   provenance::DriverOptions d = terminal_driver_options();
   apply_steps(o.steps, d);
-  const auto r = o.continue_existing && store.has_run(id) && !store.read_events(id).events.empty()
+  const auto r = o.continue_existing && store.has_created_run(id)
                      ? provenance::resume_run(store, id, d)
                  : pinned ? provenance::start_run(store, pinned->manifest, d, &pinned->bytes)
                           : provenance::start_run(store, m, d);

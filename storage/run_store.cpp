@@ -77,6 +77,10 @@ bool RunStore::has_run(std::string_view run_id) const {
   return is_run_id(run_id) && fs::is_regular_file(events_path(run_id), ec);
 }
 
+bool RunStore::has_created_run(std::string_view run_id) const {
+  return has_run(run_id) && !read_events(run_id).events.empty();
+}
+
 std::vector<std::string> RunStore::list_runs() const {
   std::vector<std::string> ids;
   std::error_code ec;

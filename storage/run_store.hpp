@@ -85,6 +85,9 @@ class RunStore {
 
   // A run exists once its directory holds an event log.
   bool has_run(std::string_view run_id) const;
+  // And it was created once that log holds its RunCreated record: a log without a single
+  // event is a creation killed before it, not a run to resume (create_run reuses it).
+  bool has_created_run(std::string_view run_id) const;
   // Ids of all runs, sorted.
   std::vector<std::string> list_runs() const;
 

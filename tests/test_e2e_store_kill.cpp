@@ -291,7 +291,7 @@ TEST_CASE(
     summary << chain.name << ":";
     for (const Kill& kill : chain.kills) {
       // A kill before RunCreated leaves no run to resume: the user runs it again.
-      const bool created = store.has_run(ref.id) && !store.read_events(ref.id).events.empty();
+      const bool created = store.has_created_run(ref.id);
       std::vector<std::string> args = {"resume", ref.id};
       if (!created) args = {"run", manifest("e2e_kill.toml").string()};
       args.insert(args.end(), {"--store", s.string()});
@@ -305,7 +305,7 @@ TEST_CASE(
         summary << " [" << args[0] << " ended first]";
         break;
       }
-      const bool has_events = store.has_run(ref.id) && !store.read_events(ref.id).events.empty();
+      const bool has_events = store.has_created_run(ref.id);
       summary << " " << args[0] << " killed at " << anchor_name(kill.anchor) << "+"
               << static_cast<int>(kill.delay * 1e3) << "ms ("
               << (has_events

@@ -536,9 +536,7 @@ RunResult start_run(storage::RunStore& store, const Manifest& manifest,
   }
   const std::string canonical = canonical_text(manifest, build_info());
   const std::string id = run_id(canonical);
-  // A log without a single event is a creation killed before its RunCreated record: not a
-  // run to resume (resume would refuse it), so create_run reuses it.
-  if (store.has_run(id) && !store.read_events(id).events.empty())
+  if (store.has_created_run(id))
     throw std::runtime_error("run " + id + " already exists in " + store.root().string() +
                              "; continue it with `chute resume " + id.substr(0, 12) + "`");
   // The data file becomes an object before the run exists: a run never names an absent start.
