@@ -391,9 +391,8 @@ std::string compare_page(const Model& m) {
   return page("Chute report: compare", "", body);
 }
 
-std::string pair_page(const Model& m, const RunEntry& a, const RunEntry& b,
-                      const provenance::DiffReport& diff, const std::string& figure) {
-  (void)m;
+std::string pair_page(const RunEntry& a, const RunEntry& b, const provenance::DiffReport& diff,
+                      const std::string& figure) {
   std::string body = "<h1>" + run_link(a.summary.run_id, "../") + " and " +
                      run_link(b.summary.run_id, "../") +
                      "</h1>\n<h2>Manifest differences</h2>\n"

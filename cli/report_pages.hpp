@@ -26,8 +26,8 @@ std::string campaign_page(const Model& m, const CampaignEntry& c);
 // compare.html: the manifests' differences of any runs named in its address (script), and
 // compare/<a12>-<b12>.html: one pair's differences and `chute diff` figure, drawn ahead.
 std::string compare_page(const Model& m);
-std::string pair_page(const Model& m, const RunEntry& a, const RunEntry& b,
-                      const provenance::DiffReport& diff, const std::string& figure);
+std::string pair_page(const RunEntry& a, const RunEntry& b, const provenance::DiffReport& diff,
+                      const std::string& figure);
 
 // The SVG of the fork tree under `root` (cli/report_lineage.cpp); links relative to `site_root`.
 std::string lineage_svg(const Model& m, const std::string& root, const std::string& site_root);

@@ -23,8 +23,8 @@
 #include "cli/report_site.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
-#include "provenance/run/diff.hpp"
 #include "provenance/manifest/keys.hpp"
+#include "provenance/run/diff.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "provenance/run/scratch_dir.hpp"
 
@@ -163,7 +163,7 @@ void add_pairs(const storage::RunStore& store, const ReportOptions& o, Model& m,
       site.write(figure, std::string(std::istreambuf_iterator<char>(in), {}));
     }
     site.write("compare/" + name + ".html",
-               report::pair_page(m, m.runs.at(a), m.runs.at(b), diff, figure));
+               report::pair_page(m.runs.at(a), m.runs.at(b), diff, figure));
     m.pairs.push_back(name);
   }
   // Pairs drawn by earlier reports stay listed: their pages are still in the folder.
