@@ -23,6 +23,7 @@
 #include "cli/report_site.hpp"
 #include "cli/store_option.hpp"
 #include "cli/verbs.hpp"
+#include "provenance/manifest/build_info.hpp"
 #include "provenance/manifest/keys.hpp"
 #include "provenance/run/diff.hpp"
 #include "provenance/run/run_driver.hpp"
@@ -87,7 +88,10 @@ void write_run_pages(const storage::RunStore& store, Model& m, report::Site& sit
   const fs::path cache = site.root() / ".cache";
   for (auto& [id, e] : m.runs) {
     const std::string page = "runs/" + id + ".html";
-    std::string key = file_signature(store.run_directory(id) / "events.log") + "|" + m.store;
+    // The page also depends on the code that draws it: another build redraws every page.
+    const auto& code = provenance::build_info();
+    std::string key = file_signature(store.run_directory(id) / "events.log") + "|" + m.store + "|" +
+                      code.commit + (code.dirty ? "-dirty" : "");
     for (const auto& png : pngs_in(store.run_directory(id) / "plots")) {
       e.figures.push_back("runs/" + id + "/" + png.filename().string());
       site.copy(png, e.figures.back());
