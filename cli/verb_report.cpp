@@ -62,12 +62,14 @@ std::vector<fs::path> pngs_in(const fs::path& dir) {
   return out;
 }
 
-// A run's listing row and manifest keys: from the cache while its log and profiles have
-// not changed, else read and cached again.
+// A run's listing row and manifest keys: from the cache while its log and profiles (and
+// the build reading them) have not changed, else read and cached again.
 RunEntry read_entry(const storage::RunStore& store, const std::string& id, const fs::path& cache) {
   const fs::path dir = store.run_directory(id);
-  const std::string key =
-      file_signature(dir / "events.log") + "/" + file_signature(store.profiles_path(id));
+  const auto& code = provenance::build_info();
+  const std::string key = file_signature(dir / "events.log") + "/" +
+                          file_signature(store.profiles_path(id)) + "/" + code.commit +
+                          (code.dirty ? "-dirty" : "");
   if (auto cached = report::load_cached(cache / id, key)) return *cached;
   RunEntry e;
   e.summary = provenance::summarize_run(store, id, provenance::ReadResults::of_every_run);
