@@ -142,6 +142,10 @@ def main():
         before = snapshot(s.path)
         args = ("report", "--store", s.path, "-o", str(report), "--campaign", s.campaign,
                 "--compare", f"{s.runs['finished']},{s.runs['fork']}")
+        inside = s.run("report", "--store", s.path, "-o", str(pathlib.Path(s.path) / "report"),
+                       check=False)
+        assert inside.returncode != 0 and "-o" in inside.stderr, inside
+        assert snapshot(s.path) == before, "a report refused inside the store wrote there"
         first = s.run(*args).stdout
         assert snapshot(s.path) == before, "the report wrote into the store"
         for rid in s.runs.values():
