@@ -31,7 +31,8 @@
 #   SIZE="40 40 22"  base length, width and resting height (a quick check: "24 24 8"; the
 #                  paper's alpha = 2 system: "100 100 22", 1.5e5 particles)
 #   RESULTS=FILE   where the tables go (default bench/results/engine_vs_lammps.md)
-#   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B)
+#   BASELINE=PATH  another bench_engine binary, timed in the same repetitions (A/B): its
+#                  1 thread and, with mpirun, its 2 ranks (digest checked like Chute's)
 #   SETTINGS="bin_on bin_off multi_on multi_off"  the LAMMPS settings to try
 #   WAIT_POLICY=PASSIVE  OMP_WAIT_POLICY of Chute's 2-thread runs. PASSIVE sleeps at once in
 #                  a barrier, which a shared machine needs (a spinning thread waits a whole
@@ -127,7 +128,7 @@ for a in $alphas; do
   for s in $settings; do lammps_input "$s" "$dir/in.chute" > "$dir/in.$s"; done
   r1s=() r2s=() rbs=() ratios=() ratios_cpu=() ratios_base=() scal=() best_names=() l2s=()
   two_runs=() of_two_runs=()
-  rank_vs_thread=() rank_vs_lammps=()
+  rank_vs_thread=() rank_vs_lammps=() rank_vs_rank=() ranks_base=()
   for rep in $(seq 1 "$reps"); do
     echo "== alpha $a, repetition $rep: Chute 1 and 2 threads" >&2
     c1=$(OMP_NUM_THREADS=1 "${pin[@]}" "$bench" --data "$dir/state.data" --steps "$steps" --threads 1)
@@ -176,7 +177,18 @@ for a in $alphas; do
         lmp -in "in.$best_name" -var steps "$steps" -log lammps2.log -screen none > /dev/null) || true
       read -r l2 l2cpu <<< "$(lammps_rate "$dir/lammps2.log")"
     fi
-    rr=nan
+    rr=nan rrb=nan
+    if [ $have_mpi = 1 ] && [ -n "$baseline" ]; then
+      echo "== alpha $a, repetition $rep: baseline 2 ranks x 1 thread" >&2
+      crb=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
+        "$baseline" --data "$dir/state.data" --steps "$steps" --threads 1) || crb=""
+      rrb=$(echo "$crb" | field rate)
+      [ -n "$rrb" ] || rrb=nan
+      if [ -n "$crb" ] && [ "$(echo "$crb" | field digest)" != "$(echo "$c1" | field digest)" ]; then
+        echo "the baseline on 2 ranks ended with another digest than Chute on 1: $crb" >&2
+        exit 1
+      fi
+    fi
     if [ $have_mpi = 1 ]; then
       echo "== alpha $a, repetition $rep: Chute 2 ranks x 1 thread" >&2
       cr=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
@@ -192,28 +204,31 @@ for a in $alphas; do
       if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
     done
     r1c=$(per_cpu "$r1" "$c1cpu") rbc=$(per_cpu "$rb" "$rbcpu")
-    line="$line $(m "$l2") ($l2cpu) | $(m "$rr") | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") | $(q "$rp" "$r1") | $(q "$r2" "$rp") | $(q "$rr" "$r2") | $(q "$rr" "$l2") |"
-    [ -n "$baseline" ] && line="$line $(q "$r1c" "$rbc") |"
+    line="$line $(m "$l2") ($l2cpu) | $(m "$rr") | $best_name | $(q "$r1" "$best") | $(q "$r1c" "$best_cpu") | $(q "$r2" "$r1") | $(q "$rp" "$r1") | $(q "$r2" "$rp") | $(q "$rr" "$r2") | $(q "$rr" "$r1") | $(q "$rr" "$l2") |"
+    [ -n "$baseline" ] && line="$line $(q "$r1c" "$rbc") | $(m "$rrb") | $(q "$rr" "$rrb") |"
     rep_rows+=("$line")
     echo "$line" >&2
     r1s+=("$r1") r2s+=("$r2") l2s+=("$l2") best_names+=("$best_name")
     ratios+=("$(q "$r1" "$best")") ratios_cpu+=("$(q "$r1c" "$best_cpu")") scal+=("$(q "$r2" "$r1")")
     two_runs+=("$(q "$rp" "$r1")") of_two_runs+=("$(q "$r2" "$rp")")
     rank_vs_thread+=("$(q "$rr" "$r2")") rank_vs_lammps+=("$(q "$rr" "$l2")")
-    [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")")
+    rank_vs_rank+=("$(q "$rr" "$r1")")
+    [ -n "$baseline" ] && ratios_base+=("$(q "$r1c" "$rbc")") && ranks_base+=("$(q "$rr" "$rrb")")
   done
   med() { printf '%s\n' "$@" | grep -v '^n/a$' | median; }
   range() { printf '%s\n' "$@" | grep -v '^n/a$' | sort -g | awk 'NR==1{lo=$1} {hi=$1} END {printf "%s–%s", lo, hi}'; }
-  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${two_runs[@]}") (median $(med "${two_runs[@]}")) | $(range "${of_two_runs[@]}") (median $(med "${of_two_runs[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
-  [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) |"
+  srow="| $a | $n | $(range "${ratios[@]}") (median $(med "${ratios[@]}")) | $(range "${ratios_cpu[@]}") (median $(med "${ratios_cpu[@]}")) | $(range "${scal[@]}") (median $(med "${scal[@]}")) | $(range "${two_runs[@]}") (median $(med "${two_runs[@]}")) | $(range "${of_two_runs[@]}") (median $(med "${of_two_runs[@]}")) | $(range "${rank_vs_thread[@]}") (median $(med "${rank_vs_thread[@]}")) | $(range "${rank_vs_rank[@]}") (median $(med "${rank_vs_rank[@]}")) | $(range "${rank_vs_lammps[@]}") (median $(med "${rank_vs_lammps[@]}")) | $(printf '%s\n' "${best_names[@]}" | sort | uniq -c | awk '{printf "%s%s×%s", (NR>1?", ":""), $1, $2}') |"
+  [ -n "$baseline" ] && srow="$srow $(range "${ratios_base[@]}") (median $(med "${ratios_base[@]}")) | $(range "${ranks_base[@]}") (median $(med "${ranks_base[@]}")) |"
   summary_rows+=("$srow")
 done
 t_end=$(date +%s)
 
-base_head="" base_sep="" base_sum_head="" base_sum_sep=""
+base_head="" base_sep="" base_sum_head="" base_sum_sep="" base_rep_tail="" base_rep_sep=""
 if [ -n "$baseline" ]; then
   base_head=" baseline 1 thread |" base_sep="---|"
-  base_sum_head=" Chute 1 thread / baseline, per CPU-second |" base_sum_sep="---|"
+  base_sum_head=" Chute 1 thread / baseline, per CPU-second | Chute 2 ranks / baseline 2 ranks |" base_sum_sep="---|---|"
+  base_rep_tail=" Chute 1 thread / baseline, per CPU-second | baseline 2 ranks | Chute 2 ranks / baseline 2 ranks |"
+  base_rep_sep="---|---|---|"
 fi
 lmp_heads="" lmp_seps=""
 for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_seps---|"; done
@@ -238,14 +253,14 @@ for s in $settings; do lmp_heads="$lmp_heads LAMMPS 1 rank $s |" lmp_seps="$lmp_
   echo
   echo "## Summary (ranges over repetitions)"
   echo
-  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | two 1-thread runs at once / one alone | Chute 2 threads / two runs at once | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks | best LAMMPS setting |$base_sum_head"
-  echo "|---|---|---|---|---|---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | particles | Chute 1 thread / best LAMMPS 1 rank | the same per CPU-second | Chute 2 / 1 thread | two 1-thread runs at once / one alone | Chute 2 threads / two runs at once | Chute 2 ranks / 2 threads | Chute 2 ranks / 1 rank | Chute 2 ranks / LAMMPS 2 ranks | best LAMMPS setting |$base_sum_head"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|$base_sum_sep"
   printf '%s\n' "${summary_rows[@]}"
   echo
   echo "## Every repetition"
   echo
-  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads | two 1-thread runs at once (sum) |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | Chute 2 ranks | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 | two runs / one | Chute 2 threads / two runs | Chute 2 ranks / 2 threads | Chute 2 ranks / LAMMPS 2 ranks |${base_sum_head}"
-  echo "|---|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|---|---|---|---|---|$base_sum_sep"
+  echo "| alpha | rep | particles | touching | Chute 1 thread | Chute 2 threads | two 1-thread runs at once (sum) |$base_head$lmp_heads LAMMPS 2 ranks (best setting) | Chute 2 ranks | best | Chute 1 / best LAMMPS 1 | per CPU-second | Chute 2 / 1 | two runs / one | Chute 2 threads / two runs | Chute 2 ranks / 2 threads | Chute 2 ranks / 1 rank | Chute 2 ranks / LAMMPS 2 ranks |${base_rep_tail}"
+  echo "|---|---|---|---|---|---|---|$base_sep$lmp_seps---|---|---|---|---|---|---|---|---|---|---|$base_rep_sep"
   printf '%s\n' "${rep_rows[@]}"
   echo
   echo "Machine: $(nproc) cores, $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1);"
