@@ -7,18 +7,15 @@
 namespace chute::core {
 
 std::string ContactParams::validate() const {
-  std::ostringstream err;
-  if (!(k_n > 0.0) || !std::isfinite(k_n))
-    err << "ContactParams::k_n must be a finite number > 0";
-  else if (!(restitution > 0.0 && restitution <= 1.0))
-    err << "ContactParams::restitution must be in (0, 1]";
-  else if (!(friction >= 0.0) || !std::isfinite(friction))
-    err << "ContactParams::friction must be a finite number >= 0";
-  else if (!(k_t_ratio >= 0.0) || !std::isfinite(k_t_ratio))
-    err << "ContactParams::k_t_ratio must be a finite number >= 0";
-  else if (!(tangential_damping >= 0.0) || !std::isfinite(tangential_damping))
-    err << "ContactParams::tangential_damping must be a finite number >= 0";
-  return err.str();
+  for (const ContactParamRule& rule : kContactParamRules) {
+    if (!rule.allowed(this->*rule.field)) {
+      std::ostringstream err;
+      err << "ContactParams::" << rule.name << " must be " << rule.expected << " (got "
+          << this->*rule.field << ")";
+      return err.str();
+    }
+  }
+  return {};
 }
 
 double ContactParams::damping_factor() const {

@@ -7,7 +7,10 @@
 // equations; see README "Contact model".
 #pragma once
 
+#include <array>
+#include <limits>
 #include <string>
+#include <string_view>
 
 namespace chute::core {
 
@@ -25,6 +28,33 @@ struct ContactParams {
   // beta(e) = -2 ln e / sqrt(pi^2 + ln^2 e): eta_n = beta * sqrt(k_n m_eff) gives restitution e.
   double damping_factor() const;
 };
+
+// The allowed range of each parameter, stated once: ContactParams::validate and the
+// manifest's contact.* keys (provenance/manifest/keys.cpp) both read this table, so an
+// engine built from code and one built from a manifest refuse the same values. Every range
+// excludes NaN and infinities (each comparison is false for NaN; inf fails the upper bound).
+namespace contact_range {
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr bool positive(double v) { return v > 0.0 && v < kInf; }
+constexpr bool restitution(double v) { return v > 0.0 && v <= 1.0; }
+constexpr bool non_negative(double v) { return v >= 0.0 && v < kInf; }
+}  // namespace contact_range
+
+struct ContactParamRule {
+  std::string_view name;        // the field's name: "k_n" (its manifest key: "contact.k_n")
+  double ContactParams::*field;
+  bool (*allowed)(double);
+  std::string_view expected;    // "a float > 0": completes "must be ..." and "expected ..."
+};
+
+inline constexpr std::array<ContactParamRule, 5> kContactParamRules{{
+    {"k_n", &ContactParams::k_n, contact_range::positive, "a float > 0"},
+    {"restitution", &ContactParams::restitution, contact_range::restitution, "a float in (0, 1]"},
+    {"friction", &ContactParams::friction, contact_range::non_negative, "a float >= 0"},
+    {"k_t_ratio", &ContactParams::k_t_ratio, contact_range::non_negative, "a float >= 0"},
+    {"tangential_damping", &ContactParams::tangential_damping, contact_range::non_negative,
+     "a float >= 0"},
+}};
 
 // Reduced mass of a pair; a frozen partner counts as infinitely heavy.
 inline double effective_mass(double m_i, double m_j, bool frozen_i, bool frozen_j) {

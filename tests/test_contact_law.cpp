@@ -1,6 +1,8 @@
 // Binary collisions against the analytic linear spring-dashpot: restitution and duration.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <numbers>
 
 #include "core/contact_law.hpp"
@@ -101,4 +103,28 @@ TEST_CASE("contact parameters are validated with the key named", "[core][contact
   c = {};
   c.k_n = -1;
   CHECK(c.validate().find("k_n") != std::string::npos);
+}
+
+TEST_CASE("every contact parameter refuses NaN, infinities and values outside its one stated range",
+          "[core][contact]") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const core::ContactParamRule& rule : core::kContactParamRules) {
+    INFO(rule.name);
+    const std::string message =
+        "ContactParams::" + std::string(rule.name) + " must be " + std::string(rule.expected);
+    for (double bad : {nan, inf, -inf, -1.0}) {
+      core::ContactParams c;
+      c.*rule.field = bad;
+      CHECK_FALSE(rule.allowed(bad));
+      CHECK(c.validate().find(message) == 0);
+    }
+    // the defaults (the paper's law) pass every rule
+    CHECK(rule.allowed(core::ContactParams{}.*rule.field));
+  }
+  core::ContactParams c;
+  c.restitution = 1.0;  // the closed end of (0, 1]
+  CHECK(c.validate().empty());
+  c.restitution = 0.0;
+  CHECK(c.validate().find("ContactParams::restitution must be a float in (0, 1]") == 0);
 }

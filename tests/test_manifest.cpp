@@ -1,6 +1,7 @@
 // Manifest reading: defaults, kinds, ranges, cross-key rules, messages, overrides.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -139,6 +140,35 @@ TEST_CASE("an out-of-range value names the key and the range", "[manifest]") {
     INFO(c.text);
     const std::string e = error_of(c.text);
     CHECK_THAT(e, Contains("m.toml:2:1: ") && Contains(c.message));
+  }
+}
+
+TEST_CASE("the contact.* keys take the engine's ranges, stated once in core", "[manifest]") {
+  for (const chute::core::ContactParamRule& rule : chute::core::kContactParamRules) {
+    const std::string key = "contact." + std::string(rule.name);
+    INFO(key);
+    const KeyInfo* info = find_key(key);
+    REQUIRE(info != nullptr);
+    CHECK(info->expected == rule.expected);
+    // A manifest accepts a value exactly where the engine's validate() does.
+    // (values a stable time step allows: the manifest checks dt against the collision too)
+    for (double v : {-1.0, 0.0, 0.5, 1.0, 1.5}) {
+      INFO(v);
+      char text[96];
+      std::snprintf(text, sizeof text, "[contact]\n%s = %.17g\n", std::string(rule.name).c_str(), v);
+      bool parsed = true;
+      try {
+        const Manifest m = parse_manifest(text, "m.toml");
+        chute::core::ContactParams c;
+        c.*rule.field = v;
+        CHECK(c.validate().empty());
+        CHECK(m.contact.*rule.field == v);
+      } catch (const ManifestError& e) {
+        parsed = false;
+        CHECK_THAT(std::string(e.what()), Contains(key + ": expected " + std::string(rule.expected)));
+      }
+      CHECK(parsed == rule.allowed(v));
+    }
   }
 }
 

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <system_error>
+#include <utility>
 
 #include "storage/lammps_data.hpp"
 
@@ -73,9 +75,34 @@ bool type_list(const std::string& s) {
   }
 }
 
+// The contact.* keys, one per row of core::kContactParamRules (the ranges are the engine's,
+// stated there once). Row I's field, as a plain function pointer like field_of's.
+template <std::size_t I>
+FieldPtr contact_field(Manifest& m) {
+  return &(m.contact.*(core::kContactParamRules[I].field));
+}
+
+// "contact." + the rule's name, kept for the program's life (KeyInfo holds a view of it).
+std::string_view contact_key(std::size_t i) {
+  static const auto keys = [] {
+    std::array<std::string, core::kContactParamRules.size()> k;
+    for (std::size_t j = 0; j < k.size(); ++j)
+      k[j] = "contact." + std::string(core::kContactParamRules[j].name);
+    return k;
+  }();
+  return keys[i];
+}
+
+template <std::size_t... I>
+std::vector<KeySpec> contact_keys(std::index_sequence<I...>) {
+  return {KeySpec{{contact_key(I), F, core::kContactParamRules[I].expected, ForkRule::may_change},
+                  contact_field<I>,
+                  core::kContactParamRules[I].allowed}...};
+}
+
 // Sorted by key at first use (the canonical order); the listing order here follows the
-// Manifest struct so a missing field is easy to spot. The contact ranges are those of
-// ContactParams::validate, the engine's own guard; for a manifest they are checked here.
+// Manifest struct so a missing field is easy to spot (the contact keys come from
+// contact_keys, after the geometry).
 std::vector<KeySpec> make_table() {
   std::vector<KeySpec> t = {
       {{"particles.alpha", F, "a float >= 1", ForkRule::state},
@@ -110,22 +137,6 @@ std::vector<KeySpec> make_table() {
        field_of<G, &GeometrySection::base_layout>,
        nullptr,
        [](const std::string& s) { return s == "jittered" || s == "hexagonal" || s == "square"; }},
-
-      {{"contact.k_n", F, "a float > 0", ForkRule::may_change},
-       field_of<C, &core::ContactParams::k_n>,
-       positive},
-      {{"contact.restitution", F, "a float in (0, 1]", ForkRule::may_change},
-       field_of<C, &core::ContactParams::restitution>,
-       [](double v) { return v > 0.0 && v <= 1.0; }},
-      {{"contact.friction", F, "a float >= 0", ForkRule::may_change},
-       field_of<C, &core::ContactParams::friction>,
-       non_negative},
-      {{"contact.k_t_ratio", F, "a float >= 0", ForkRule::may_change},
-       field_of<C, &core::ContactParams::k_t_ratio>,
-       non_negative},
-      {{"contact.tangential_damping", F, "a float >= 0", ForkRule::may_change},
-       field_of<C, &core::ContactParams::tangential_damping>,
-       non_negative},
 
       {{"run.angle_deg", F, "a float in [0, 90)", ForkRule::may_change},
        field_of<R, &RunSection::angle_deg>,
@@ -205,6 +216,9 @@ std::vector<KeySpec> make_table() {
        nullptr,
        type_list},
   };
+  const std::vector<KeySpec> contact =
+      contact_keys(std::make_index_sequence<core::kContactParamRules.size()>{});
+  t.insert(t.end(), contact.begin(), contact.end());
   std::sort(t.begin(), t.end(),
             [](const KeySpec& a, const KeySpec& b) { return a.info.key < b.info.key; });
   return t;
