@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,7 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
-extern char** environ;
+#include "provenance/batch/spawn.hpp"
 
 namespace chute::provenance {
 namespace {
@@ -63,21 +62,17 @@ void open_channels(Channels& c, bool stderr_tty) {
   if (c.err[1] < 0) fail("open pty");
 }
 
-// Spawns argv with stdin /dev/null and the channels' child ends; the spawn's error number.
+// Starts argv with stdin /dev/null and the channels' child ends; its error number.
 int spawn(const std::vector<std::string>& argv, bool search_path, const Channels& c, pid_t& pid) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, c.out[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, c.err[1], 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const int error = search_path
-                        ? ::posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ)
-                        : ::posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return error;
+  ChildSpec spec;
+  spec.argv = argv;
+  spec.search_path = search_path;
+  spec.stdin_null = true;
+  spec.stdout_fd = c.out[1];
+  spec.stderr_fd = c.err[1];
+  const Spawned child = spawn_child(spec);
+  pid = child.pid;
+  return child.error;
 }
 
 // Reads both outputs until stdout ends (and stderr, for a pipe), killing the child when
@@ -152,16 +147,7 @@ CapturedOutput run_captured(const std::vector<std::string>& argv, const CaptureO
 }
 
 bool in_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return false;
-  std::stringstream dirs(path);
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    // An empty entry is the current directory.
-    const std::filesystem::path candidate =
-        (dir.empty() ? std::filesystem::path(".") : std::filesystem::path(dir)) / program;
-    if (::access(candidate.c_str(), X_OK) == 0) return true;
-  }
-  return false;
+  return !find_in_path(program).empty();
 }
 
 }  // namespace chute::provenance

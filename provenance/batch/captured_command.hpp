@@ -1,8 +1,8 @@
-// Running a program and reading what it printed: the one spawner behind how Chute talks to
-// Slurm (sbatch, squeue, scontrol; their answers come on stdout) and how the end-to-end
-// tests drive the real `chute` binary (tests/support/cli_runner.hpp: deadlines, a kill at a
-// moment the test recognises, stderr on a terminal). posix_spawn rather than fork: the
-// caller may have OpenMP threads.
+// Running a program and reading what it printed: how Chute talks to Slurm (sbatch, squeue,
+// scontrol; their answers come on stdout) and how the end-to-end tests drive the real
+// `chute` binary (tests/support/cli_runner.hpp: deadlines, a kill at a moment the test
+// recognises, stderr on a terminal). The child is started by spawn_child (spawn.hpp), safe
+// for a caller with OpenMP threads.
 #pragma once
 
 #include <chrono>

@@ -1,50 +1,36 @@
 #include "provenance/batch/child_processes.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <stdexcept>
 
+#include "provenance/batch/spawn.hpp"
+
 namespace chute::provenance {
 namespace {
 
-// Between fork and exec only async-signal-safe calls: no allocation, no stdio.
-[[noreturn]] void exec_child(const char* program, char* const argv[], const char* log,
-                             pid_t parent) {
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
-  const int fd = ::open(log, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) ::_exit(127);
-  ::dup2(fd, STDOUT_FILENO);
-  ::dup2(fd, STDERR_FILENO);
-  ::execv(program, argv);
-  static const char msg[] = "cannot execute the program\n";
-  [[maybe_unused]] ssize_t n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-  ::_exit(127);
-}
-
+// The child writes stdout and stderr to its log and dies with this process. -1: it could
+// not be started (the program or the log cannot be opened).
 pid_t start(const std::filesystem::path& program, const ChildCommand& c) {
-  std::vector<std::string> args = c.argv;
-  if (args.empty()) args.push_back(program.filename().string());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const std::string log = c.log.string();
-  const std::string prog = program.string();
-  const pid_t parent = ::getpid();
-  std::fflush(nullptr);  // unflushed output would be written twice
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
-  if (pid == 0) exec_child(prog.c_str(), argv.data(), log.c_str(), parent);
-  return pid;
+  ChildSpec spec;
+  spec.argv = c.argv;
+  if (spec.argv.empty()) spec.argv.push_back(program.filename().string());
+  spec.program = program.string();
+  spec.output_file = c.log.string();
+  spec.die_with_parent = true;
+  const Spawned child = spawn_child(spec);
+  if (child.pid < 0) {
+    // Said in the log, where a failed command's reason is looked for (tail_of_file).
+    std::ofstream(c.log, std::ios::app)
+        << "cannot start " << spec.program << ": " << std::strerror(child.error) << "\n";
+  }
+  return child.pid;
 }
 
 int exit_status(int status) {
@@ -73,10 +59,17 @@ std::vector<int> run_children(const std::filesystem::path& program,
       if (running.empty()) break;
     }
     while (!stopping && next < commands.size() && running.size() < jobs) {
-      running.emplace(start(program, commands[next]), next);
+      const pid_t child = start(program, commands[next]);
       if (started) started(next);
+      if (child < 0) {
+        codes[next] = 127;
+        if (finished) finished(next, 127);
+      } else {
+        running.emplace(child, next);
+      }
       ++next;
     }
+    if (running.empty()) continue;
     int status = 0;
     // Without a stop to poll, block until a child ends; with one, look every 0.2 s.
     const pid_t pid = ::waitpid(-1, &status, stop && !stopping ? WNOHANG : 0);
