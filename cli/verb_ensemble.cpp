@@ -46,22 +46,12 @@ std::string num(double v) {
   return buf;
 }
 
-int ensemble(const EnsembleOptions& o) {
-  if (o.plot && !o.output.empty()) refuse_output_inside_store(o.output, o.store);
-  provenance::install_stop_handlers();
-  storage::RunStore store = open_store(o.store);
-  const auto ref = provenance::parse_run_reference(o.point, /*step_required=*/true);
-  provenance::EnsembleRequest r;
-  r.parent_run = store.resolve_run(ref.run);
-  r.parent_step = *ref.step;
-  r.members = o.members;
-  r.eps = o.eps;
-  r.until = o.until;
-  r.checkpoint_every = o.checkpoint_every;
-
-  const auto requests = provenance::ensemble_requests(r);
-  std::vector<std::string> ids;
-  for (const auto& q : requests) ids.push_back(provenance::plan_fork(store, q).run_id);
+// Forks the members not yet finished, `o.jobs` at once, each a child `chute fork` with its
+// log in the ensemble's folder. 0, or the exit status for the verb (143 when stopped).
+int run_members(storage::RunStore& store, const EnsembleOptions& o,
+                const provenance::EnsembleRequest& r,
+                const std::vector<provenance::ForkRequest>& requests,
+                const std::vector<std::string>& ids) {
   const auto folder = store.root() / "ensembles" /
                       (r.parent_run.substr(0, 12) + "-" + std::to_string(r.parent_step));
   std::filesystem::create_directories(folder);
@@ -93,8 +83,10 @@ int ensemble(const EnsembleOptions& o) {
       [] { return provenance::stop_signal() != 0; });
   for (int rc : status)
     if (rc != 0) return rc == provenance::kNotStarted ? 143 : 1;
+  return 0;
+}
 
-  const auto rep = provenance::analyse_ensemble(store, r, ids);
+void print_report(const provenance::EnsembleRequest& r, const provenance::EnsembleReport& rep) {
   std::printf("ensemble of run %s at flow time %s (step %llu), %zu members, eps %s\n",
               r.parent_run.substr(0, 12).c_str(), num(rep.fork_time).c_str(),
               static_cast<unsigned long long>(r.parent_step), r.members,
@@ -110,8 +102,11 @@ int ensemble(const EnsembleOptions& o) {
                 num(m.next_burst_start).c_str(),
                 num(m.rms_displacement.empty() ? NAN : m.rms_displacement.back()).c_str(),
                 num(m.energy_difference.empty() ? NAN : m.energy_difference.back()).c_str());
-  int rc = rep.member0_mismatches == 0 ? 0 : 1;
-  if (!o.plot) return rc;
+}
+
+// The members' divergence as a figure (chute_ensemble_plot.py); its exit status.
+int plot_report(const EnsembleOptions& o, const provenance::EnsembleRequest& r,
+                const provenance::EnsembleReport& rep) {
   provenance::ScratchDir scratch("ensemble");
   const auto json = scratch.path() / "ensemble.json";
   {
@@ -130,8 +125,32 @@ int ensemble(const EnsembleOptions& o) {
   }
   const std::string png = o.output.empty() ? "chute-ensemble-" + r.parent_run.substr(0, 12) + ".png"
                                            : o.output;
-  const int drawn = run_python_script("chute ensemble", "chute_ensemble_plot.py",
-                                      {json.string(), "-o", png});
+  return run_python_script("chute ensemble", "chute_ensemble_plot.py", {json.string(), "-o", png});
+}
+
+int ensemble(const EnsembleOptions& o) {
+  if (o.plot && !o.output.empty()) refuse_output_inside_store(o.output, o.store);
+  provenance::install_stop_handlers();
+  storage::RunStore store = open_store(o.store);
+  const auto ref = provenance::parse_run_reference(o.point, /*step_required=*/true);
+  provenance::EnsembleRequest r;
+  r.parent_run = store.resolve_run(ref.run);
+  r.parent_step = *ref.step;
+  r.members = o.members;
+  r.eps = o.eps;
+  r.until = o.until;
+  r.checkpoint_every = o.checkpoint_every;
+
+  const auto requests = provenance::ensemble_requests(r);
+  std::vector<std::string> ids;
+  for (const auto& q : requests) ids.push_back(provenance::plan_fork(store, q).run_id);
+  if (const int rc = run_members(store, o, r, requests, ids); rc != 0) return rc;
+
+  const auto rep = provenance::analyse_ensemble(store, r, ids);
+  print_report(r, rep);
+  const int rc = rep.member0_mismatches == 0 ? 0 : 1;
+  if (!o.plot) return rc;
+  const int drawn = plot_report(o, r, rep);
   return rc != 0 ? rc : drawn;
 }
 

@@ -130,24 +130,21 @@ void Simulation::Impl::rebuild() {
   build_inner();
 }
 
-void Simulation::Impl::build_inner() {
-  const PeriodicSeparation separation(box);
-  const std::size_t n_outer = outer_pairs.size();
-  const bool parallel = n_outer > kParallelMin;
-  // Each outer pair's index in the current list (none: UINT32_MAX).
-  std::vector<std::uint32_t> slot_of(n_outer, UINT32_MAX);
-#pragma omp parallel for schedule(static) if (parallel)
-  for (std::size_t q = 0; q < inner_to_outer.size(); ++q)
-    slot_of[inner_to_outer[q]] = static_cast<std::uint32_t>(q);
+namespace {
 
-  // The outer pairs closer than r_i + r_j + inner_skin (a NaN distance counts, as in the
-  // pair phase), block by block of the outer list, each thread's blocks concatenated in
-  // order. Within a block, the pairs closed now come first: the pairs a step reads and
-  // writes the most (their springs, records and slots) then sit side by side in memory,
-  // and fill whole cache lines (at alpha = 8 about half the list touches, at alpha = 1 a
-  // fifth). The order changes no bit: each pair's result is its own, and the gather sums
-  // in partner-id order. Whether each is closed also weights the threads' work (split_work).
-  std::vector<std::uint8_t> closed_outer(n_outer);
+// The outer pairs closer than r_i + r_j + inner_skin (a NaN distance counts, as in the pair
+// phase), block by block of the outer list, each thread's blocks concatenated in order.
+// Within a block, the pairs closed now come first: the pairs a step reads and writes the
+// most (their springs, records and slots) then sit side by side in memory, and fill whole
+// cache lines (at alpha = 8 about half the list touches, at alpha = 1 a fifth). The order
+// changes no bit: each pair's result is its own, and the gather sums in partner-id order.
+// closed_outer[o]: outer pair o touches now (it also weights the threads' work, split_work).
+std::vector<std::uint32_t> pairs_within(const std::vector<PairRecord>& outer,
+                                        const std::vector<Vec3>& position,
+                                        const PeriodicSeparation& separation, double inner_skin,
+                                        bool parallel, std::vector<std::uint8_t>& closed_outer) {
+  const std::size_t n_outer = outer.size();
+  closed_outer.assign(n_outer, 0);
   const int threads = parallel ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(threads));
   constexpr std::size_t kBlock = 2048;  // outer pairs: a few hundred particles' pairs
@@ -162,9 +159,9 @@ void Simulation::Impl::build_inner() {
     for (std::size_t b = 0; b < blocks; ++b) {
       open.clear();
       for (std::size_t o = b * kBlock; o < std::min(n_outer, (b + 1) * kBlock); ++o) {
-        const PairRecord& pr = outer_pairs[o];
+        const PairRecord& pr = outer[o];
         double d[3];
-        const double rsq = separation(p.position[pr.i], p.position[pr.j], d);
+        const double rsq = separation(position[pr.i], position[pr.j], d);
         const double reach = pr.radsum + inner_skin;
         const bool closed = rsq < pr.radsum * pr.radsum;
         closed_outer[o] = closed;
@@ -176,8 +173,53 @@ void Simulation::Impl::build_inner() {
   }
   std::vector<std::uint32_t> chosen;
   for (const auto& f : found) chosen.insert(chosen.end(), f.begin(), f.end());
-  std::vector<std::uint8_t> closed(chosen.size());
+  return chosen;
+}
+
+// Each particle's entries of the chosen pairs: its outer entries whose pair was chosen, in
+// the same partner-id order. slot_of[o]: outer pair o's index in the chosen list, or
+// UINT32_MAX.
+void select_gather(const std::vector<std::uint32_t>& outer_gather_start,
+                   const std::vector<GatherEntry>& outer_gather,
+                   const std::vector<std::uint32_t>& slot_of, std::size_t n, bool parallel,
+                   std::vector<std::uint32_t>& gather_start, std::vector<GatherEntry>& gather) {
+  gather_start.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t c = 0;
+    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q)
+      c += slot_of[outer_gather[q].slot] != UINT32_MAX;
+    gather_start[k + 1] = c;
+  }
+  for (std::size_t k = 0; k < n; ++k) gather_start[k + 1] += gather_start[k];
+  gather.resize(gather_start[n]);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t k = 0; k < n; ++k) {
+    GatherEntry* out = gather.data() + gather_start[k];
+    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q) {
+      const std::uint32_t m = slot_of[outer_gather[q].slot];
+      if (m != UINT32_MAX) *out++ = {m, outer_gather[q].is_j};
+    }
+  }
+}
+
+}  // namespace
+
+void Simulation::Impl::build_inner() {
+  const std::size_t n_outer = outer_pairs.size();
+  const bool parallel = n_outer > kParallelMin;
+  // Each outer pair's index in the current list (none: UINT32_MAX).
+  std::vector<std::uint32_t> slot_of(n_outer, UINT32_MAX);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t q = 0; q < inner_to_outer.size(); ++q)
+    slot_of[inner_to_outer[q]] = static_cast<std::uint32_t>(q);
+
+  std::vector<std::uint8_t> closed_outer;
+  std::vector<std::uint32_t> chosen =
+      pairs_within(outer_pairs, p.position, PeriodicSeparation(box), inner_skin, parallel,
+                   closed_outer);
   const std::size_t n_pairs = chosen.size();
+  std::vector<std::uint8_t> closed(n_pairs);
 
   // Springs and flags carried from the current list by outer index. A pair left out is
   // farther apart than it can touch: its spring is forgotten, as the pair phase would.
@@ -208,29 +250,10 @@ void Simulation::Impl::build_inner() {
   touching.swap(new_touching);
   inner_to_outer.swap(chosen);
 
-  // Each particle's entries: the outer ones of the chosen pairs, in the same partner-id
-  // order.
   std::fill(slot_of.begin(), slot_of.end(), UINT32_MAX);
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t m = 0; m < n_pairs; ++m) slot_of[inner_to_outer[m]] = static_cast<std::uint32_t>(m);
-  gather_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (parallel)
-  for (std::size_t k = 0; k < n; ++k) {
-    std::uint32_t c = 0;
-    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q)
-      c += slot_of[outer_gather[q].slot] != UINT32_MAX;
-    gather_start[k + 1] = c;
-  }
-  for (std::size_t k = 0; k < n; ++k) gather_start[k + 1] += gather_start[k];
-  gather.resize(gather_start[n]);
-#pragma omp parallel for schedule(static) if (parallel)
-  for (std::size_t k = 0; k < n; ++k) {
-    GatherEntry* out = gather.data() + gather_start[k];
-    for (std::uint32_t q = outer_gather_start[k]; q < outer_gather_start[k + 1]; ++q) {
-      const std::uint32_t m = slot_of[outer_gather[q].slot];
-      if (m != UINT32_MAX) *out++ = {m, outer_gather[q].is_j};
-    }
-  }
+  select_gather(outer_gather_start, outer_gather, slot_of, n, parallel, gather_start, gather);
   gather_touching.resize(gather.size());
   touching_entries.assign(n, 0);
   stale_entries.assign(n, 1);
