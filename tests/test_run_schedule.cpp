@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "provenance/manifest/manifest.hpp"
@@ -56,7 +57,9 @@ TEST_CASE("the tiny preset's last profile sample is taken at the end of the run"
   CHECK(sch.is_checkpoint_step(sch.end_step));
   // Nothing is sampled before the flow or after its end.
   CHECK_FALSE(sch.profiles.on(start - 1));
-  CHECK(sch.next_event(sch.end_step, sch.end_step + 100) == sch.end_step);
+  constexpr auto kNone = std::numeric_limits<std::uint64_t>::max();
+  for (const SampleSeries* series : {&sch.profiles, &sch.kinetic_energy, &sch.checkpoints})
+    CHECK(series->next_after(sch.end_step) == kNone);
 }
 
 TEST_CASE("the demo's samples lie on its nominal times, the last at t = 200", "[schedule]") {

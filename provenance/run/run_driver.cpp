@@ -370,8 +370,11 @@ class Execution {
         [&](std::uint64_t step) { return sch.is_checkpoint_step(step); });
     SteppingPlan plan;
     plan.end = stop;
+    // The next step anything happens at: a sample or snapshot (the recorders, as in a
+    // replay), a digest asked for, a checkpoint, or the end.
     plan.next_due = [&](std::uint64_t now) {
-      return std::min(sch.next_event(now, stop), digests.next_due(now));
+      return std::min({samplers_.next_due(now), digests.next_due(now),
+                       sch.checkpoints.next_after(now), sch.end_step, stop});
     };
     plan.stop = [&] { return stop_requested_ || stop_signal() != 0; };
     plan.at_step = [&](std::uint64_t, std::uint64_t target) {

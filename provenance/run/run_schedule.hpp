@@ -119,14 +119,6 @@ struct RunSchedule {
 
   // The last step at which a profile is sampled (the summary window ends there).
   std::uint64_t last_profile_step() const { return profiles.last_step(); }
-
-  // The first step after `s` at which anything is recorded (or `limit`).
-  std::uint64_t next_event(std::uint64_t s, std::uint64_t limit) const {
-    std::uint64_t next = limit;
-    for (const SampleSeries* series : {&profiles, &kinetic_energy, &checkpoints, &snapshots})
-      next = std::min(next, series->next_after(s));
-    return std::min(next, end_step);
-  }
 };
 
 }  // namespace chute::provenance
