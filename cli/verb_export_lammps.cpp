@@ -26,7 +26,7 @@
 #include "provenance/manifest/manifest.hpp"
 #include "provenance/manifest/manifest_adapters.hpp"
 #include "provenance/run/run_driver.hpp"
-#include "provenance/run/run_stepping.hpp"
+#include "experiments/stepping.hpp"
 #include "provenance/run/start_sources.hpp"
 #include "storage/lammps_data.hpp"
 #include "storage/lammps_input.hpp"
@@ -95,10 +95,10 @@ int export_lammps(const ExportOptions& o) {
   const auto flow = static_cast<std::uint64_t>(o.steps);
   Progress bar("flowing", flow, sim.particles().size());
   const std::uint64_t first = sim.step_count();
-  provenance::SteppingPlan plan;
+  experiments::SteppingPlan plan;
   plan.end = first + flow;
   plan.at_step = [&](std::uint64_t, std::uint64_t now) { bar.update(now - first, ""); };
-  provenance::step_through(sim, plan);
+  experiments::step_through(sim, plan);
   if (flow > 0) bar.finish("");
 
   const std::filesystem::path dir(o.out_dir);

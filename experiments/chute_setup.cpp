@@ -1,9 +1,10 @@
 #include "experiments/chute_setup.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numbers>
+
+#include "experiments/stepping.hpp"
 
 namespace chute::experiments {
 
@@ -52,39 +53,31 @@ SettleReport settle(core::Simulation& sim, const SettleSpec& spec, std::uint64_t
                     const SettleProgress& progress) {
   SettleReport r;
   const std::uint64_t every = settle_check_interval(spec.dt);
-  const std::uint64_t max_steps = settle_max_steps(spec);
+  const std::uint64_t start = sim.step_count();
   const double n = static_cast<double>(std::max<std::uint64_t>(mobile, 1));
-  // Each check interval is stepped in pieces of about half a second of wall time, with a
-  // progress report after each: a long interval (a small dt) is then stopped within a
-  // second, not after its whole interval (issue 28). Splitting advance() changes no bit:
-  // the state carries over (a run's samples and checkpoints split it the same way); the
-  // energy is still tested at the interval's end only, as before.
-  std::uint64_t piece = std::min<std::uint64_t>(every, 64);
-  while (r.steps < max_steps) {
-    const std::uint64_t chunk = std::min(every, max_steps - r.steps);
-    for (std::uint64_t done = 0; done < chunk;) {
-      const std::uint64_t n_steps = std::min(piece, chunk - done);
-      const auto t0 = std::chrono::steady_clock::now();
-      sim.advance(n_steps);
-      done += n_steps;
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (done < chunk) {
-        if (progress) progress(r.steps + done, sim.kinetic_energy() / n);
-        // The next piece: about half a second at the rate just measured.
-        const double per_step = seconds / static_cast<double>(n_steps);
-        piece = per_step > 0.0 ? static_cast<std::uint64_t>(std::clamp(0.5 / per_step, 1.0, 1e9))
-                               : piece * 2;
-      }
+  // The energy is tested at the end of each check interval (and at max_time) only; in
+  // between, advances of about half a second of wall time each report progress, so a long
+  // interval (a small dt) is stopped within a second, not after its whole interval
+  // (issue 28).
+  SteppingPlan plan;
+  plan.end = start + settle_max_steps(spec);
+  plan.next_due = [&](std::uint64_t now) { return start + ((now - start) / every + 1) * every; };
+  plan.max_chunk = 1'000'000'000;
+  plan.chunk_seconds = 0.5;
+  plan.first_chunk = std::min<std::uint64_t>(every, 64);
+  plan.at_step = [&](std::uint64_t, std::uint64_t to) {
+    r.steps = to - start;
+    const bool check = r.steps % every == 0 || to == plan.end;
+    if (!check && !progress) return;
+    const double ke = sim.kinetic_energy() / n;
+    if (check) {
+      r.kinetic_energy_per_particle = ke;
+      r.converged = ke < spec.kinetic_energy;
     }
-    r.steps += chunk;
-    r.kinetic_energy_per_particle = sim.kinetic_energy() / n;
-    if (progress) progress(r.steps, r.kinetic_energy_per_particle);
-    if (r.kinetic_energy_per_particle < spec.kinetic_energy) {
-      r.converged = true;
-      break;
-    }
-  }
+    if (progress) progress(r.steps, ke);
+  };
+  plan.stop = [&] { return r.converged; };
+  step_through(sim, plan);
   return r;
 }
 

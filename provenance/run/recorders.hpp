@@ -1,5 +1,5 @@
 // The recorders of the run pipeline (start source -> engine -> recorders; README,
-// "Architecture"). The stepping loop (run_stepping.hpp) stops the engine at every step a
+// "Architecture"). The stepping loop (experiments/stepping.hpp) stops the engine at every step a
 // recorder is due; each recorder then gets the canonical state (id order, taken once for
 // all of them) and keeps what it is due to keep. `chute run`, `resume`, `fork` and
 // `reproduce` (run_driver.cpp) and `chute replay` (replay.cpp) differ in which recorders

@@ -15,7 +15,7 @@
 #include "provenance/manifest/manifest_adapters.hpp"
 #include "provenance/run/recorders.hpp"
 #include "provenance/run/run_schedule.hpp"
-#include "provenance/run/run_stepping.hpp"
+#include "experiments/stepping.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/checkpoint.hpp"
 #include "storage/flow_start.hpp"
@@ -240,7 +240,7 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
     ++r.verified_digests;
   });
   samplers.record(start.step, sim);  // the start checkpoint's digest was verified on reading
-  SteppingPlan plan;
+  experiments::SteppingPlan plan;
   plan.end = r.to_step;
   plan.next_due = [&](std::uint64_t now) {
     return std::min({samplers.next_due(now), verifier.next_due(now), r.to_step});
@@ -255,7 +255,7 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
       verifier.record(now, st);  // first: nothing is sampled from a diverged state
     samplers.record(now, st);
   };
-  step_through(sim, plan);
+  experiments::step_through(sim, plan);
 }
 
 // Renames the finished slice file, and its snapshots if any, from their temporary names.

@@ -22,7 +22,7 @@
 #include "provenance/run/recorders.hpp"
 #include "provenance/run/run_check.hpp"
 #include "provenance/run/run_schedule.hpp"
-#include "provenance/run/run_stepping.hpp"
+#include "experiments/stepping.hpp"
 #include "provenance/run/start_sources.hpp"
 #include "provenance/run/state_guard.hpp"
 #include "provenance/run/stop_request.hpp"
@@ -368,7 +368,7 @@ class Execution {
         options_.digest_steps,
         [&](std::uint64_t step, const std::string& digest) { report_digest(step, digest); },
         [&](std::uint64_t step) { return sch.is_checkpoint_step(step); });
-    SteppingPlan plan;
+    experiments::SteppingPlan plan;
     plan.end = stop;
     // The next step anything happens at: a sample or snapshot (the recorders, as in a
     // replay), a digest asked for, a checkpoint, or the end.
@@ -389,7 +389,7 @@ class Execution {
       if (checkpoint_due) checkpoint(target, st);
       if (digests.due(target)) digests.record(target, st);
     };
-    step_through(*sim_, plan);
+    experiments::step_through(*sim_, plan);
     const std::uint64_t step = sim_->step_count();
     if (step == sch.end_step) {
       finish();

@@ -1,4 +1,4 @@
-// The one stepping loop (provenance/run/run_stepping.hpp): it stops at every due step, never
+// The one stepping loop (experiments/stepping.hpp): it stops at every due step, never
 // advances more than a chunk at once, honours a stop request before each advance, and
 // splitting the advance leaves the trajectory's bits as they are.
 #include <catch2/catch.hpp>
@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "core/digest.hpp"
-#include "provenance/run/run_stepping.hpp"
+#include "experiments/stepping.hpp"
 #include "support/two_body.hpp"
 
 using namespace chute;
-using provenance::SteppingPlan;
+using experiments::SteppingPlan;
 
 namespace {
 
@@ -26,14 +26,14 @@ core::Simulation falling_pair() {
 }  // namespace
 
 TEST_CASE("the stepping loop stops at every due step and at most a chunk apart",
-          "[provenance][schedule]") {
+          "[stepping]") {
   core::Simulation sim = falling_pair();
   std::vector<std::pair<std::uint64_t, std::uint64_t>> advances;
   SteppingPlan plan;
   plan.end = 1730;
   plan.next_due = [](std::uint64_t now) { return now < 120 ? 120 : now < 1300 ? 1300 : 5000; };
   plan.at_step = [&](std::uint64_t from, std::uint64_t to) { advances.emplace_back(from, to); };
-  CHECK(provenance::step_through(sim, plan) == 1730);
+  CHECK(experiments::step_through(sim, plan) == 1730);
   const std::vector<std::pair<std::uint64_t, std::uint64_t>> expected{
       {0, 120}, {120, 620}, {620, 1120}, {1120, 1300}, {1300, 1730}};
   CHECK(advances == expected);
@@ -45,7 +45,7 @@ TEST_CASE("the stepping loop stops at every due step and at most a chunk apart",
 }
 
 TEST_CASE("the stepping loop ends early on a stop request, and never stalls",
-          "[provenance][schedule]") {
+          "[stepping]") {
   core::Simulation sim = falling_pair();
   int advances = 0;
   SteppingPlan plan;
@@ -56,6 +56,27 @@ TEST_CASE("the stepping loop ends early on a stop request, and never stalls",
     ++advances;
   };
   plan.stop = [&] { return advances == 7; };
-  CHECK(provenance::step_through(sim, plan) == 7);
+  CHECK(experiments::step_through(sim, plan) == 7);
   CHECK(sim.step_count() == 7);
+}
+
+TEST_CASE("a timed stepping plan starts small and grows its advances to the wall time asked, "
+          "within its cap and the due steps",
+          "[stepping]") {
+  core::Simulation sim = falling_pair();
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> advances;
+  SteppingPlan plan;
+  plan.end = 3000;
+  plan.next_due = [](std::uint64_t now) { return now < 1500 ? 1500 : 3000; };
+  plan.chunk_seconds = 100.0;  // far more than any of these advances takes: the cap decides
+  plan.max_chunk = 1000;
+  plan.first_chunk = 64;
+  plan.at_step = [&](std::uint64_t from, std::uint64_t to) { advances.emplace_back(from, to); };
+  CHECK(experiments::step_through(sim, plan) == 3000);
+  const std::vector<std::pair<std::uint64_t, std::uint64_t>> expected{
+      {0, 64}, {64, 1064}, {1064, 1500}, {1500, 2500}, {2500, 3000}};
+  CHECK(advances == expected);
+  core::Simulation whole = falling_pair();
+  whole.advance(3000);
+  CHECK(core::state_digest(whole.state()) == core::state_digest(sim.state()));
 }
