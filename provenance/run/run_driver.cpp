@@ -415,22 +415,35 @@ class Execution {
 
   void checkpoint(std::uint64_t step) { checkpoint(step, sim_->state()); }
 
-  // Records (or, while recomputing profiles, verifies) the checkpoint of state `st`.
+  // At a checkpoint step: records the checkpoint of state `st`, or, for a step already on
+  // record while the profiles are recomputed (recompute_profiles), verifies it instead.
   void checkpoint(std::uint64_t step, const core::State& st) {
     const std::string digest = core::to_hex(core::state_digest(st));
-    // Recomputing profiles (recompute_profiles): this state is on record already.
-    if (verify_through_ && step <= *verify_through_) {
-      const auto it = recorded_.find(step);
-      if (it != recorded_.end() && it->second != digest)
-        throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
-                                 std::to_string(step) + " has digest " + digest +
-                                 " but the log recorded " + it->second);
-      writer_->publish();
-      writer_->commit();
-      last_checkpoint_step_ = step;
-      last_digest_ = digest;
-      return;
-    }
+    const bool on_record = verify_through_ && step <= *verify_through_;
+    if (on_record)
+      verify_recorded(step, digest);
+    else
+      record_checkpoint(step, st, digest);
+    writer_->commit();
+    last_checkpoint_step_ = step;
+    last_digest_ = digest;
+    if (!on_record) report_digest(step, digest);
+  }
+
+  // Recomputing profiles: this state is on record already; its digest must be the log's.
+  // The profiles sampled up to here are published as a checkpoint would publish them.
+  void verify_recorded(std::uint64_t step, const std::string& digest) {
+    const auto it = recorded_.find(step);
+    if (it != recorded_.end() && it->second != digest)
+      throw std::runtime_error("recomputing the profiles of run " + run_.id() + ": step " +
+                               std::to_string(step) + " has digest " + digest +
+                               " but the log recorded " + it->second);
+    writer_->publish();
+  }
+
+  // The checkpoint object, then the log's Advanced and Checkpointed records naming it and
+  // the profiles published with it.
+  void record_checkpoint(std::uint64_t step, const core::State& st, const std::string& digest) {
     const std::string profiles_sha256 = writer_->publish();
     const std::string address =
         storage::write_checkpoint(store_.objects(), {st, schedule_->flow_start_step});
@@ -447,10 +460,6 @@ class Execution {
     }
     run_.append(advanced);
     run_.append(storage::Checkpointed{step, digest, address, profiles_sha256});
-    writer_->commit();
-    last_checkpoint_step_ = step;
-    last_digest_ = digest;
-    report_digest(step, digest);
   }
 
   void finish() {
