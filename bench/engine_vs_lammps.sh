@@ -102,6 +102,20 @@ lammps_rate() {
        END {if (t > 0) printf "%.4g %s\n", m*n/t, c; else print "nan nan"}' "$1"
 }
 
+# The rate of BENCH on 2 ranks x 1 thread from DATA (nan if it failed); exits the script if
+# it ends with another digest than DIGEST (the 1-thread run's): then it fails.
+two_ranks() {
+  local out rate
+  out=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
+    "$1" --data "$2" --steps "$steps" --threads 1) || out=""
+  rate=$(echo "$out" | field rate)
+  if [ -n "$out" ] && [ "$(echo "$out" | field digest)" != "$3" ]; then
+    echo "$1 on 2 ranks ended with another digest than Chute on 1: $out" >&2
+    exit 1
+  fi
+  echo "${rate:-nan}"
+}
+
 median() { sort -g | awk '{v[NR]=$1} END {if (NR == 0) print "nan"; else if (NR % 2) print v[(NR+1)/2]; else print (v[NR/2]+v[NR/2+1])/2}'; }
 m() { awk -v x="$1" 'BEGIN { if (x == "nan") print "n/a"; else printf "%.2f M", x / 1e6 }'; }
 q() { awk -v x="$1" -v y="$2" 'BEGIN { if (x == "nan" || y == "nan" || x == "n/a" || y == "n/a") print "n/a"; else printf "%.2f", x / y }'; }
@@ -180,25 +194,11 @@ for a in $alphas; do
     rr=nan rrb=nan
     if [ $have_mpi = 1 ] && [ -n "$baseline" ]; then
       echo "== alpha $a, repetition $rep: baseline 2 ranks x 1 thread" >&2
-      crb=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
-        "$baseline" --data "$dir/state.data" --steps "$steps" --threads 1) || crb=""
-      rrb=$(echo "$crb" | field rate)
-      [ -n "$rrb" ] || rrb=nan
-      if [ -n "$crb" ] && [ "$(echo "$crb" | field digest)" != "$(echo "$c1" | field digest)" ]; then
-        echo "the baseline on 2 ranks ended with another digest than Chute on 1: $crb" >&2
-        exit 1
-      fi
+      rrb=$(two_ranks "$baseline" "$dir/state.data" "$(echo "$c1" | field digest)") || exit 1
     fi
     if [ $have_mpi = 1 ]; then
       echo "== alpha $a, repetition $rep: Chute 2 ranks x 1 thread" >&2
-      cr=$(mpirun -np 2 --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 \
-        "$bench" --data "$dir/state.data" --steps "$steps" --threads 1) || cr=""
-      rr=$(echo "$cr" | field rate)
-      [ -n "$rr" ] || rr=nan
-      if [ -n "$cr" ] && [ "$(echo "$cr" | field digest)" != "$(echo "$c1" | field digest)" ]; then
-        echo "Chute on 2 ranks ended with another digest than on 1: $cr" >&2
-        exit 1
-      fi
+      rr=$(two_ranks "$bench" "$dir/state.data" "$(echo "$c1" | field digest)") || exit 1
     fi
     for share in "$(echo "$c2" | field cpu)" "$l2cpu"; do
       if [ "$share" != nan ] && [ "${share%%[.%]*}" -lt 75 ]; then contended=1; fi
