@@ -14,9 +14,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <thread>
 
 #include "cli/json_text.hpp"
+#include "cli/local_sweep.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/python_script.hpp"
 #include "cli/run_json.hpp"
@@ -74,15 +74,7 @@ int run(const CampaignOptions& o) {
     std::fprintf(stderr, "imported the carried checkpoint of point %s\n", label.c_str());
 
   const std::vector<provenance::SweepPoint> points = provenance::execution_order(c);
-  provenance::SweepOptions options;
-  options.executable = std::filesystem::read_symlink("/proc/self/exe");
-  options.jobs = o.jobs;
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  options.threads =
-      o.threads > 0
-          ? o.threads
-          : static_cast<int>(std::max<std::size_t>(1, cores / std::max<std::size_t>(1, o.jobs)));
-  options.notice = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  provenance::SweepOptions options = local_sweep_options(o.jobs, o.threads);
   options.progress_every = o.progress_every;
   const auto start = std::chrono::steady_clock::now();
   bool budget_spent = false;

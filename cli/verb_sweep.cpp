@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <thread>
 
+#include "cli/local_sweep.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
@@ -150,16 +150,8 @@ int sweep(const SweepOptions& o) {
     return report(store, rows, o) == 0 ? 0 : 1;
   }
 
-  provenance::SweepOptions options;
-  options.executable = std::filesystem::read_symlink("/proc/self/exe");
-  options.jobs = o.jobs;
   // Children share the cores: unless told, each gets its share of them.
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  options.threads =
-      o.threads > 0
-          ? o.threads
-          : static_cast<int>(std::max<std::size_t>(1, cores / std::max<std::size_t>(1, o.jobs)));
-  options.notice = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  const provenance::SweepOptions options = local_sweep_options(o.jobs, o.threads);
   const auto rows = provenance::run_sweep(store, points, options);
   const int failures = report(store, rows, o);
   for (const auto& r : rows)
