@@ -31,6 +31,7 @@ rank can only use more threads, modelled as cores = ranks x threads with the mea
 2-thread speed-up per doubling of threads (an extrapolation, said in the table).
 
 usage: bench/scaling_model.py [--out bench/results/scaling_model.md]
+                              [--plot bench/results/scaling_model.png]
        (every measured input is an option; the defaults are this tree's measurements, named in
        the output with their files)
 """
@@ -283,6 +284,48 @@ def fmt_days(days):
     return f"{days * 24:.0f} h" if days < 2 else f"{days:.1f} d"
 
 
+def plot(piles, networks, path):
+    """Step time and wall time for 2e4 tau against cores: both piles, both exchanges, the
+    stated network solid and the loopback dashed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cores = [1, 2, 4, 8, 16, 32, 64, 128, 256]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    colours = {2: "tab:blue", 8: "tab:red"}
+    for pile, machine, _, _ in piles:
+        for network, style in zip(networks, ("-", "--")):
+            for exchange, marker in (("neighbour", "o"), ("all-to-all", "x")):
+                effs, days = [], []
+                for c in cores:
+                    _, cells = row(pile, c, machine, network)
+                    cell = cells[0 if exchange == "neighbour" else 1]
+                    effs.append(cell[2])
+                    days.append(cell[3])
+                label = (f"α = {pile.alpha:g}, {exchange}, "
+                         + ("stated network" if style == "-" else "loopback here"))
+                kw = dict(color=colours[int(pile.alpha)], linestyle=style, marker=marker,
+                          markersize=4, alpha=1.0 if exchange == "neighbour" else 0.55)
+                axes[0].plot(cores, effs, label=label, **kw)
+                axes[1].plot(cores, [d * 24 for d in days], **kw)
+    axes[0].set_ylabel("efficiency (speed-up / cores)")
+    axes[1].set_ylabel("wall time for 2·10⁴ τ (hours)")
+    axes[1].set_yscale("log")
+    for ax in axes:
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(cores)
+        ax.set_xticklabels([str(c) for c in cores])
+        ax.set_xlabel("cores (α = 8 beyond 32: 32 ranks × threads)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[1].axhline(24, color="grey", linewidth=0.8)
+    axes[1].text(1.1, 26, "1 day", color="grey", fontsize=8)
+    axes[0].legend(fontsize=6.5, loc="upper right")
+    fig.suptitle("The paper's piles on P ranks: the model of bench/scaling_model.py "
+                 "(measured compute, stated network)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--ib-latency", type=float, default=1.5e-6,
@@ -290,6 +333,7 @@ def main(argv):
     ap.add_argument("--ib-bandwidth", type=float, default=12e9,
                     help="the stated cluster network's bandwidth (bytes/s)")
     ap.add_argument("--out", default=None, help="also write the tables to this file")
+    ap.add_argument("--plot", default=None, help="also draw the predictions into this PNG")
     a = ap.parse_args(argv)
     from scaling_inputs import MEASURED  # bench/scaling_inputs.py: this tree's measurements
     m = MEASURED
@@ -334,6 +378,8 @@ def main(argv):
             out += table(pile, machine, network, cores_list)
             out.append("")
     out += lammps_note(piles[0][0], piles[0][1], networks[0])
+    if a.plot:
+        plot(piles, networks, a.plot)
     text = "\n".join(out)
     print(text)
     if a.out:
