@@ -10,7 +10,7 @@ overlaps nothing):
 T(n) is one core's measured time per step for a pile of n particles, interpolated in log-log
 between the measured sizes (below the smallest, the line through the two smallest: a fixed
 per-step cost plus n times the in-cache cost; above the largest, that size's rate). It is not
-n / const: small piles run from cache and are up to 2.3x faster per particle than the paper's
+n / const: small piles run from cache and are about twice as fast per particle as the paper's
 whole pile on one core, which is why the model's speed-ups can exceed the core count. beta (what
 a ghost costs beside an owned particle: its update unpacked, binned and its pairs with owned
 particles evaluated on both sides of the cut) is fitted to the 2-rank timings: a rank's time
