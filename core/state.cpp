@@ -1,5 +1,7 @@
 #include "core/state.hpp"
 
+#include "core/particle_fields.hpp"
+
 #include <algorithm>
 #include <numbers>
 #include <numeric>
@@ -7,35 +9,22 @@
 namespace chute::core {
 
 void Particles::reserve(std::size_t n) {
-  id.reserve(n);
-  species.reserve(n);
-  frozen.reserve(n);
-  radius.reserve(n);
-  mass.reserve(n);
-  position.reserve(n);
-  velocity.reserve(n);
-  angular_velocity.reserve(n);
-  force.reserve(n);
-  torque.reserve(n);
-  image_x.reserve(n);
-  image_y.reserve(n);
+  for_each_field([&](const auto& f) { f.of(*this).reserve(n); });
 }
 
 std::size_t Particles::add(std::uint64_t pid, Species s, bool is_frozen, double r, double m,
                            const Vec3& x) {
-  id.push_back(pid);
-  species.push_back(s);
-  frozen.push_back(is_frozen ? 1 : 0);
-  radius.push_back(r);
-  mass.push_back(m);
-  position.push_back(x);
-  velocity.push_back(Vec3::Zero());
-  angular_velocity.push_back(Vec3::Zero());
-  force.push_back(Vec3::Zero());
-  torque.push_back(Vec3::Zero());
-  image_x.push_back(0);
-  image_y.push_back(0);
-  return id.size() - 1;
+  // every array grows by one zero (a particle at rest, no force, no crossings) ...
+  for_each_field([&](const auto& f) { f.of(*this).push_back(zero_of(f)); });
+  // ... then the arguments fill in what they give
+  const std::size_t k = id.size() - 1;
+  id[k] = pid;
+  species[k] = s;
+  frozen[k] = is_frozen ? 1 : 0;
+  radius[k] = r;
+  mass[k] = m;
+  position[k] = x;
+  return k;
 }
 
 namespace {
@@ -49,18 +38,7 @@ void apply_order(std::vector<T>& v, const std::vector<std::size_t>& order) {
 }  // namespace
 
 void Particles::permute(const std::vector<std::size_t>& order) {
-  apply_order(id, order);
-  apply_order(species, order);
-  apply_order(frozen, order);
-  apply_order(radius, order);
-  apply_order(mass, order);
-  apply_order(position, order);
-  apply_order(velocity, order);
-  apply_order(angular_velocity, order);
-  apply_order(force, order);
-  apply_order(torque, order);
-  apply_order(image_x, order);
-  apply_order(image_y, order);
+  for_each_field([&](const auto& f) { apply_order(f.of(*this), order); });
 }
 
 void State::canonicalize() {
