@@ -1,5 +1,6 @@
 #include "core/digest.hpp"
 
+#include "core/particle_fields.hpp"
 #include "core/sha256.hpp"
 
 #include <bit>
@@ -26,6 +27,10 @@ class CanonicalHasher {
     f64(v.y());
     f64(v.z());
   }
+  // A particle field's value: Vec3 as x, y, z; integers as u64; doubles as their bits.
+  void value(const Vec3& v) { vec(v); }
+  void value(double v) { f64(v); }
+  void value(std::uint64_t v) { u64(v); }
   Digest finish() { return hash_.finish(); }
 
  private:
@@ -51,12 +56,9 @@ Digest state_digest(const State& input) {
   const Particles& p = s->particles;
   h.u64(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) {
-    h.u64(p.id[k]);
-    h.vec(p.position[k]);
-    h.vec(p.velocity[k]);
-    h.vec(p.angular_velocity[k]);
-    h.vec(p.force[k]);
-    h.vec(p.torque[k]);
+    // the digest's fields (core/particle_fields.hpp) in table order: id, position,
+    // velocity, angular velocity, force, torque
+    for_each_field_of<codec::digest>([&](const auto& f) { h.value(f.of(p)[k]); });
   }
   h.u64(s->pair_history.size());
   for (const auto& c : s->pair_history) {

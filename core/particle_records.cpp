@@ -1,40 +1,50 @@
 #include "core/particle_records.hpp"
 
 #include <algorithm>
+#include <type_traits>
+
+#include "core/particle_fields.hpp"
 
 namespace chute::core {
 
+namespace {
+
+// A ghost's record at a rebuild, or a migrant's: the fields each carries
+// (core/particle_fields.hpp), in table order, as their exact bytes.
+template <unsigned C>
+void pack_fields(BytePacker& out, const Particles& p, std::size_t k) {
+  for_each_field_of<C>([&](const auto& f) { out.put(f.of(p)[k]); });
+}
+
+// Every array grows by one: the value read where the record carries the field, else zero.
+template <unsigned C>
+void unpack_fields(ByteReader& in, Particles& p) {
+  for_each_field([&](const auto& f) {
+    using T = typename std::remove_cvref_t<decltype(f)>::value_type;
+    if constexpr (std::is_same_v<T, Vec3>) {
+      f.of(p).push_back(f.carried_by(C) ? in.vec() : zero_of(f));
+    } else {
+      f.of(p).push_back(f.carried_by(C) ? in.get<T>() : zero_of(f));
+    }
+  });
+}
+
+}  // namespace
+
 void pack_particle(BytePacker& out, const Particles& p, std::size_t k, Record what) {
-  out.put(p.id[k]);
-  out.put(p.species[k]);
-  out.put(p.frozen[k]);
-  out.put(p.radius[k]);
-  out.put(p.mass[k]);
-  out.put(p.position[k]);
-  out.put(p.velocity[k]);
-  out.put(p.angular_velocity[k]);
-  if (what == Record::ghost) return;
-  out.put(p.force[k]);
-  out.put(p.torque[k]);
-  out.put(p.image_x[k]);
-  out.put(p.image_y[k]);
+  if (what == Record::ghost) {
+    pack_fields<codec::ghost_record>(out, p, k);
+  } else {
+    pack_fields<codec::migrant>(out, p, k);
+  }
 }
 
 void unpack_particle(ByteReader& in, Particles& p, Record what) {
-  const auto id = in.get<std::uint64_t>();
-  const auto species = in.get<Species>();
-  const auto frozen = in.get<std::uint8_t>();
-  const double radius = in.get<double>();
-  const double mass = in.get<double>();
-  const Vec3 x = in.vec();
-  const std::size_t k = p.add(id, species, frozen != 0, radius, mass, x);
-  p.velocity[k] = in.vec();
-  p.angular_velocity[k] = in.vec();
-  if (what == Record::ghost) return;
-  p.force[k] = in.vec();
-  p.torque[k] = in.vec();
-  p.image_x[k] = in.get<std::int32_t>();
-  p.image_y[k] = in.get<std::int32_t>();
+  if (what == Record::ghost) {
+    unpack_fields<codec::ghost_record>(in, p);
+  } else {
+    unpack_fields<codec::migrant>(in, p);
+  }
 }
 
 void pack_histories(BytePacker& out, std::uint64_t id, const std::vector<PairHistory>& pairs,

@@ -12,9 +12,10 @@
 
 namespace chute::core {
 
-// What a record of particle k carries: a ghost needs what the pair kernel reads (id,
-// species, frozen, radius, mass, position, velocity, angular velocity); a particle changing
-// owner needs all of its state (force, torque, image counters too).
+// What a record of particle k carries (core/particle_fields.hpp, codec::ghost_record and
+// codec::migrant): a ghost needs what the pair kernel reads (id, species, frozen, radius,
+// mass, position, velocity, angular velocity); a particle changing owner needs all of its
+// state (force, torque, image counters too).
 enum class Record { ghost, owned };
 
 void pack_particle(BytePacker& out, const Particles& p, std::size_t k, Record what);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/byte_pack.hpp"
+#include "core/particle_fields.hpp"
 #include "core/particle_records.hpp"
 
 namespace chute::core {
@@ -156,8 +157,10 @@ BinOrigin Simulation::Impl::bin_origin() const {
 
 namespace {
 
-// A ghost update's record: position, velocity and spin, 9 doubles as their exact bytes.
-constexpr std::size_t kUpdateBytes = 9 * sizeof(double);
+// A ghost update's record: the fields of codec::ghost_update (position, velocity and
+// spin, core/particle_fields.hpp), 9 doubles as their exact bytes.
+constexpr std::size_t kUpdateBytes = record_bytes_of<codec::ghost_update>();
+static_assert(kUpdateBytes == 9 * sizeof(double));
 
 char* put_vec(char* at, const Vec3& v) {
   const double xyz[3] = {v.x(), v.y(), v.z()};
@@ -184,9 +187,8 @@ void Simulation::Impl::update_ghosts() {
     peer_send[i].resize(kUpdateBytes * ghost_send[i].size());
     char* at = peer_send[i].data();
     for (std::uint32_t k : ghost_send[i]) {
-      at = put_vec(at, p.position[k]);
-      at = put_vec(at, p.velocity[k]);
-      at = put_vec(at, p.angular_velocity[k]);
+      for_each_field_of<codec::ghost_update>(
+          [&](const auto& f) { at = put_vec(at, f.of(p)[k]); });
     }
     peer_recv[i].resize(kUpdateBytes * ghosts_from[i]);
   }
@@ -195,9 +197,8 @@ void Simulation::Impl::update_ghosts() {
   for (std::size_t i = 0; i < np; ++i) {
     const char* at = peer_recv[i].data();
     for (std::size_t c = 0; c < ghosts_from[i]; ++c, ++g) {
-      at = get_vec(at, p.position[g]);
-      at = get_vec(at, p.velocity[g]);
-      at = get_vec(at, p.angular_velocity[g]);
+      for_each_field_of<codec::ghost_update>(
+          [&](const auto& f) { at = get_vec(at, f.of(p)[g]); });
     }
   }
   if (g != p.size()) throw std::runtime_error("ghost updates do not match the ghosts");
