@@ -1,5 +1,6 @@
 #include "storage/checkpoint.hpp"
 
+#include <capnp/dynamic.h>
 #include <capnp/message.h>
 #include <capnp/serialize.h>
 #include <kj/exception.h>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "core/digest.hpp"
+#include "core/particle_fields.hpp"
 #include "storage/checkpoint.capnp.h"
 #include "storage/errors.hpp"
 
@@ -49,8 +51,10 @@ std::size_t message_words(const core::State& s) {
   const std::size_t w = s.wall_history.size();
   std::size_t words = 1 + struct_words<schema::Checkpoint>();
   words += struct_words<schema::Particles>();
-  words += 3 * list_words(n, 8) + 2 * list_words(n, 1);  // id, radius, mass; species, frozen
-  words += list_words(3 * n, 8) * 5 + 2 * list_words(n, 4);
+  core::for_each_field_of<core::codec::checkpoint>([&](const auto& f) {
+    using Stored = core::Stored<typename std::remove_cvref_t<decltype(f)>::value_type>;
+    words += list_words(Stored::components * n, sizeof(typename Stored::type));
+  });
   words += struct_words<schema::PairHistory>() + 2 * list_words(p, 8) + list_words(3 * p, 8);
   words += struct_words<schema::WallHistory>() + list_words(w, 8) + list_words(3 * w, 8);
   words += 1 + struct_words<schema::Counter>() + list_words(kFlowStartName.size() + 1, 1);
@@ -60,16 +64,13 @@ std::size_t message_words(const core::State& s) {
 void require_consistent(const core::State& s) {
   const auto& p = s.particles;
   const std::size_t n = p.size();
-  const std::size_t sizes[] = {
-      p.species.size(),  p.frozen.size(),   p.radius.size(),           p.mass.size(),
-      p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(),
-      p.torque.size(),   p.image_x.size(),  p.image_y.size()};
-  for (std::size_t size : sizes) {
+  core::for_each_field([&](const auto& f) {
+    const std::size_t size = f.of(p).size();
     if (size != n) {
       throw std::invalid_argument("encode_checkpoint: particle arrays differ in length (" +
                                   std::to_string(size) + " vs " + std::to_string(n) + " ids)");
     }
-  }
+  });
 }
 
 void require_canonical(const core::State& s) {
@@ -111,23 +112,33 @@ void require_list_size(std::size_t n, const char* what) {
   }
 }
 
-template <class List, class T>
-void fill(List list, const std::vector<T>& values) {
-  for (std::size_t k = 0; k < values.size(); ++k) list.set(k, values[k]);
-}
-
-template <class List>
-void fill_vec3(List list, const std::vector<core::Vec3>& values) {
+// A particle field's list: the schema field the table names (core/particle_fields.hpp),
+// found by name through capnp's reflection and then filled as the typed list it is, so the
+// loop is the same tight one as with the generated setter. Vectors are flattened x, y, z.
+// The lists are allocated in table order, which is the schema's order: the message's
+// bytes, and so the checkpoint's address, depend on that order.
+template <class T>
+void fill(capnp::DynamicStruct::Builder particles, const core::Field<T>& f,
+          const std::vector<T>& values) {
+  using Stored = core::Stored<T>;
+  using S = typename Stored::type;
+  auto list = particles
+                  .init(kj::StringPtr(f.checkpoint.data(), f.checkpoint.size()),
+                        static_cast<unsigned>(Stored::components * values.size()))
+                  .template as<capnp::List<S>>();
   for (std::size_t k = 0; k < values.size(); ++k) {
-    list.set(3 * k, values[k].x());
-    list.set(3 * k + 1, values[k].y());
-    list.set(3 * k + 2, values[k].z());
+    if constexpr (Stored::components == 3) {
+      list.set(3 * k, values[k].x());
+      list.set(3 * k + 1, values[k].y());
+      list.set(3 * k + 2, values[k].z());
+    } else {
+      list.set(k, static_cast<S>(values[k]));
+    }
   }
 }
 
 void build(schema::Checkpoint::Builder root, const core::State& s, std::uint64_t flow_start) {
   const auto& pa = s.particles;
-  const std::size_t n = pa.size();
   root.setFormatVersion(kFormatVersion);
   root.setStep(s.step);
   root.setBoxLx(s.box.lx);
@@ -135,20 +146,8 @@ void build(schema::Checkpoint::Builder root, const core::State& s, std::uint64_t
 
   // Lists are initialised in schema order, depth first, so the layout is a pure function
   // of the state.
-  auto p = root.initParticles();
-  fill(p.initId(n), pa.id);
-  auto species = p.initSpecies(n);
-  for (std::size_t k = 0; k < n; ++k) species.set(k, static_cast<std::uint8_t>(pa.species[k]));
-  fill(p.initFrozen(n), pa.frozen);
-  fill(p.initRadius(n), pa.radius);
-  fill(p.initMass(n), pa.mass);
-  fill_vec3(p.initPosition(3 * n), pa.position);
-  fill_vec3(p.initVelocity(3 * n), pa.velocity);
-  fill_vec3(p.initAngularVelocity(3 * n), pa.angular_velocity);
-  fill_vec3(p.initForce(3 * n), pa.force);
-  fill_vec3(p.initTorque(3 * n), pa.torque);
-  fill(p.initImageX(n), pa.image_x);
-  fill(p.initImageY(n), pa.image_y);
+  const capnp::DynamicStruct::Builder p = capnp::toDynamic(root.initParticles());
+  core::for_each_field_of<core::codec::checkpoint>([&](const auto& f) { fill(p, f, f.of(pa)); });
 
   const std::size_t np = s.pair_history.size();
   auto pairs = root.initPairHistory();
@@ -228,19 +227,26 @@ class Decoder {
     }
   }
 
-  template <class List, class T>
-  void copy(List list, std::vector<T>& out, std::size_t n, const char* what) const {
-    expect_size(list.size(), n, what);
-    out.resize(n);
-    for (std::size_t k = 0; k < n; ++k) out[k] = static_cast<T>(list[k]);
-  }
-
-  template <class List>
-  void copy_vec3(List list, std::vector<core::Vec3>& out, std::size_t n, const char* what) const {
-    expect_size(list.size(), 3 * n, what);
-    out.resize(n);
-    for (std::size_t k = 0; k < n; ++k)
-      out[k] = core::Vec3(list[3 * k], list[3 * k + 1], list[3 * k + 2]);
+  // The list of field f (read once: the traversal limit counts every visit). The first
+  // field, id, gives the particle count n that every other list must have.
+  template <class T>
+  void copy_field(capnp::DynamicStruct::Reader particles, const core::Field<T>& f,
+                  std::vector<T>& out, std::optional<std::size_t>& n) const {
+    using Stored = core::Stored<T>;
+    auto list = particles.get(kj::StringPtr(f.checkpoint.data(), f.checkpoint.size()))
+                    .template as<capnp::List<typename Stored::type>>();
+    if (!n) n = list.size() / Stored::components;
+    std::string what = "particle " + std::string(f.name) + " list";
+    std::replace(what.begin(), what.end(), '_', ' ');
+    expect_size(list.size(), Stored::components * *n, what.c_str());
+    out.resize(*n);
+    for (std::size_t k = 0; k < *n; ++k) {
+      if constexpr (Stored::components == 3) {
+        out[k] = core::Vec3(list[3 * k], list[3 * k + 1], list[3 * k + 2]);
+      } else {
+        out[k] = static_cast<T>(list[k]);
+      }
+    }
   }
 
   Checkpoint decode(schema::Checkpoint::Reader root) const {
@@ -264,35 +270,21 @@ class Decoder {
 
   template <class Reader>
   void decode_particles(Reader p, core::Particles& pa) const {
-    // Each getter is called once: the traversal limit counts every visit.
-    auto ids = p.getId();
-    const std::size_t n = ids.size();
-    copy(ids, pa.id, n, "particle id list");
-    auto species = p.getSpecies();
-    expect_size(species.size(), n, "species list");
-    pa.species.resize(n);
+    std::optional<std::size_t> count;
+    const capnp::DynamicStruct::Reader dyn = capnp::toDynamic(p);
+    core::for_each_field_of<core::codec::checkpoint>(
+        [&](const auto& f) { copy_field(dyn, f, f.of(pa), count); });
+    const std::size_t n = *count;
+    // the values a uint8 list can hold that are no species or no flag
     for (std::size_t k = 0; k < n; ++k) {
-      const std::uint8_t v = species[k];
+      const auto v = static_cast<std::uint8_t>(pa.species[k]);
       if (v > static_cast<std::uint8_t>(core::Species::coarse)) {
         fail("particle " + std::to_string(pa.id[k]) + " has unknown species " + std::to_string(v));
       }
-      pa.species[k] = static_cast<core::Species>(v);
-    }
-    copy(p.getFrozen(), pa.frozen, n, "frozen list");
-    for (std::size_t k = 0; k < n; ++k) {
       if (pa.frozen[k] > 1)
         fail("particle " + std::to_string(pa.id[k]) + " has frozen flag " +
              std::to_string(pa.frozen[k]) + ", expected 0 or 1");
     }
-    copy(p.getRadius(), pa.radius, n, "radius list");
-    copy(p.getMass(), pa.mass, n, "mass list");
-    copy_vec3(p.getPosition(), pa.position, n, "position list");
-    copy_vec3(p.getVelocity(), pa.velocity, n, "velocity list");
-    copy_vec3(p.getAngularVelocity(), pa.angular_velocity, n, "angular velocity list");
-    copy_vec3(p.getForce(), pa.force, n, "force list");
-    copy_vec3(p.getTorque(), pa.torque, n, "torque list");
-    copy(p.getImageX(), pa.image_x, n, "image x list");
-    copy(p.getImageY(), pa.image_y, n, "image y list");
     for (std::size_t k = 1; k < n; ++k) {
       if (pa.id[k] <= pa.id[k - 1])
         fail("particle ids not strictly increasing at index " + std::to_string(k));
