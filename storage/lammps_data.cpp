@@ -13,7 +13,9 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
+#include "core/particle_fields.hpp"
 #include "core/periodic_box.hpp"
 #include "core/sha256.hpp"
 
@@ -27,6 +29,70 @@ void append_double(std::string& out, double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   out += buf;
+}
+
+// A plain column's value: integers as integers, doubles with %.17g, a vector as 3 columns.
+void append_value(std::string& out, double v) { append_double(out, v); }
+void append_value(std::string& out, std::int32_t v) { out += std::to_string(v); }
+void append_value(std::string& out, std::uint64_t v) { out += std::to_string(v); }
+void append_value(std::string& out, std::uint8_t v) { out += std::to_string(v); }
+void append_value(std::string& out, core::Species v) {
+  out += std::to_string(static_cast<int>(v));
+}
+void append_value(std::string& out, const core::Vec3& v) {
+  for (int c = 0; c < 3; ++c) {
+    if (c > 0) out += ' ';
+    append_double(out, v[c]);
+  }
+}
+
+// One particle's line of the Atoms section (atoms = true) or of the Velocities section:
+// the data-file fields in table order, each as its core::LammpsColumn says.
+void append_columns(std::string& out, const core::Particles& p, std::size_t k, bool atoms) {
+  using core::LammpsColumn;
+  bool first = true;
+  auto column = [&] {
+    if (!first) out += ' ';
+    first = false;
+  };
+  core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+    switch (f.lammps) {
+      case LammpsColumn::id_plus_one:
+        column();
+        out += std::to_string(p.id[k] + 1);
+        break;
+      case LammpsColumn::type:
+        if (!atoms) break;
+        column();
+        out += std::to_string(lammps_type(p.species[k], p.frozen[k] != 0));
+        break;
+      case LammpsColumn::diameter:
+        if (!atoms) break;
+        column();
+        append_double(out, 2.0 * p.radius[k]);
+        break;
+      case LammpsColumn::density:
+        // Chute's particles have density 1 exactly, so this writes "1".
+        if (!atoms) break;
+        column();
+        append_double(out, p.mass[k] / core::sphere_mass(p.radius[k]));
+        break;
+      case LammpsColumn::atoms:
+      case LammpsColumn::velocities:
+        if (atoms != (f.lammps == LammpsColumn::atoms)) break;
+        column();
+        append_value(out, f.of(p)[k]);
+        break;
+      case LammpsColumn::in_type:
+      case LammpsColumn::none:
+        break;
+    }
+  });
+  if (atoms) {
+    out += ' ';
+    out += core::kLammpsIzColumn;
+  }
+  out += '\n';
 }
 
 // ---------------------------------------------------------------- reading
@@ -369,9 +435,16 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   // A file with nan or inf in it is one Chute's own reader (and LAMMPS) refuses: never
   // write one, whatever state is handed over.
   for (std::size_t k = 0; k < p.size(); ++k) {
-    const auto finite = [](const core::Vec3& v) { return v.allFinite(); };
-    if (!finite(p.position[k]) || !finite(p.velocity[k]) || !finite(p.angular_velocity[k]) ||
-        !std::isfinite(p.radius[k]) || !std::isfinite(p.mass[k]))
+    bool finite = true;  // every real number the file holds
+    core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+      using T = typename std::remove_cvref_t<decltype(f)>::value_type;
+      if constexpr (std::is_same_v<T, core::Vec3>) {
+        finite = finite && f.of(p)[k].allFinite();
+      } else if constexpr (std::is_floating_point_v<T>) {
+        finite = finite && std::isfinite(f.of(p)[k]);
+      }
+    });
+    if (!finite)
       throw std::invalid_argument("particle " + std::to_string(p.id[k]) +
                                   " has a non-finite position, velocity, spin, radius or mass; "
                                   "no LAMMPS data file is written of this state");
@@ -405,33 +478,10 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   bounds(0.0, s.box.ly, " ylo yhi\n");
   bounds(zlo, zhi, " zlo zhi\n");
 
-  // Mass as density: Chute's particles have density 1 exactly, so this writes "1".
   out += "\nAtoms # sphere\n\n";
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    out += std::to_string(p.id[k] + 1) + ' ' +
-           std::to_string(lammps_type(p.species[k], p.frozen[k] != 0)) + ' ';
-    append_double(out, 2.0 * p.radius[k]);
-    out += ' ';
-    append_double(out, p.mass[k] / core::sphere_mass(p.radius[k]));
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.position[k][c]);
-    }
-    out += ' ' + std::to_string(p.image_x[k]) + ' ' + std::to_string(p.image_y[k]) + " 0\n";
-  }
+  for (std::size_t k = 0; k < p.size(); ++k) append_columns(out, p, k, /*atoms=*/true);
   out += "\nVelocities\n\n";
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    out += std::to_string(p.id[k] + 1);
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.velocity[k][c]);
-    }
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.angular_velocity[k][c]);
-    }
-    out += '\n';
-  }
+  for (std::size_t k = 0; k < p.size(); ++k) append_columns(out, p, k, /*atoms=*/false);
   return out;
 }
 

@@ -4,8 +4,10 @@
 #include <charconv>
 #include <cstdio>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
+#include "core/particle_fields.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/zstd_stream.hpp"
 
@@ -60,11 +62,49 @@ std::pair<double, double> z_bounds(const core::Particles& p, const std::vector<s
   return {lo, hi};
 }
 
-void put_vec(std::string& out, const core::Vec3& v) {
+// One column value of a particle field, as the snapshot formats write it: integers as
+// integers (the frozen flag as 0 or 1), doubles with 17 digits, a vector as three columns.
+void put_value(std::string& out, std::uint64_t v) { put(out, v); }
+void put_value(std::string& out, core::Species v) { put(out, static_cast<std::uint64_t>(v)); }
+void put_value(std::string& out, std::uint8_t v) { put(out, static_cast<std::uint64_t>(v != 0)); }
+void put_value(std::string& out, std::int32_t v) { put(out, static_cast<std::int64_t>(v)); }
+void put_value(std::string& out, double v) { put(out, v); }
+void put_value(std::string& out, const core::Vec3& v) {
   for (int c = 0; c < 3; ++c) {
-    out += ' ';
+    if (c > 0) out += ' ';
     put(out, v[c]);
   }
+}
+
+// Column names of the dump's ATOMS line: the dump fields in table order, with the type
+// column (no field of its own: core::kDumpTypeColumnAfter) after the field the table names.
+std::string dump_columns() {
+  std::string s;
+  core::for_each_field_of<core::codec::dump>([&](const auto& f) {
+    if (!s.empty()) s += ' ';
+    s += f.dump;
+    if (f.name == core::kDumpTypeColumnAfter) s += " type";
+  });
+  return s;
+}
+
+// Extended XYZ's Properties: the XYZ fields in their XYZ order (Field::xyz_column), each
+// as name:I|R:components.
+std::string xyz_properties() {
+  std::string s;
+  constexpr int columns = static_cast<int>(core::field_count_of<core::codec::xyz>());
+  for (int c = 0; c < columns; ++c) {
+    core::for_each_field_of<core::codec::xyz>([&](const auto& f) {
+      using T = typename std::remove_cvref_t<decltype(f)>::value_type;
+      using Stored = core::Stored<T>;
+      if (f.xyz_column != c) return;
+      if (!s.empty()) s += ':';
+      s += f.xyz;
+      s += std::is_floating_point_v<typename Stored::type> ? ":R:" : ":I:";
+      s += std::to_string(Stored::components);
+    });
+  }
+  return s;
 }
 
 std::string lammps_dump(const core::Particles& p, const core::Box& box, std::uint64_t step,
@@ -92,27 +132,18 @@ std::string lammps_dump(const core::Particles& p, const core::Box& box, std::uin
   put(s, zlo);
   s += ' ';
   put(s, zhi);
-  s += "\nITEM: ATOMS id type species frozen radius mass x y z vx vy vz omegax omegay omegaz "
-       "ix iy\n";
+  s += "\nITEM: ATOMS " + dump_columns() + "\n";
   for (std::size_t i : o) {
-    put(s, p.id[i]);
-    s += ' ';
-    put(s, type_of(p, i));
-    s += ' ';
-    put(s, static_cast<std::uint64_t>(p.species[i]));
-    s += ' ';
-    put(s, static_cast<std::uint64_t>(p.frozen[i] != 0));
-    s += ' ';
-    put(s, p.radius[i]);
-    s += ' ';
-    put(s, p.mass[i]);
-    put_vec(s, p.position[i]);
-    put_vec(s, p.velocity[i]);
-    put_vec(s, p.angular_velocity[i]);
-    s += ' ';
-    put(s, static_cast<std::int64_t>(p.image_x[i]));
-    s += ' ';
-    put(s, static_cast<std::int64_t>(p.image_y[i]));
+    bool first = true;
+    core::for_each_field_of<core::codec::dump>([&](const auto& f) {
+      if (!first) s += ' ';
+      first = false;
+      put_value(s, f.of(p)[i]);
+      if (f.name == core::kDumpTypeColumnAfter) {
+        s += ' ';
+        put(s, type_of(p, i));
+      }
+    });
     s += '\n';
   }
   return s;
@@ -138,21 +169,16 @@ std::string extended_xyz(const core::Particles& p, const core::Box& box, std::ui
   put(s, step);
   // No "type" column: OVITO takes "species" as the particle type, and a second one would
   // compete with it.
-  s += " Properties=id:I:1:species:I:1:radius:R:1:pos:R:3:velo:R:3:omega:R:3:mass:R:1:"
-       "frozen:I:1\n";
+  s += " Properties=" + xyz_properties() + "\n";
+  constexpr int columns = static_cast<int>(core::field_count_of<core::codec::xyz>());
   for (std::size_t i : o) {
-    put(s, p.id[i]);
-    s += ' ';
-    put(s, static_cast<std::uint64_t>(p.species[i]));
-    s += ' ';
-    put(s, p.radius[i]);
-    put_vec(s, p.position[i]);
-    put_vec(s, p.velocity[i]);
-    put_vec(s, p.angular_velocity[i]);
-    s += ' ';
-    put(s, p.mass[i]);
-    s += ' ';
-    put(s, static_cast<std::uint64_t>(p.frozen[i] != 0));
+    for (int c = 0; c < columns; ++c) {
+      core::for_each_field_of<core::codec::xyz>([&](const auto& f) {
+        if (f.xyz_column != c) return;
+        if (c > 0) s += ' ';
+        put_value(s, f.of(p)[i]);
+      });
+    }
     s += '\n';
   }
   return s;
