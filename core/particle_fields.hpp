@@ -47,14 +47,14 @@ inline constexpr unsigned all = (1u << 8) - 1;
 // `id vx vy vz wx wy wz`. Within a section the fields come in table order; what is not a
 // plain copy of the value is named here, and the reader and writer implement exactly these.
 enum class LammpsColumn : std::uint8_t {
-  none,          // not in a data file
-  id_plus_one,   // first column of both sections: LAMMPS ids start at 1, Chute's at 0
-  type,          // the type column, with the next field: 1 + species + 2 * frozen
-  in_type,       // no column of its own: folded into the type column by the field before
-  diameter,      // 2 r
-  density,       // m / sphere_mass(r): Chute's particles are density 1, written as "1"
-  atoms,         // the value itself, in the Atoms section (x y z; ix; iy)
-  velocities,    // the value itself, in the Velocities section
+  none,         // not in a data file
+  id_plus_one,  // first column of both sections: LAMMPS ids start at 1, Chute's at 0
+  type,         // the type column, with the next field: 1 + species + 2 * frozen
+  in_type,      // no column of its own: folded into the type column by the field before
+  diameter,     // 2 r
+  density,      // m / sphere_mass(r): Chute's particles are density 1, written as "1"
+  atoms,        // the value itself, in the Atoms section (x y z; ix; iy)
+  velocities,   // the value itself, in the Velocities section
 };
 
 // One field of Particles. T is the element type of its array.
@@ -179,26 +179,33 @@ static_assert(sizeof(Particles) == kParticleFieldCount * sizeof(std::vector<doub
 inline constexpr std::string_view kDumpTypeColumnAfter = "id";
 inline constexpr std::string_view kLammpsIzColumn = "0";
 
+namespace detail {
+template <class Fn, std::size_t... I>
+constexpr void visit_fields(Fn& fn, std::index_sequence<I...>) {
+  (fn(std::get<I>(kParticleFields)), ...);
+}
+template <unsigned C, std::size_t I, class Fn>
+constexpr void visit_field_if_carried(Fn& fn) {
+  constexpr auto& field = std::get<I>(kParticleFields);
+  if constexpr (field.carried_by(C)) fn(field);
+}
+template <unsigned C, class Fn, std::size_t... I>
+constexpr void visit_fields_of(Fn& fn, std::index_sequence<I...>) {
+  (visit_field_if_carried<C, I>(fn), ...);
+}
+}  // namespace detail
+
 // Calls fn(field) for every field, in table order.
 template <class Fn>
 constexpr void for_each_field(Fn&& fn) {
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (fn(std::get<I>(kParticleFields)), ...);
-  }(std::make_index_sequence<kParticleFieldCount>{});
+  detail::visit_fields(fn, std::make_index_sequence<kParticleFieldCount>{});
 }
 
 // Calls fn(field) for the fields that codec C carries, in table order. The choice is made
 // at compile time, so a record's loop is as tight as a hand-written one.
 template <unsigned C, class Fn>
 constexpr void for_each_field_of(Fn&& fn) {
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (
-        [&] {
-          constexpr auto& field = std::get<I>(kParticleFields);
-          if constexpr (field.carried_by(C)) fn(field);
-        }(),
-        ...);
-  }(std::make_index_sequence<kParticleFieldCount>{});
+  detail::visit_fields_of<C>(fn, std::make_index_sequence<kParticleFieldCount>{});
 }
 
 // How many fields codec C carries, and the bytes of one particle's values in its records.

@@ -187,8 +187,7 @@ void Simulation::Impl::update_ghosts() {
     peer_send[i].resize(kUpdateBytes * ghost_send[i].size());
     char* at = peer_send[i].data();
     for (std::uint32_t k : ghost_send[i]) {
-      for_each_field_of<codec::ghost_update>(
-          [&](const auto& f) { at = put_vec(at, f.of(p)[k]); });
+      for_each_field_of<codec::ghost_update>([&](const auto& f) { at = put_vec(at, f.of(p)[k]); });
     }
     peer_recv[i].resize(kUpdateBytes * ghosts_from[i]);
   }
@@ -197,8 +196,7 @@ void Simulation::Impl::update_ghosts() {
   for (std::size_t i = 0; i < np; ++i) {
     const char* at = peer_recv[i].data();
     for (std::size_t c = 0; c < ghosts_from[i]; ++c, ++g) {
-      for_each_field_of<codec::ghost_update>(
-          [&](const auto& f) { at = get_vec(at, f.of(p)[g]); });
+      for_each_field_of<codec::ghost_update>([&](const auto& f) { at = get_vec(at, f.of(p)[g]); });
     }
   }
   if (g != p.size()) throw std::runtime_error("ghost updates do not match the ghosts");

@@ -32,10 +32,18 @@ void append_double(std::string& out, double v) {
 }
 
 // A plain column's value: integers as integers, doubles with %.17g, a vector as 3 columns.
-void append_value(std::string& out, double v) { append_double(out, v); }
-void append_value(std::string& out, std::int32_t v) { out += std::to_string(v); }
-void append_value(std::string& out, std::uint64_t v) { out += std::to_string(v); }
-void append_value(std::string& out, std::uint8_t v) { out += std::to_string(v); }
+void append_value(std::string& out, double v) {
+  append_double(out, v);
+}
+void append_value(std::string& out, std::int32_t v) {
+  out += std::to_string(v);
+}
+void append_value(std::string& out, std::uint64_t v) {
+  out += std::to_string(v);
+}
+void append_value(std::string& out, std::uint8_t v) {
+  out += std::to_string(v);
+}
 void append_value(std::string& out, core::Species v) {
   out += std::to_string(static_cast<int>(v));
 }
@@ -96,6 +104,41 @@ void append_columns(std::string& out, const core::Particles& p, std::size_t k, b
 }
 
 // ---------------------------------------------------------------- reading
+
+// The reader parses its columns by hand: each has its own checks and messages (ids from 1,
+// types through the TypeMap, diameter and density > 0, images optional, iz = 0). These
+// counts tie it to the table: a field added to the data file there changes them and stops
+// the build here, where the reader must learn the new column.
+constexpr std::size_t section_columns(bool atoms) {
+  using core::LammpsColumn;
+  std::size_t n = atoms ? 1 : 0;  // iz
+  core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+    const std::size_t c =
+        core::Stored<typename std::remove_cvref_t<decltype(f)>::value_type>::components;
+    switch (f.lammps) {
+      case LammpsColumn::id_plus_one:
+        n += 1;
+        break;
+      case LammpsColumn::type:
+      case LammpsColumn::diameter:
+      case LammpsColumn::density:
+        n += atoms ? 1 : 0;
+        break;
+      case LammpsColumn::atoms:
+        n += atoms ? c : 0;
+        break;
+      case LammpsColumn::velocities:
+        n += atoms ? 0 : c;
+        break;
+      case LammpsColumn::in_type:
+      case LammpsColumn::none:
+        break;
+    }
+  });
+  return n;
+}
+static_assert(section_columns(true) == 10, "Atoms: id type diameter density x y z ix iy iz");
+static_assert(section_columns(false) == 7, "Velocities: id vx vy vz wx wy wz");
 
 // One line of the file, split into whitespace-separated words with its comment removed.
 struct Line {

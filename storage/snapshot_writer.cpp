@@ -64,11 +64,21 @@ std::pair<double, double> z_bounds(const core::Particles& p, const std::vector<s
 
 // One column value of a particle field, as the snapshot formats write it: integers as
 // integers (the frozen flag as 0 or 1), doubles with 17 digits, a vector as three columns.
-void put_value(std::string& out, std::uint64_t v) { put(out, v); }
-void put_value(std::string& out, core::Species v) { put(out, static_cast<std::uint64_t>(v)); }
-void put_value(std::string& out, std::uint8_t v) { put(out, static_cast<std::uint64_t>(v != 0)); }
-void put_value(std::string& out, std::int32_t v) { put(out, static_cast<std::int64_t>(v)); }
-void put_value(std::string& out, double v) { put(out, v); }
+void put_value(std::string& out, std::uint64_t v) {
+  put(out, v);
+}
+void put_value(std::string& out, core::Species v) {
+  put(out, static_cast<std::uint64_t>(v));
+}
+void put_value(std::string& out, std::uint8_t v) {
+  put(out, static_cast<std::uint64_t>(v != 0));
+}
+void put_value(std::string& out, std::int32_t v) {
+  put(out, static_cast<std::int64_t>(v));
+}
+void put_value(std::string& out, double v) {
+  put(out, v);
+}
 void put_value(std::string& out, const core::Vec3& v) {
   for (int c = 0; c < 3; ++c) {
     if (c > 0) out += ' ';

@@ -159,7 +159,8 @@ TEST_CASE("particle fields: each MPI record carries exactly its fields, bit for 
   const core::State s = varied_state(10, 5);
   const core::Particles& p = s.particles;
   for (const auto what : {core::Record::ghost, core::Record::owned}) {
-    const unsigned c = what == core::Record::ghost ? core::codec::ghost_record : core::codec::migrant;
+    const unsigned c =
+        what == core::Record::ghost ? core::codec::ghost_record : core::codec::migrant;
     const std::size_t bytes = what == core::Record::ghost
                                   ? core::record_bytes_of<core::codec::ghost_record>()
                                   : core::record_bytes_of<core::codec::migrant>();
