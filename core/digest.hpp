@@ -19,8 +19,9 @@ namespace chute::core {
 using Digest = std::array<std::uint8_t, 32>;
 
 // Hashes, in id order: step, particle count, then per particle id, position, velocity,
-// angular velocity, force, torque; then every pair history (ids, displacement) and every
-// wall history. Doubles as their IEEE-754 bits, little-endian.
+// angular velocity, force, torque (the fields of codec::digest in core/particle_fields.hpp);
+// then every pair history (ids, displacement) and every wall history. Doubles as their
+// IEEE-754 bits, little-endian.
 Digest state_digest(const State& state);
 
 std::string to_hex(const Digest& d);

@@ -23,7 +23,10 @@ struct Box {
   double ly = 0.0;
 };
 
-// Structure of arrays; index k describes one particle in every array.
+// Structure of arrays; index k describes one particle in every array. Every member is also
+// a line of core/particle_fields.hpp, which tells permute, the digest, the MPI records, the
+// checkpoint and the text formats what to do with it (the build refuses a member missing
+// there).
 struct Particles {
   std::vector<std::uint64_t> id;
   std::vector<Species> species;

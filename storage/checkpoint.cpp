@@ -117,6 +117,7 @@ void require_list_size(std::size_t n, const char* what) {
 // loop is the same tight one as with the generated setter. Vectors are flattened x, y, z.
 // The lists are allocated in table order, which is the schema's order: the message's
 // bytes, and so the checkpoint's address, depend on that order.
+// (kj::StringPtr wants the NUL after the name: the table's names are whole literals.)
 template <class T>
 void fill(capnp::DynamicStruct::Builder particles, const core::Field<T>& f,
           const std::vector<T>& values) {
