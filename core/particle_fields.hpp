@@ -15,6 +15,7 @@
 // table moves bytes: the golden-digest and pinned-checkpoint tests say so at once.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -67,6 +68,8 @@ struct Field {
   unsigned codecs = 0;                // which codecs carry it (codec::...)
   std::string_view checkpoint = {};   // its field in struct Particles of checkpoint.capnp
   LammpsColumn lammps = LammpsColumn::none;
+  // a plain data-file column's name per component, as the reader's messages say it
+  std::array<std::string_view, 3> lammps_names = {};
   std::string_view dump = {};  // its column names in a LAMMPS dump snapshot
   std::string_view xyz = {};   // its property name in extended XYZ ...
   int xyz_column = -1;         // ... and where it stands there: XYZ's order is not the table's
@@ -134,15 +137,17 @@ inline constexpr std::tuple kParticleFields{
   // wrapped into the box in x and y
   Field<Vec3>{.name = "position", .member = &Particles::position, .unit = "d",
       .codecs = codec::all,
-      .checkpoint = "position", .lammps = LammpsColumn::atoms,
+      .checkpoint = "position", .lammps = LammpsColumn::atoms, .lammps_names = {"x", "y", "z"},
       .dump = "x y z", .xyz = "pos", .xyz_column = 3},
   Field<Vec3>{.name = "velocity", .member = &Particles::velocity, .unit = "√(gd)",
       .codecs = codec::all,
       .checkpoint = "velocity", .lammps = LammpsColumn::velocities,
+      .lammps_names = {"vx", "vy", "vz"},
       .dump = "vx vy vz", .xyz = "velo", .xyz_column = 4},
   Field<Vec3>{.name = "angular_velocity", .member = &Particles::angular_velocity,
       .unit = "√(g/d)", .codecs = codec::all,
       .checkpoint = "angularVelocity", .lammps = LammpsColumn::velocities,
+      .lammps_names = {"wx", "wy", "wz"},
       .dump = "omegax omegay omegaz", .xyz = "omega", .xyz_column = 5},
   // Force and torque are what the last force evaluation left. A data file and a snapshot
   // do without them (LAMMPS evaluates forces in its setup, as a run from a data file does);
@@ -157,10 +162,12 @@ inline constexpr std::tuple kParticleFields{
   // the digest is the dynamics); not in XYZ, which OVITO unwraps itself.
   Field<std::int32_t>{.name = "image_x", .member = &Particles::image_x, .unit = "1",
       .codecs = codec::migrant | codec::checkpoint | codec::lammps_data | codec::dump,
-      .checkpoint = "imageX", .lammps = LammpsColumn::atoms, .dump = "ix"},
+      .checkpoint = "imageX", .lammps = LammpsColumn::atoms,
+      .lammps_names = {"image flag ix"}, .dump = "ix"},
   Field<std::int32_t>{.name = "image_y", .member = &Particles::image_y, .unit = "1",
       .codecs = codec::migrant | codec::checkpoint | codec::lammps_data | codec::dump,
-      .checkpoint = "imageY", .lammps = LammpsColumn::atoms, .dump = "iy"},
+      .checkpoint = "imageY", .lammps = LammpsColumn::atoms,
+      .lammps_names = {"image flag iy"}, .dump = "iy"},
 };
 // clang-format on
 

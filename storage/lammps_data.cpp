@@ -105,10 +105,9 @@ void append_columns(std::string& out, const core::Particles& p, std::size_t k, b
 
 // ---------------------------------------------------------------- reading
 
-// The reader parses its columns by hand: each has its own checks and messages (ids from 1,
-// types through the TypeMap, diameter and density > 0, images optional, iz = 0). These
-// counts tie it to the table: a field added to the data file there changes them and stops
-// the build here, where the reader must learn the new column.
+// The columns of a section's line (Atoms with the image flags), from the table. The
+// reader's messages spell the counts out (7 or 10, 7): a field added to the data file in
+// the table stops the build here until they say the new count.
 constexpr std::size_t section_columns(bool atoms) {
   using core::LammpsColumn;
   std::size_t n = atoms ? 1 : 0;  // iz
@@ -308,29 +307,72 @@ class Reader {
     // Masses, coefficient sections, bonds...: nothing a sphere state needs.
   }
 
+  // A plain column's value (LammpsColumn::atoms or velocities) from column `col` on, with
+  // the table's names for its messages; col moves past it.
+  template <class T>
+  void read_plain(const Line& l, std::size_t& col, const core::Field<T>& f, T& out) const {
+    auto name = [&](int c) { return std::string(f.lammps_names[c]); };
+    if constexpr (std::is_same_v<T, core::Vec3>) {
+      for (int c = 0; c < 3; ++c) out[c] = real(l, col++, name(c).c_str());
+    } else if constexpr (std::is_floating_point_v<T>) {
+      out = real(l, col++, name(0).c_str());
+    } else if constexpr (std::is_integral_v<T>) {
+      out = integer<T>(l, col++, name(0).c_str());
+    } else {
+      throw std::logic_error(std::string(f.name) + " cannot be a plain data-file column");
+    }
+  }
+
+  // One Atoms line: the table's data-file fields in table order (core/particle_fields.hpp),
+  // each read as its LammpsColumn says, then iz. The image flags (ix iy iz) may be left out.
   void atom_line(const Line& l) {
+    constexpr std::size_t all = section_columns(true), without_images = all - 3;
     const std::size_t n = l.words.size();
-    if (n != 7 && n != 10)
+    if (n != without_images && n != all)
       fail(l,
            "an atom_style sphere line has 7 or 10 columns (id type diameter density x y z "
            "[ix iy iz]), this one has " +
                std::to_string(n));
-    const auto id = integer<std::uint64_t>(l, 0, "atom id");
-    if (id == 0) fail(l, "atom id 0: LAMMPS ids start at 1");
-    const int type = integer<int>(l, 1, "atom type");
-    if (type < 1 || (atom_types_ && type > *atom_types_))
-      fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) + ", outside 1.." +
-                  std::to_string(atom_types_.value_or(0)));
-    const double d = real(l, 2, "diameter");
-    const double rho = real(l, 3, "density");
-    if (!(d > 0.0)) fail(l, "diameter must be > 0");
-    if (!(rho > 0.0)) fail(l, "density must be > 0");
-    const core::Vec3 x(real(l, 4, "x"), real(l, 5, "y"), real(l, 6, "z"));
-    std::int32_t ix = 0, iy = 0, iz = 0;
-    if (n == 10) {
-      ix = integer<std::int32_t>(l, 7, "image flag ix");
-      iy = integer<std::int32_t>(l, 8, "image flag iy");
-      iz = integer<std::int32_t>(l, 9, "image flag iz");
+    // a particle at rest, its plain columns read into it as they come, the rest set below
+    p_.add(0, core::Species::fine, false, 0.0, 0.0, core::Vec3::Zero());
+    const std::size_t k = p_.size() - 1;
+    std::uint64_t id = 0;
+    int type = 0;
+    double d = 0.0, rho = 0.0;
+    std::size_t col = 0;
+    const std::size_t plain_end = n == all ? n - 1 : n;  // iz, the last, is no field's
+    core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+      using core::LammpsColumn;
+      switch (f.lammps) {
+        case LammpsColumn::id_plus_one:
+          id = integer<std::uint64_t>(l, col++, "atom id");
+          if (id == 0) fail(l, "atom id 0: LAMMPS ids start at 1");
+          break;
+        case LammpsColumn::type:
+          type = integer<int>(l, col++, "atom type");
+          if (type < 1 || (atom_types_ && type > *atom_types_))
+            fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) +
+                        ", outside 1.." + std::to_string(atom_types_.value_or(0)));
+          break;
+        case LammpsColumn::diameter:
+          d = real(l, col++, "diameter");
+          break;
+        case LammpsColumn::density:  // after the diameter, as in the file
+          rho = real(l, col++, "density");
+          if (!(d > 0.0)) fail(l, "diameter must be > 0");
+          if (!(rho > 0.0)) fail(l, "density must be > 0");
+          break;
+        case LammpsColumn::atoms:
+          if (col < plain_end) read_plain(l, col, f, f.of(p_)[k]);
+          break;
+        case LammpsColumn::in_type:
+        case LammpsColumn::velocities:
+        case LammpsColumn::none:
+          break;
+      }
+    });
+    if (n == all) {
+      const auto iz = integer<std::int32_t>(l, col, "image flag iz");
       if (iz != 0) fail(l, "image flag iz = " + std::to_string(iz) + ", but z is not periodic");
     }
     const bool fine = contains(types_.fine_types, type);
@@ -343,34 +385,43 @@ class Reader {
       fail(l, "duplicate atom id " + std::to_string(id) + " (first on line " +
                   std::to_string(it->second) + ")");
     ids_.push_back(id);
+    // the converted columns (LammpsColumn: id_plus_one, type and in_type, diameter, density)
     const double r = 0.5 * d;
-    p_.add(id - 1, fine ? core::Species::fine : core::Species::coarse,
-           contains(types_.frozen_types, type), r, rho * core::sphere_mass(r), x);
-    p_.image_x.back() = ix;
-    p_.image_y.back() = iy;
+    p_.id[k] = id - 1;
+    p_.species[k] = fine ? core::Species::fine : core::Species::coarse;
+    p_.frozen[k] = contains(types_.frozen_types, type) ? 1 : 0;
+    p_.radius[k] = r;
+    p_.mass[k] = rho * core::sphere_mass(r);
   }
 
+  // The Velocities lines: the id, then the table's Velocities fields in table order.
   void velocity_lines() {
     std::map<std::uint64_t, std::size_t> index;
     for (std::size_t k = 0; k < ids_.size(); ++k) index.emplace(ids_[k], k);
     std::map<std::uint64_t, std::size_t> seen;
     for (const Line* lp : velocity_lines_) {
       const Line& l = *lp;
-      if (l.words.size() != 7)
+      if (l.words.size() != section_columns(false))
         fail(l,
              "a Velocities line for atom_style sphere has 7 columns (id vx vy vz wx wy wz), "
              "this one has " +
                  std::to_string(l.words.size()));
-      const auto id = integer<std::uint64_t>(l, 0, "atom id");
-      auto it = index.find(id);
-      if (it == index.end())
-        fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
-      if (auto [s, fresh] = seen.emplace(id, l.number); !fresh)
-        fail(l, "duplicate velocity for atom " + std::to_string(id) + " (first on line " +
-                    std::to_string(s->second) + ")");
-      const std::size_t k = it->second;
-      p_.velocity[k] = core::Vec3(real(l, 1, "vx"), real(l, 2, "vy"), real(l, 3, "vz"));
-      p_.angular_velocity[k] = core::Vec3(real(l, 4, "wx"), real(l, 5, "wy"), real(l, 6, "wz"));
+      std::size_t col = 0, k = 0;
+      core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+        using core::LammpsColumn;
+        if (f.lammps == LammpsColumn::id_plus_one) {
+          const auto id = integer<std::uint64_t>(l, col++, "atom id");
+          auto it = index.find(id);
+          if (it == index.end())
+            fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
+          if (auto [s, fresh] = seen.emplace(id, l.number); !fresh)
+            fail(l, "duplicate velocity for atom " + std::to_string(id) + " (first on line " +
+                        std::to_string(s->second) + ")");
+          k = it->second;
+        } else if (f.lammps == LammpsColumn::velocities) {
+          read_plain(l, col, f, f.of(p_)[k]);
+        }
+      });
     }
     if (seen.size() != ids_.size())
       fail(velocities_head_, "the Velocities section has " + std::to_string(seen.size()) +
