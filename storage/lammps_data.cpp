@@ -13,7 +13,9 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
+#include "core/particle_fields.hpp"
 #include "core/periodic_box.hpp"
 #include "core/sha256.hpp"
 
@@ -29,7 +31,113 @@ void append_double(std::string& out, double v) {
   out += buf;
 }
 
+// A plain column's value: integers as integers, doubles with %.17g, a vector as 3 columns.
+void append_value(std::string& out, double v) {
+  append_double(out, v);
+}
+void append_value(std::string& out, std::int32_t v) {
+  out += std::to_string(v);
+}
+void append_value(std::string& out, std::uint64_t v) {
+  out += std::to_string(v);
+}
+void append_value(std::string& out, std::uint8_t v) {
+  out += std::to_string(v);
+}
+void append_value(std::string& out, core::Species v) {
+  out += std::to_string(static_cast<int>(v));
+}
+void append_value(std::string& out, const core::Vec3& v) {
+  for (int c = 0; c < 3; ++c) {
+    if (c > 0) out += ' ';
+    append_double(out, v[c]);
+  }
+}
+
+// One particle's line of the Atoms section (atoms = true) or of the Velocities section:
+// the data-file fields in table order, each as its core::LammpsColumn says.
+void append_columns(std::string& out, const core::Particles& p, std::size_t k, bool atoms) {
+  using core::LammpsColumn;
+  bool first = true;
+  auto column = [&] {
+    if (!first) out += ' ';
+    first = false;
+  };
+  core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+    switch (f.lammps) {
+      case LammpsColumn::id_plus_one:
+        column();
+        out += std::to_string(p.id[k] + 1);
+        break;
+      case LammpsColumn::type:
+        if (!atoms) break;
+        column();
+        out += std::to_string(lammps_type(p.species[k], p.frozen[k] != 0));
+        break;
+      case LammpsColumn::diameter:
+        if (!atoms) break;
+        column();
+        append_double(out, 2.0 * p.radius[k]);
+        break;
+      case LammpsColumn::density:
+        // Chute's particles have density 1 exactly, so this writes "1".
+        if (!atoms) break;
+        column();
+        append_double(out, p.mass[k] / core::sphere_mass(p.radius[k]));
+        break;
+      case LammpsColumn::atoms:
+      case LammpsColumn::velocities:
+        if (atoms != (f.lammps == LammpsColumn::atoms)) break;
+        column();
+        append_value(out, f.of(p)[k]);
+        break;
+      case LammpsColumn::in_type:
+      case LammpsColumn::none:
+        break;
+    }
+  });
+  if (atoms) {
+    out += ' ';
+    out += core::kLammpsIzColumn;
+  }
+  out += '\n';
+}
+
 // ---------------------------------------------------------------- reading
+
+// The columns of a section's line (Atoms with the image flags), from the table. The
+// reader's messages spell the counts out (7 or 10, 7): a field added to the data file in
+// the table stops the build here until they say the new count.
+constexpr std::size_t section_columns(bool atoms) {
+  using core::LammpsColumn;
+  std::size_t n = atoms ? 1 : 0;  // iz
+  core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+    const std::size_t c =
+        core::Stored<typename std::remove_cvref_t<decltype(f)>::value_type>::components;
+    switch (f.lammps) {
+      case LammpsColumn::id_plus_one:
+        n += 1;
+        break;
+      case LammpsColumn::type:
+      case LammpsColumn::diameter:
+      case LammpsColumn::density:
+        n += atoms ? 1 : 0;
+        break;
+      case LammpsColumn::atoms:
+        n += atoms ? c : 0;
+        break;
+      case LammpsColumn::velocities:
+        n += atoms ? 0 : c;
+        break;
+      case LammpsColumn::in_type:
+      case LammpsColumn::none:
+        break;
+    }
+  });
+  return n;
+}
+static_assert(section_columns(true) == 10, "Atoms: id type diameter density x y z ix iy iz");
+static_assert(section_columns(false) == 7, "Velocities: id vx vy vz wx wy wz");
 
 // One line of the file, split into whitespace-separated words with its comment removed.
 struct Line {
@@ -199,29 +307,72 @@ class Reader {
     // Masses, coefficient sections, bonds...: nothing a sphere state needs.
   }
 
+  // A plain column's value (LammpsColumn::atoms or velocities) from column `col` on, with
+  // the table's names for its messages; col moves past it.
+  template <class T>
+  void read_plain(const Line& l, std::size_t& col, const core::Field<T>& f, T& out) const {
+    auto name = [&](int c) { return std::string(f.lammps_names[c]); };
+    if constexpr (std::is_same_v<T, core::Vec3>) {
+      for (int c = 0; c < 3; ++c) out[c] = real(l, col++, name(c).c_str());
+    } else if constexpr (std::is_floating_point_v<T>) {
+      out = real(l, col++, name(0).c_str());
+    } else if constexpr (std::is_integral_v<T>) {
+      out = integer<T>(l, col++, name(0).c_str());
+    } else {
+      throw std::logic_error(std::string(f.name) + " cannot be a plain data-file column");
+    }
+  }
+
+  // One Atoms line: the table's data-file fields in table order (core/particle_fields.hpp),
+  // each read as its LammpsColumn says, then iz. The image flags (ix iy iz) may be left out.
   void atom_line(const Line& l) {
+    constexpr std::size_t all = section_columns(true), without_images = all - 3;
     const std::size_t n = l.words.size();
-    if (n != 7 && n != 10)
+    if (n != without_images && n != all)
       fail(l,
            "an atom_style sphere line has 7 or 10 columns (id type diameter density x y z "
            "[ix iy iz]), this one has " +
                std::to_string(n));
-    const auto id = integer<std::uint64_t>(l, 0, "atom id");
-    if (id == 0) fail(l, "atom id 0: LAMMPS ids start at 1");
-    const int type = integer<int>(l, 1, "atom type");
-    if (type < 1 || (atom_types_ && type > *atom_types_))
-      fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) + ", outside 1.." +
-                  std::to_string(atom_types_.value_or(0)));
-    const double d = real(l, 2, "diameter");
-    const double rho = real(l, 3, "density");
-    if (!(d > 0.0)) fail(l, "diameter must be > 0");
-    if (!(rho > 0.0)) fail(l, "density must be > 0");
-    const core::Vec3 x(real(l, 4, "x"), real(l, 5, "y"), real(l, 6, "z"));
-    std::int32_t ix = 0, iy = 0, iz = 0;
-    if (n == 10) {
-      ix = integer<std::int32_t>(l, 7, "image flag ix");
-      iy = integer<std::int32_t>(l, 8, "image flag iy");
-      iz = integer<std::int32_t>(l, 9, "image flag iz");
+    // a particle at rest, its plain columns read into it as they come, the rest set below
+    p_.add(0, core::Species::fine, false, 0.0, 0.0, core::Vec3::Zero());
+    const std::size_t k = p_.size() - 1;
+    std::uint64_t id = 0;
+    int type = 0;
+    double d = 0.0, rho = 0.0;
+    std::size_t col = 0;
+    const std::size_t plain_end = n == all ? n - 1 : n;  // iz, the last, is no field's
+    core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+      using core::LammpsColumn;
+      switch (f.lammps) {
+        case LammpsColumn::id_plus_one:
+          id = integer<std::uint64_t>(l, col++, "atom id");
+          if (id == 0) fail(l, "atom id 0: LAMMPS ids start at 1");
+          break;
+        case LammpsColumn::type:
+          type = integer<int>(l, col++, "atom type");
+          if (type < 1 || (atom_types_ && type > *atom_types_))
+            fail(l, "atom " + std::to_string(id) + " has type " + std::to_string(type) +
+                        ", outside 1.." + std::to_string(atom_types_.value_or(0)));
+          break;
+        case LammpsColumn::diameter:
+          d = real(l, col++, "diameter");
+          break;
+        case LammpsColumn::density:  // after the diameter, as in the file
+          rho = real(l, col++, "density");
+          if (!(d > 0.0)) fail(l, "diameter must be > 0");
+          if (!(rho > 0.0)) fail(l, "density must be > 0");
+          break;
+        case LammpsColumn::atoms:
+          if (col < plain_end) read_plain(l, col, f, f.of(p_)[k]);
+          break;
+        case LammpsColumn::in_type:
+        case LammpsColumn::velocities:
+        case LammpsColumn::none:
+          break;
+      }
+    });
+    if (n == all) {
+      const auto iz = integer<std::int32_t>(l, col, "image flag iz");
       if (iz != 0) fail(l, "image flag iz = " + std::to_string(iz) + ", but z is not periodic");
     }
     const bool fine = contains(types_.fine_types, type);
@@ -234,34 +385,43 @@ class Reader {
       fail(l, "duplicate atom id " + std::to_string(id) + " (first on line " +
                   std::to_string(it->second) + ")");
     ids_.push_back(id);
+    // the converted columns (LammpsColumn: id_plus_one, type and in_type, diameter, density)
     const double r = 0.5 * d;
-    p_.add(id - 1, fine ? core::Species::fine : core::Species::coarse,
-           contains(types_.frozen_types, type), r, rho * core::sphere_mass(r), x);
-    p_.image_x.back() = ix;
-    p_.image_y.back() = iy;
+    p_.id[k] = id - 1;
+    p_.species[k] = fine ? core::Species::fine : core::Species::coarse;
+    p_.frozen[k] = contains(types_.frozen_types, type) ? 1 : 0;
+    p_.radius[k] = r;
+    p_.mass[k] = rho * core::sphere_mass(r);
   }
 
+  // The Velocities lines: the id, then the table's Velocities fields in table order.
   void velocity_lines() {
     std::map<std::uint64_t, std::size_t> index;
     for (std::size_t k = 0; k < ids_.size(); ++k) index.emplace(ids_[k], k);
     std::map<std::uint64_t, std::size_t> seen;
     for (const Line* lp : velocity_lines_) {
       const Line& l = *lp;
-      if (l.words.size() != 7)
+      if (l.words.size() != section_columns(false))
         fail(l,
              "a Velocities line for atom_style sphere has 7 columns (id vx vy vz wx wy wz), "
              "this one has " +
                  std::to_string(l.words.size()));
-      const auto id = integer<std::uint64_t>(l, 0, "atom id");
-      auto it = index.find(id);
-      if (it == index.end())
-        fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
-      if (auto [s, fresh] = seen.emplace(id, l.number); !fresh)
-        fail(l, "duplicate velocity for atom " + std::to_string(id) + " (first on line " +
-                    std::to_string(s->second) + ")");
-      const std::size_t k = it->second;
-      p_.velocity[k] = core::Vec3(real(l, 1, "vx"), real(l, 2, "vy"), real(l, 3, "vz"));
-      p_.angular_velocity[k] = core::Vec3(real(l, 4, "wx"), real(l, 5, "wy"), real(l, 6, "wz"));
+      std::size_t col = 0, k = 0;
+      core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+        using core::LammpsColumn;
+        if (f.lammps == LammpsColumn::id_plus_one) {
+          const auto id = integer<std::uint64_t>(l, col++, "atom id");
+          auto it = index.find(id);
+          if (it == index.end())
+            fail(l, "velocity for atom " + std::to_string(id) + ", which has no Atoms line");
+          if (auto [s, fresh] = seen.emplace(id, l.number); !fresh)
+            fail(l, "duplicate velocity for atom " + std::to_string(id) + " (first on line " +
+                        std::to_string(s->second) + ")");
+          k = it->second;
+        } else if (f.lammps == LammpsColumn::velocities) {
+          read_plain(l, col, f, f.of(p_)[k]);
+        }
+      });
     }
     if (seen.size() != ids_.size())
       fail(velocities_head_, "the Velocities section has " + std::to_string(seen.size()) +
@@ -369,9 +529,16 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   // A file with nan or inf in it is one Chute's own reader (and LAMMPS) refuses: never
   // write one, whatever state is handed over.
   for (std::size_t k = 0; k < p.size(); ++k) {
-    const auto finite = [](const core::Vec3& v) { return v.allFinite(); };
-    if (!finite(p.position[k]) || !finite(p.velocity[k]) || !finite(p.angular_velocity[k]) ||
-        !std::isfinite(p.radius[k]) || !std::isfinite(p.mass[k]))
+    bool finite = true;  // every real number the file holds
+    core::for_each_field_of<core::codec::lammps_data>([&](const auto& f) {
+      using T = typename std::remove_cvref_t<decltype(f)>::value_type;
+      if constexpr (std::is_same_v<T, core::Vec3>) {
+        finite = finite && f.of(p)[k].allFinite();
+      } else if constexpr (std::is_floating_point_v<T>) {
+        finite = finite && std::isfinite(f.of(p)[k]);
+      }
+    });
+    if (!finite)
       throw std::invalid_argument("particle " + std::to_string(p.id[k]) +
                                   " has a non-finite position, velocity, spin, radius or mass; "
                                   "no LAMMPS data file is written of this state");
@@ -405,33 +572,10 @@ std::string lammps_data_text(const core::State& state, std::string_view title) {
   bounds(0.0, s.box.ly, " ylo yhi\n");
   bounds(zlo, zhi, " zlo zhi\n");
 
-  // Mass as density: Chute's particles have density 1 exactly, so this writes "1".
   out += "\nAtoms # sphere\n\n";
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    out += std::to_string(p.id[k] + 1) + ' ' +
-           std::to_string(lammps_type(p.species[k], p.frozen[k] != 0)) + ' ';
-    append_double(out, 2.0 * p.radius[k]);
-    out += ' ';
-    append_double(out, p.mass[k] / core::sphere_mass(p.radius[k]));
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.position[k][c]);
-    }
-    out += ' ' + std::to_string(p.image_x[k]) + ' ' + std::to_string(p.image_y[k]) + " 0\n";
-  }
+  for (std::size_t k = 0; k < p.size(); ++k) append_columns(out, p, k, /*atoms=*/true);
   out += "\nVelocities\n\n";
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    out += std::to_string(p.id[k] + 1);
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.velocity[k][c]);
-    }
-    for (int c = 0; c < 3; ++c) {
-      out += ' ';
-      append_double(out, p.angular_velocity[k][c]);
-    }
-    out += '\n';
-  }
+  for (std::size_t k = 0; k < p.size(); ++k) append_columns(out, p, k, /*atoms=*/false);
   return out;
 }
 
