@@ -38,8 +38,6 @@ inline constexpr unsigned checkpoint = 1u << 4;    // storage/checkpoint.cpp (ch
 inline constexpr unsigned lammps_data = 1u << 5;   // storage/lammps_data.cpp, read and written
 inline constexpr unsigned dump = 1u << 6;          // snapshot, LAMMPS dump custom text
 inline constexpr unsigned xyz = 1u << 7;           // snapshot, extended XYZ
-// The MPI message kinds together; every field reaches a rank in at least one of them.
-inline constexpr unsigned mpi = ghost_record | ghost_update | migrant;
 inline constexpr unsigned all = (1u << 8) - 1;
 }  // namespace codec
 
@@ -178,6 +176,16 @@ inline constexpr std::size_t kParticleFieldCount =
 // changes its size and stops the build.
 static_assert(sizeof(Particles) == kParticleFieldCount * sizeof(std::vector<double>),
               "a member of core::Particles is missing from kParticleFields");
+
+// A particle that changes owner and a checkpoint carry all of it: a field left out of
+// either would be lost across ranks or across a restart without any test noticing.
+constexpr bool carried_by_every_field(unsigned c) {
+  bool all = true;
+  std::apply([&](const auto&... f) { ((all = all && f.carried_by(c)), ...); }, kParticleFields);
+  return all;
+}
+static_assert(carried_by_every_field(codec::migrant), "a migrant must carry every field");
+static_assert(carried_by_every_field(codec::checkpoint), "a checkpoint must carry every field");
 
 // Columns of the text formats that are no field of their own, named here beside the table:
 //  - a LAMMPS dump's `type` column (1 + species + 2 * frozen, OVITO's colouring) follows
