@@ -13,8 +13,9 @@ std::uint64_t step_through(core::Simulation& sim, const SteppingPlan& plan) {
     const std::uint64_t now = sim.step_count();
     const std::uint64_t due = plan.next_due ? plan.next_due(now) : plan.end;
     // A due step not after now would stall the loop: the next step is the earliest possible.
+    // (chunk is capped by what is left, so now + chunk cannot overflow past plan.end.)
     const std::uint64_t target =
-        std::min({std::max(due, now + 1), plan.end, now + std::min(chunk, plan.end - now)});
+        std::min(std::max(due, now + 1), now + std::min(chunk, plan.end - now));
     const auto t0 = std::chrono::steady_clock::now();
     sim.advance(target - now);
     if (timed) {
