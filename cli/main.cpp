@@ -9,6 +9,7 @@
 #include "cli/mpi_world.hpp"
 #include "cli/verbs.hpp"
 #include "core/contact_batch.hpp"
+#include "experiments/sampling_sums.hpp"
 #include "provenance/run/stop_request.hpp"
 
 namespace {
@@ -18,6 +19,8 @@ int run_verb(int argc, char** argv);
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Every rank knows the observables' exact sums before it follows or leads an engine.
+  chute::experiments::register_sampling_sums();
   // Under mpirun/srun only rank 0 runs the verb; the other ranks follow its engines.
   if (!chute::cli::start_world(&argc, &argv)) return chute::cli::follow();
   return chute::cli::finish_world(run_verb(argc, argv));

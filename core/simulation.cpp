@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/byte_pack.hpp"
+#include "core/owned_sums.hpp"
 #include "core/particle_records.hpp"
 #include "core/simulation_impl.hpp"
 #include "core/test_fault.hpp"
@@ -28,7 +29,8 @@ enum class Op : std::uint8_t {
   kinetic_energy,
   stop,
   rank_totals,
-  check_state
+  check_state,
+  owned_sums
 };
 
 // A call every rank dropped because some rank could not prepare it (followers only).
@@ -287,6 +289,39 @@ double Simulation::kinetic_energy() const {
   return e;
 }
 
+std::vector<ExactSum> Simulation::owned_sums(const std::string& name,
+                                             const std::string& args) const {
+  const Impl& s = *impl_;
+  BytePacker call;
+  call.put_bytes(name);
+  call.put_bytes(args);
+  OwnedSumsFn fn = nullptr;
+  lead_and_prepare(s, Op::owned_sums, call.str(), [&] { fn = find_owned_sums(name); });
+  return collective(s, [&] {
+    std::vector<ExactSum> sums = fn(s.p, s.n_own, s.box, args);
+    if (s.role == Impl::Role::alone) return sums;
+    // a function must give every rank as many sums; a rank that got another count fails
+    // (and the others with it) rather than adding mismatched vectors
+    if (s.comm->max(sums.size()) != sums.size())
+      throw std::logic_error("sums \"" + name + "\" gave " + std::to_string(sums.size()) +
+                             " values here and more on another rank");
+    std::vector<std::uint64_t> limbs;
+    limbs.reserve(4 * sums.size());
+    for (const ExactSum& x : sums)
+      for (std::uint64_t l : x.limbs()) limbs.push_back(l);
+    s.comm->sum(limbs);
+    for (std::size_t k = 0; k < sums.size(); ++k)
+      sums[k] = ExactSum::from_limb_sums(
+          {limbs[4 * k], limbs[4 * k + 1], limbs[4 * k + 2], limbs[4 * k + 3]});
+    return sums;
+  });
+}
+
+double Simulation::kinetic_energy_exact() const {
+  const std::vector<ExactSum> e = owned_sums(kKineticEnergySums);
+  return e[0].value() + e[1].value();
+}
+
 std::size_t Simulation::particle_count() const {
   return impl_->total_particles;
 }
@@ -376,6 +411,11 @@ void serve_simulations(const std::shared_ptr<Comm>& comm) {
         case Op::check_state:
           sim.first_unsound_particle();
           break;
+        case Op::owned_sums: {
+          const std::string name = a.bytes();
+          sim.owned_sums(name, a.bytes());
+          break;
+        }
         default:
           comm->abort("unknown call from the leader", 70);
       }

@@ -11,7 +11,8 @@
 // Over several ranks (a world communicator of size > 1, core/comm.hpp) rank 0 holds the
 // Simulation its caller sees, the leader; each public call is sent to the other ranks,
 // which hold the rest of the domain and follow in serve_simulations(). The calls that
-// read the whole state (state, particles, kinetic_energy) gather it onto the leader.
+// read the whole state (state, particles, kinetic_energy) gather it onto the leader;
+// owned_sums and kinetic_energy_exact reduce per-rank sums instead.
 #pragma once
 
 #include <array>
@@ -19,9 +20,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/comm.hpp"
 #include "core/contact_law.hpp"
+#include "core/exact_sum.hpp"
 #include "core/state.hpp"
 #include "core/state_check.hpp"
 
@@ -110,6 +113,16 @@ class Simulation {
 
   // Translational + rotational kinetic energy of the mobile particles, summed in id order.
   double kinetic_energy() const;
+
+  // The sums registered under `name` (core/owned_sums.hpp) over the whole pile: each rank
+  // sums the particles it owns and the ranks' sums are added exactly, so no state is
+  // gathered and the bits are those of one process, for any ranks. Collective, like state();
+  // the total on every rank. std::invalid_argument if no rank knows `name`.
+  std::vector<ExactSum> owned_sums(const std::string& name, const std::string& args = {}) const;
+  // The kinetic energy from those sums (translational plus rotational, each summed exactly):
+  // no gather, for progress lines and output.summation = "exact". Its last bits may differ
+  // from kinetic_energy()'s id-order sum.
+  double kinetic_energy_exact() const;
 
   // The number of particles of the whole pile, on every rank, without communication (a
   // progress line's count: particles().size() would gather the whole state for it).

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "experiments/profile_bins.hpp"
+
 namespace chute::experiments {
 
 double flow_height(const Profile& profile, double threshold) {
@@ -12,20 +14,9 @@ double flow_height(const Profile& profile, double threshold) {
 }
 
 SegregationSample segregation(const core::Particles& p, double h) {
-  SegregationSample out;
-  out.flow_height = h;
-  double m[2] = {0.0, 0.0};
-  double mz[2] = {0.0, 0.0};
-  for (std::size_t i : id_order(p)) {
-    if (p.frozen[i] != 0) continue;
-    const int s = p.species[i] == core::Species::coarse ? 1 : 0;
-    m[s] += p.mass[i];
-    mz[s] += p.mass[i] * p.position[i].z();
-  }
-  if (m[0] > 0.0) out.com_fine = mz[0] / m[0];
-  if (m[1] > 0.0) out.com_coarse = mz[1] / m[1];
-  if (h > 0.0) out.index = 2.0 * (out.com_coarse - out.com_fine) / h;
-  return out;
+  bins::SegregationSums<double> sums;
+  for (std::size_t i : id_order(p)) sums.add(p, i);
+  return bins::finish_segregation(sums.mass, sums.mass_z, h);
 }
 
 SegregationSample SegregationNormalizer::apply(SegregationSample s) {

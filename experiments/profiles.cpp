@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "experiments/profile_bins.hpp"
+
 namespace chute::experiments {
 
 double sphere_slab_volume(double r, double a, double b) {
@@ -13,79 +15,45 @@ double sphere_slab_volume(double r, double a, double b) {
   return std::numbers::pi * (b - a) * (r * r - (a * a + a * b + b * b) / 3.0);
 }
 
-namespace {
+namespace bins {
 
-// Calls fn(k, volume) for every bin k of g that the sphere (centre z, radius r) meets.
-// The index range is widened by one bin on each side so floor() rounding can never drop
-// a sliver; the empty extra slabs are skipped. Adjacent slabs share their edge value
-// (upper(k) == lower(k + 1) bitwise), so the pieces tile the sphere exactly.
-template <class Fn>
-void for_each_slab(const ZGrid& g, double z, double r, Fn&& fn) {
-  if (g.count == 0) return;
-  const double lo = (z - r - g.z_min) / g.width;
-  const double hi = (z + r - g.z_min) / g.width;
-  const double n = static_cast<double>(g.count);
-  if (hi < -1.0 || lo > n) return;
-  const auto first = static_cast<std::size_t>(std::max(0.0, std::floor(lo) - 1.0));
-  const auto last = static_cast<std::size_t>(std::min(n - 1.0, std::floor(hi) + 1.0));
-  for (std::size_t k = first; k <= last; ++k) {
-    const double v = sphere_slab_volume(r, g.lower(k) - z, g.upper(k) - z);
-    if (v > 0.0) fn(k, v);
-  }
-}
-
-// Solid volume of the sphere outside [z_min, z_max) of the grid.
-double outside_volume(const ZGrid& g, double z, double r) {
-  return sphere_slab_volume(r, -r, g.z_min - z) + sphere_slab_volume(r, g.z_max() - z, r);
-}
-
-bool counted(const core::Particles& p, std::size_t i, const ProfileGrid& grid) {
-  return grid.include_frozen || p.frozen[i] == 0;
-}
-
-// Fills the variance grid: species weights, then variances about each species' bin mean.
-// Two passes over the particles (means first) rather than <v^2> - <v>^2, because the flow
-// speed (tens of sqrt(gd)) is far larger than the fluctuations we are after.
-void fill_variances(const core::Particles& p, const std::vector<std::size_t>& order,
-                    const ProfileGrid& grid, double norm, Profile& out) {
-  const ZGrid& vg = out.variance_grid;
-  const std::size_t n = vg.count;
-  std::array<std::vector<double>, 2> vol{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
-  std::array<std::vector<core::Vec3>, 2> mom{std::vector<core::Vec3>(n, core::Vec3::Zero()),
-                                             std::vector<core::Vec3>(n, core::Vec3::Zero())};
-  for (std::size_t i : order) {
-    if (!counted(p, i, grid)) continue;
-    const int s = p.species[i] == core::Species::coarse ? 1 : 0;
-    const core::Vec3& v = p.velocity[i];
-    for_each_slab(vg, p.position[i].z(), p.radius[i], [&](std::size_t k, double w) {
-      vol[s][k] += w;
-      mom[s][k] += w * v;
-    });
-  }
-  std::array<std::vector<core::Vec3>, 2> mean;
+VarianceMeans variance_means(const ProfileTotals& t) {
+  VarianceMeans mean;
   for (int s = 0; s < 2; ++s) {
+    const std::size_t n = t.variance_volume[s].size();
     mean[s].assign(n, core::Vec3::Zero());
     for (std::size_t k = 0; k < n; ++k) {
-      if (vol[s][k] > 0.0) mean[s][k] = mom[s][k] / vol[s][k];
+      if (t.variance_volume[s][k] > 0.0) mean[s][k] = t.variance_momentum[s][k] / t.variance_volume[s][k];
     }
   }
-  std::array<std::vector<core::Vec3>, 2> sq{std::vector<core::Vec3>(n, core::Vec3::Zero()),
-                                            std::vector<core::Vec3>(n, core::Vec3::Zero())};
-  for (std::size_t i : order) {
-    if (!counted(p, i, grid)) continue;
-    const int s = p.species[i] == core::Species::coarse ? 1 : 0;
-    const core::Vec3& v = p.velocity[i];
-    for_each_slab(vg, p.position[i].z(), p.radius[i], [&](std::size_t k, double w) {
-      const core::Vec3 dv = v - mean[s][k];
-      sq[s][k] += w * dv.cwiseProduct(dv);
-    });
+  return mean;
+}
+
+void finish_profile(const ProfileTotals& t, const std::array<std::vector<core::Vec3>, 2>& squares,
+                    double area, Profile& out) {
+  const ZGrid& g = out.grid;
+  const double norm = g.width * area;
+  out.clipped_volume = t.clipped_volume;
+  for (std::size_t k = 0; k < g.count; ++k) {
+    const double vol = t.volume_fine[k] + t.volume_coarse[k];
+    out.phi_fine[k] = t.volume_fine[k] / norm;
+    out.phi_coarse[k] = t.volume_coarse[k] / norm;
+    out.phi[k] = vol / norm;
+    if (vol > 0.0) {
+      out.phi_c[k] = t.volume_coarse[k] / vol;
+      out.vx[k] = t.momentum[k].x() / vol;
+      out.vy[k] = t.momentum[k].y() / vol;
+      out.vz[k] = t.momentum[k].z() / vol;
+    }
   }
-  for (std::size_t k = 0; k < n; ++k) {
-    out.weight_fine[k] = vol[0][k] / norm;
-    out.weight_coarse[k] = vol[1][k] / norm;
+  out.shear_rate = central_difference(out.vx, g.width);
+  const double variance_norm = out.variance_grid.width * area;
+  for (std::size_t k = 0; k < out.variance_grid.count; ++k) {
+    out.weight_fine[k] = t.variance_volume[0][k] / variance_norm;
+    out.weight_coarse[k] = t.variance_volume[1][k] / variance_norm;
     for (int s = 0; s < 2; ++s) {
-      if (!(vol[s][k] > 0.0)) continue;
-      const core::Vec3 var = sq[s][k] / vol[s][k];
+      if (!(t.variance_volume[s][k] > 0.0)) continue;
+      const core::Vec3 var = squares[s][k] / t.variance_volume[s][k];
       auto& xyz = s == 0 ? out.var_fine_xyz : out.var_coarse_xyz;
       auto& total = s == 0 ? out.var_fine : out.var_coarse;
       for (int c = 0; c < 3; ++c) xyz[c][k] = var[c];
@@ -94,46 +62,31 @@ void fill_variances(const core::Particles& p, const std::vector<std::size_t>& or
   }
 }
 
-}  // namespace
+SegregationSample finish_segregation(const std::array<double, 2>& mass,
+                                     const std::array<double, 2>& mass_z, double h) {
+  SegregationSample out;
+  out.flow_height = h;
+  if (mass[0] > 0.0) out.com_fine = mass_z[0] / mass[0];
+  if (mass[1] > 0.0) out.com_coarse = mass_z[1] / mass[1];
+  if (h > 0.0) out.index = 2.0 * (out.com_coarse - out.com_fine) / h;
+  return out;
+}
+
+}  // namespace bins
 
 Profile compute_profile(const core::Particles& p, const core::Box& box, const ProfileGrid& grid) {
   Profile out = Profile::empty(grid.grid(), grid.variance_grid());
-  const ZGrid& g = out.grid;
-  const std::size_t n = g.count;
   const double area = box.lx * box.ly;
   if (!(area > 0.0)) throw std::invalid_argument("compute_profile: box area must be > 0");
-
   const std::vector<std::size_t> order = id_order(p);
-  std::vector<double> vol_f(n, 0.0), vol_c(n, 0.0);
-  std::vector<core::Vec3> mom(n, core::Vec3::Zero());
-  for (std::size_t i : order) {
-    if (!counted(p, i, grid)) continue;
-    const bool coarse = p.species[i] == core::Species::coarse;
-    const double z = p.position[i].z();
-    const double r = p.radius[i];
-    const core::Vec3& v = p.velocity[i];
-    out.clipped_volume += outside_volume(g, z, r);
-    for_each_slab(g, z, r, [&](std::size_t k, double w) {
-      (coarse ? vol_c : vol_f)[k] += w;
-      mom[k] += w * v;
-    });
-  }
-
-  const double norm = g.width * area;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double vol = vol_f[k] + vol_c[k];
-    out.phi_fine[k] = vol_f[k] / norm;
-    out.phi_coarse[k] = vol_c[k] / norm;
-    out.phi[k] = vol / norm;
-    if (vol > 0.0) {
-      out.phi_c[k] = vol_c[k] / vol;
-      out.vx[k] = mom[k].x() / vol;
-      out.vy[k] = mom[k].y() / vol;
-      out.vz[k] = mom[k].z() / vol;
-    }
-  }
-  out.shear_rate = central_difference(out.vx, g.width);
-  fill_variances(p, order, grid, out.variance_grid.width * area, out);
+  bins::ProfileBins<double> sums(out.grid.count, out.variance_grid.count);
+  for (std::size_t i : order) sums.add(p, i, grid, out.grid, out.variance_grid);
+  const bins::ProfileTotals totals = bins::totals_of(sums);
+  const bins::VarianceMeans mean = bins::variance_means(totals);
+  bins::VarianceSquares<double> squares(out.variance_grid.count);
+  for (std::size_t i : order) squares.add(p, i, grid, out.variance_grid, mean);
+  bins::finish_profile(totals, {bins::values_of(squares.squares[0]), bins::values_of(squares.squares[1])},
+                       area, out);
   return out;
 }
 

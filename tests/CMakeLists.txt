@@ -27,7 +27,7 @@ set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERT
 # MPI: the engine over 1-4, 6, 9 and 16 ranks (oversubscribed on small machines) gives the single
 # process's digests (tests/mpi/). One binary with its own main, run under mpiexec.
 if(CHUTE_WITH_MPI)
-  add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp)
+  add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp mpi/test_rank_sums.cpp)
   target_include_directories(chute_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(chute_mpi_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
   add_test(NAME "mpi: digests on 1 rank" COMMAND chute_mpi_tests "[mpi]")
@@ -49,6 +49,13 @@ if(CHUTE_WITH_MPI)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
                    ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow.toml ${MPIEXEC_EXECUTABLE} 3)
   set_tests_properties("mpi: chute run and resume over 1, 3 and 4 ranks" PROPERTIES TIMEOUT 300)
+  # the same with the samples summed exactly over the ranks (output.summation = "exact")
+  add_test(NAME "mpi: exact sums: chute run and resume over 1, 3 and 4 ranks"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_ranks.sh $<TARGET_FILE:chute>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/manifests/e2e_flow_exact.toml
+                   ${MPIEXEC_EXECUTABLE} 3)
+  set_tests_properties("mpi: exact sums: chute run and resume over 1, 3 and 4 ranks"
+                       PROPERTIES TIMEOUT 300)
   # the same on 6 ranks (3 x 2), and on 9 (3 x 3) and 16 (4 x 4) with a base wide enough
   # for their grids: every rank then has 8 neighbours
   add_test(NAME "mpi: chute run and resume over 1, 4 and 6 ranks"

@@ -52,8 +52,8 @@ Manifest perturbed(const Manifest& m, const KeyInfo& k) {
   } else if (auto* i = std::get_if<std::uint64_t>(&v)) {
     candidates = {*i + 1};
   } else if (auto* s = std::get_if<std::string>(&v)) {
-    // a format or layout name, a type list or a path/hash: one of these is valid for each
-    // string key
+    // a format, layout or summation name, a type list or a path/hash: one of these is
+    // valid for each string key
     candidates = {std::string(*s == "dump" ? "xyz" : "dump"),
                   std::string(*s == "mixed" ? "stacked" : "mixed"),
                   *s + (s->empty() ? "9" : ",9"),
@@ -61,7 +61,8 @@ Manifest perturbed(const Manifest& m, const KeyInfo& k) {
                   std::string(64, 'a'),
                   std::string("1"),
                   std::string("2"),
-                  std::string(*s == "square" ? "hexagonal" : "square")};
+                  std::string(*s == "square" ? "hexagonal" : "square"),
+                  std::string(*s == "exact" ? "id-order" : "exact")};
   } else {
     candidates = {!std::get<bool>(v)};
   }
@@ -97,10 +98,10 @@ TEST_CASE("the canonical text lists every key once, sorted, floats as bits", "[c
   CHECK(std::is_sorted(keys.begin(), keys.end()));
   CHECK(std::set<std::string>(keys.begin(), keys.end()).size() == keys.size());
   // 35 parameters always written (29 + the [initial] layout and LAMMPS-data keys), and the
-  // base's diameter and layout when set: a new Manifest field must be added to the key
-  // registry too, written only when set if published records lack it.
+  // base's diameter and layout and output.summation when set: a new Manifest field must be
+  // added to the key registry too, written only when set if published records lack it.
   CHECK(keys.size() == 35);
-  CHECK(manifest_keys().size() == 37);
+  CHECK(manifest_keys().size() == 38);
 
   CHECK_THAT(text, Contains("\nrun.dt = f64:0x3f0a36e2eb1c432d\n"));  // 5e-5
   CHECK_THAT(text, Contains("\nparticles.seed = 1\n"));
@@ -301,4 +302,19 @@ TEST_CASE("a key written only when set: absent it is its default, present it rou
   std::string spelled = text;
   spelled.insert(spelled.find("geometry.length = "), "geometry.base_layout = \"jittered\"\n");
   CHECK_THROWS(parse_canonical(spelled, "spelled"));
+}
+
+TEST_CASE("output.summation is written only when exact: earlier runs keep their ids",
+          "[canonical]") {
+  const Manifest plain = parse_manifest("preset = \"tiny\"\n", "tiny.toml");
+  const Manifest exact =
+      parse_manifest("preset = \"tiny\"\n[output]\nsummation = \"exact\"\n", "exact.toml");
+  CHECK_THAT(canonical_text(plain, fixed_code()), !Contains("summation"));
+  const std::string text = canonical_text(exact, fixed_code());
+  CHECK_THAT(text, Contains("\noutput.summation = \"exact\"\n"));
+  CHECK(parse_canonical(text, "exact").manifest.output.summation == "exact");
+  CHECK(manifest_run_id(plain, fixed_code()) != manifest_run_id(exact, fixed_code()));
+  CHECK_THROWS_WITH(
+      parse_manifest("preset = \"tiny\"\n[output]\nsummation = \"kahan\"\n", "bad.toml"),
+      Contains("bad.toml") && Contains("output.summation") && Contains("\"id-order\", \"exact\""));
 }

@@ -10,17 +10,14 @@
 #include "experiments/observables_energy.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "experiments/profiles.hpp"
+#include "support/profile_bits.hpp"
 
 using namespace chute;
 using namespace chute::experiments;
 
 namespace {
 
-bool same_bits_or_nan(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
-           return (std::isnan(x) && std::isnan(y)) || x == y;
-         });
-}
+using test::same_bits_or_nan;
 
 constexpr double pi = std::numbers::pi;
 

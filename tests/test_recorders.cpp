@@ -10,6 +10,7 @@
 #include "core/digest.hpp"
 #include "experiments/chute_setup.hpp"
 #include "provenance/run/recorders.hpp"
+#include "support/profile_bits.hpp"
 #include "support/storage_fixtures.hpp"
 #include "support/two_body.hpp"
 
@@ -29,7 +30,7 @@ core::State two_spheres(std::uint64_t step) {
 
 // Collects what a ProfileRecorder hands over.
 struct CollectingSink : SampleSink {
-  experiments::ProfileGrid g = experiments::profile_grid({4.0, 2.0, 0.5, 1.0});
+  experiments::ProfileGrid g = experiments::profile_grid(experiments::GridSpec{4.0, 2.0, 0.5, 1.0});
   std::vector<experiments::TimedProfile> profiles;
   std::vector<experiments::KineticEnergySample> energies;
   const experiments::ProfileGrid& grid() const override { return g; }
@@ -54,8 +55,8 @@ struct Noting : Recorder {
   bool due(std::uint64_t step) const override {
     return std::find(at.begin(), at.end(), step) != at.end();
   }
-  void record(std::uint64_t step, const core::State& state) override {
-    log->push_back(name + "@" + std::to_string(step) + " state " + std::to_string(state.step));
+  void record(std::uint64_t step, const StepSample& at) override {
+    log->push_back(name + "@" + std::to_string(step) + " state " + std::to_string(at.state().step));
   }
 };
 
@@ -67,7 +68,7 @@ TEST_CASE("a profile recorder samples each series at its own steps with its nomi
   const SampleSeries profiles(1.0, 0.1, 100, 130), energy(0.5, 0.1, 100, 130);
   experiments::SegregationNormalizer normalizer;
   CollectingSink sink;
-  ProfileRecorder r(profiles, energy, normalizer, sink);
+  ProfileRecorder r(profiles, energy, normalizer, sink, experiments::Summation::id_order);
   CHECK(r.next_due(100) == 105);
   CHECK(r.next_due(105) == 110);
   CHECK(r.next_due(130) == kNeverDue);
@@ -131,4 +132,30 @@ TEST_CASE("a set of recorders is due at the earliest of them and asks each in or
   set.record(6, two_spheres(6));  // nobody is due: nothing happens
   set.record(7, two_spheres(7));
   CHECK(log == std::vector<std::string>{"a@5 state 5", "b@5 state 5", "b@7 state 7"});
+}
+
+TEST_CASE("an exact-sum profile recorder samples the engine without taking its state",
+          "[recorders]") {
+  // output.summation = "exact": the sample comes from the engine's per-rank sums, the same
+  // bits as from the state, and no state is taken for it (a gather over ranks).
+  const SampleSeries every_step(0.1, 0.1, 0, 10);
+  const core::State start = two_spheres(0);
+  core::Simulation sim(start, core::SimulationParams{});
+  experiments::SegregationNormalizer from_engine, from_state;
+  CollectingSink engine_sink, state_sink;
+  ProfileRecorder engine(every_step, every_step, from_engine, engine_sink,
+                         experiments::Summation::exact);
+  ProfileRecorder state(every_step, every_step, from_state, state_sink,
+                        experiments::Summation::exact);
+  const StepSample at(sim);
+  engine.record(0, at);
+  CHECK_FALSE(at.state_taken());
+  state.record(0, start);
+  REQUIRE(engine_sink.profiles.size() == 1);
+  REQUIRE(state_sink.profiles.size() == 1);
+  CHECK(test::same_profile_bits(engine_sink.profiles[0].profile, state_sink.profiles[0].profile));
+  CHECK(test::same_bits_or_nan(engine_sink.profiles[0].segregation.com_coarse,
+                               state_sink.profiles[0].segregation.com_coarse));
+  CHECK(engine_sink.energies[0].translational == 0.5);
+  CHECK(state_sink.energies[0].translational == 0.5);
 }

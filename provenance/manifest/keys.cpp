@@ -186,6 +186,11 @@ std::vector<KeySpec> make_table() {
       {{"output.burst_factor", F, "a float > 1", ForkRule::may_change},
        field_of<O, &OutputSection::burst_factor>,
        [](double v) { return v > 1.0; }},
+      {{"output.summation", ValueKind::String, "one of \"id-order\", \"exact\"",
+        ForkRule::may_change, true},
+       field_of<O, &OutputSection::summation>,
+       nullptr,
+       [](const std::string& s) { return s == "id-order" || s == "exact"; }},
 
       {{"initial.layout", ValueKind::String, "one of \"stacked\", \"inverted\", \"mixed\"",
         ForkRule::start},

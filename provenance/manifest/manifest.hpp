@@ -56,6 +56,11 @@ struct OutputSection {
   bool snapshot_compress = false;        // zstd
   double bagnold_phi0 = 0.581;
   double burst_factor = 3.0;  // KE above this many times the robust baseline
+  // How the profile and kinetic-energy samples add their particles' terms: "id-order"
+  // (doubles in particle-id order; one process gathers the state for each sample) or
+  // "exact" (experiments/sampling_sums.hpp: each rank sums its own particles exactly, no
+  // gather, the same bits on any ranks; other last bits than "id-order").
+  std::string summation = "id-order";
 };
 
 // The start of the run: the built pile (default) or a LAMMPS data file (atom_style sphere).

@@ -53,4 +53,9 @@ storage::SnapshotOptions snapshot_options(const Manifest& m) {
   return o;
 }
 
+experiments::Summation summation(const Manifest& m) {
+  return m.output.summation == "exact" ? experiments::Summation::exact
+                                       : experiments::Summation::id_order;
+}
+
 }  // namespace chute::provenance

@@ -9,6 +9,7 @@
 #include "experiments/chute_setup.hpp"
 #include "experiments/observables_summary.hpp"
 #include "experiments/profiles.hpp"
+#include "experiments/sampling_sums.hpp"
 #include "provenance/manifest/manifest.hpp"
 #include "storage/snapshot_writer.hpp"
 
@@ -34,5 +35,8 @@ experiments::SummaryOptions summary_options(const Manifest& m);
 
 // output.snapshot_format and output.snapshot_compress.
 storage::SnapshotOptions snapshot_options(const Manifest& m);
+
+// output.summation.
+experiments::Summation summation(const Manifest& m);
 
 }  // namespace chute::provenance

@@ -215,7 +215,7 @@ class FromStep : public Recorder {
     return inner_.next_due(std::max(now + 1, first_) - 1);
   }
   bool due(std::uint64_t step) const override { return step >= first_ && inner_.due(step); }
-  void record(std::uint64_t step, const core::State& state) override { inner_.record(step, state); }
+  void record(std::uint64_t step, const StepSample& at) override { inner_.record(step, at); }
 
  private:
   Recorder& inner_;
@@ -239,7 +239,7 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
                                ", replayed " + digest + "; nothing was recorded");
     ++r.verified_digests;
   });
-  samplers.record(start.step, sim);  // the start checkpoint's digest was verified on reading
+  samplers.record(start.step, StepSample(sim));  // its digest was verified on reading
   experiments::SteppingPlan plan;
   plan.end = r.to_step;
   plan.next_due = [&](std::uint64_t now) {
@@ -248,12 +248,12 @@ void resimulate(core::Simulation& sim, const std::string& run_id, const storage:
   plan.at_step = [&](std::uint64_t, std::uint64_t now) {
     if (callbacks.progress)
       callbacks.progress(
-          {"replaying", now, start.step, r.to_step, sim.particle_count(), sim.kinetic_energy()});
+          {"replaying", now, start.step, r.to_step, sim.particle_count(), sim.kinetic_energy_exact()});
     if (!verifier.due(now) && !samplers.due(now)) return;
-    const core::State st = sim.state();
+    const StepSample at(sim);
     if (verifier.due(now))
-      verifier.record(now, st);  // first: nothing is sampled from a diverged state
-    samplers.record(now, st);
+      verifier.record(now, at);  // first: nothing is sampled from a diverged state
+    samplers.record(now, at);
   };
   experiments::step_through(sim, plan);
 }
@@ -299,7 +299,7 @@ ReplayResult replay_window(storage::RunStore& store, const ReplayRequest& reques
   // The slice's samplers: profiles and kinetic energy on the window's lattice, labelled
   // with its nominal times and normalized by the run's own reference; snapshots if asked.
   SliceSink sink(writer, frame.meta);
-  ProfileRecorder samples(window.lattice, window.lattice, frame.normalizer, sink);
+  ProfileRecorder samples(window.lattice, window.lattice, frame.normalizer, sink, summation(m));
   SnapshotRecorder snapshots(window.lattice, paths.temp_snapshots, snapshot_options(m));
   FromStep window_samples(samples, r.from_step), window_snapshots(snapshots, r.from_step);
   Recorders samplers;

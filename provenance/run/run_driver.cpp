@@ -153,7 +153,7 @@ class Execution {
   void set_schedule(std::uint64_t flow_start) {
     schedule_.emplace(m_, flow_start);
     const RunSchedule& sch = *schedule_;
-    samples_.emplace(sch.profiles, sch.kinetic_energy, normalizer_, profiles_sink_);
+    samples_.emplace(sch.profiles, sch.kinetic_energy, normalizer_, profiles_sink_, summation(m_));
     snapshots_.emplace(sch.snapshots, run_.directory() / "snapshots", snapshot_options(m_));
     samplers_ = {};
     samplers_.add(*samples_);
@@ -265,7 +265,7 @@ class Execution {
     const auto path = run_.profiles_path();
     writer_.emplace(path, storage::ProfilesWriter::create(
                               path, profiles_meta(m_, run_, sim_->box(), sim_->step_count())));
-    samplers_.record(sim_->step_count(), *sim_);
+    samplers_.record(sim_->step_count(), StepSample(*sim_));
     last_checkpoint_step_ = sim_->step_count();
     checkpoint(sim_->step_count());
   }
@@ -331,7 +331,7 @@ class Execution {
       normalizer_.reference = writer_->segregation_reference();
     } else {
       writer_.emplace(path, storage::ProfilesWriter::create(path, meta));
-      samplers_.record(first.step, *sim_);
+      samplers_.record(first.step, StepSample(*sim_));
     }
     last_checkpoint_step_ = first.step;
     last_digest_ = first.digest;
@@ -382,12 +382,13 @@ class Execution {
       progress("flowing", target, begin, stop, -1.0);
       const bool checkpoint_due = sch.is_checkpoint_step(target);
       if (!samplers_.due(target) && !checkpoint_due && !digests.due(target)) return;
-      // One canonical state for every recorder at this step; samples before the checkpoint
-      // that publishes them.
-      const core::State st = sim_->state();
-      samplers_.record(target, st);
-      if (checkpoint_due) checkpoint(target, st);
-      if (digests.due(target)) digests.record(target, st);
+      // One sample of this step for every recorder (the canonical state taken once, and
+      // only if one needs it: exact sums do not); samples before the checkpoint that
+      // publishes them.
+      const StepSample at(*sim_);
+      samplers_.record(target, at);
+      if (checkpoint_due) checkpoint(target, at.state());
+      if (digests.due(target)) digests.record(target, at);
     };
     experiments::step_through(*sim_, plan);
     const std::uint64_t step = sim_->step_count();
@@ -504,7 +505,7 @@ class Execution {
                 double ke) {
     if (!options_.progress) return;
     options_.progress(
-        {phase, step, from, to, sim_->particle_count(), ke >= 0 ? ke : sim_->kinetic_energy()});
+        {phase, step, from, to, sim_->particle_count(), ke >= 0 ? ke : sim_->kinetic_energy_exact()});
   }
 
   storage::RunStore& store_;

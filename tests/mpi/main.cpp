@@ -6,8 +6,10 @@
 #include "core/comm.hpp"
 #include "core/comm_mpi.hpp"
 #include "core/simulation.hpp"
+#include "experiments/sampling_sums.hpp"
 
 int main(int argc, char** argv) {
+  chute::experiments::register_sampling_sums();
   const bool mpi = chute::core::launched_by_mpi();
   if (mpi) chute::core::set_world_comm(chute::core::start_mpi(&argc, &argv));
   auto world = chute::core::world_comm();
