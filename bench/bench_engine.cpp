@@ -182,7 +182,7 @@ void print_comm(const core::Simulation& sim, const core::Simulation::RankTotals&
   std::printf(
       "COMM ranks=%d neighbours=%zu messages_per_rank_step=%.3f bytes_per_rank_step=%.0f "
       "all_to_all=%llu reductions_per_rank_step=%.3f rebuilds=%llu comm_seconds_per_rank=%.3f "
-      "comm_share=%.1f%% ghosts_per_rank=%.0f\n",
+      "comm_share=%.1f%% ghosts_per_rank=%.0f overlapped_updates=%llu\n",
       sim.ranks(), sim.stats().neighbour_ranks,
       static_cast<double>(b.messages - a.messages) / per,
       static_cast<double>(b.exchange_bytes - a.exchange_bytes) / per,
@@ -192,7 +192,8 @@ void print_comm(const core::Simulation& sim, const core::Simulation::RankTotals&
       1e-9 * static_cast<double>(b.comm_nanoseconds - a.comm_nanoseconds) / sim.ranks(),
       100.0 * 1e-9 * static_cast<double>(b.comm_nanoseconds - a.comm_nanoseconds) / sim.ranks() /
           seconds,
-      static_cast<double>(b.ghosts) / sim.ranks());
+      static_cast<double>(b.ghosts) / sim.ranks(),
+      static_cast<unsigned long long>(sim.stats().overlapped_updates));
 }
 
 }  // namespace

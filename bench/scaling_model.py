@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Strong-scaling model of the paper's piles over MPI ranks (README "Running on a cluster").
 
-A step on a rank costs its computation plus its communication, nothing overlapped (the code
-overlaps nothing):
+A step on a rank costs its computation plus its communication, nothing overlapped (the engine
+now posts the ghost update before the interior pairs, README "Running on a cluster"; the model
+counts the communication unhidden, an upper bound on the step):
 
   compute = T(owned + beta * ghosts)
   comm    = messages * latency + bytes / bandwidth + reductions * latency * ceil(log2 P)

@@ -57,6 +57,19 @@ class Comm {
   // reused, so a caller that keeps them between calls allocates nothing in the steady state.
   virtual void exchange_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
                               std::vector<std::string>& recv, bool sizes_known) = 0;
+  // exchange_peers(peers, send, recv, true) in halves, so that a rank computes while its
+  // messages travel (the ghost update beside the pairs with no ghost): begin posts them,
+  // progress lets the transport move them on (large messages need the ranks' calls to
+  // advance), finish waits for them. send and recv stay untouched and alive until finish;
+  // one such exchange at a time. These defaults exchange at begin, for communicators that
+  // cannot overlap.
+  virtual void begin_exchange_peers(const std::vector<int>& peers,
+                                    const std::vector<std::string>& send,
+                                    std::vector<std::string>& recv) {
+    exchange_peers(peers, send, recv, true);
+  }
+  virtual void progress_exchange_peers() {}
+  virtual void finish_exchange_peers() {}
   // The maximum of `value` over all ranks.
   virtual std::uint64_t max(std::uint64_t value) = 0;
   // Element-wise sums of `values` (same length on every rank), in place.

@@ -110,46 +110,44 @@ class MpiComm final : public Comm {
 
   void exchange_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
                       std::vector<std::string>& recv, bool sizes_known) override {
-    const std::size_t n = peers.size();
-    if (send.size() != n || (sizes_known && recv.size() != n))
-      throw std::logic_error("exchange_peers needs one buffer per peer");
-    for (int r : peers)
-      if (r == rank_ || r < 0 || r >= size_) throw std::logic_error("a peer out of range");
-    usable();
+    if (sizes_known) {
+      begin_exchange_peers(peers, send, recv);
+      finish_exchange_peers();
+      return;
+    }
     const CommTimer timer(counters_.nanoseconds);
-    recv.resize(n);
-    ++counters_.exchanges;
-    counters_.messages += n;
-    // requests_[i]: the send to peers[i]; requests_[n + i]: the receive from it
-    requests_.assign(2 * n, MPI_REQUEST_NULL);
-    statuses_.resize(2 * n);
-    if (sizes_known)
-      for (std::size_t i = 0; i < n; ++i)
-        check(MPI_Irecv(recv[i].data(), as_count(recv[i].size()), MPI_BYTE, peers[i], kPeerTag,
-                        peers_, &requests_[n + i]),
-              "Irecv");
+    post_peers(peers, send, recv, false);
+    receive_sized_by_sender(peers, recv);
+    wait_peers();
+  }
+
+  void begin_exchange_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
+                            std::vector<std::string>& recv) override {
+    const CommTimer timer(counters_.nanoseconds);
+    if (recv.size() != peers.size()) throw std::logic_error("exchange_peers needs one buffer per peer");
+    post_peers(peers, send, recv, true);
+    pending_recv_ = &recv;
+  }
+
+  void progress_exchange_peers() override {
+    if (!pending_recv_) return;
+    const CommTimer timer(counters_.nanoseconds);
+    test_peers();
+  }
+
+  void finish_exchange_peers() override {
+    if (!pending_recv_) return;
+    const CommTimer timer(counters_.nanoseconds);
+    std::vector<std::string>& recv = *pending_recv_;
+    pending_recv_ = nullptr;
+    wait_peers();
+    const std::size_t n = recv.size();
     for (std::size_t i = 0; i < n; ++i) {
-      counters_.exchange_bytes += send[i].size();
-      // MPI_Isend does not write the buffer; the cast only meets the C signature
-      check(MPI_Isend(const_cast<char*>(send[i].data()), as_count(send[i].size()), MPI_BYTE,
-                      peers[i], kPeerTag, peers_, &requests_[i]),
-            "Isend");
+      int got = 0;
+      MPI_Get_count(&statuses_[n + i], MPI_BYTE, &got);
+      if (static_cast<std::size_t>(got) != recv[i].size())
+        throw std::runtime_error("a neighbour exchange of another size than expected");
     }
-    if (!sizes_known) receive_sized_by_sender(peers, recv);
-    for (unsigned spins = 0;; ++spins) {
-      int done = 0;
-      check(MPI_Testall(as_count(2 * n), requests_.data(), &done, statuses_.data()), "Testall");
-      if (done) break;
-      take_notice();
-      if (spins > 100) sched_yield();
-    }
-    if (sizes_known)
-      for (std::size_t i = 0; i < n; ++i) {
-        int got = 0;
-        MPI_Get_count(&statuses_[n + i], MPI_BYTE, &got);
-        if (static_cast<std::size_t>(got) != recv[i].size())
-          throw std::runtime_error("a neighbour exchange of another size than expected");
-      }
   }
 
   std::uint64_t max(std::uint64_t value) override {
@@ -243,6 +241,55 @@ class MpiComm final : public Comm {
   bool broken() const override { return broken_; }
 
  private:
+  // Posts the sends to peers[i] (requests_[i]) and, if the sizes are known, the receives
+  // from them (requests_[n + i]).
+  void post_peers(const std::vector<int>& peers, const std::vector<std::string>& send,
+                  std::vector<std::string>& recv, bool sizes_known) {
+    const std::size_t n = peers.size();
+    if (send.size() != n) throw std::logic_error("exchange_peers needs one buffer per peer");
+    if (pending_recv_) throw std::logic_error("a neighbour exchange is already in flight");
+    for (int r : peers)
+      if (r == rank_ || r < 0 || r >= size_) throw std::logic_error("a peer out of range");
+    usable();
+    recv.resize(n);
+    ++counters_.exchanges;
+    counters_.messages += n;
+    requests_.assign(2 * n, MPI_REQUEST_NULL);
+    statuses_.resize(2 * n);
+    peers_done_ = false;
+    if (sizes_known)
+      for (std::size_t i = 0; i < n; ++i)
+        check(MPI_Irecv(recv[i].data(), as_count(recv[i].size()), MPI_BYTE, peers[i], kPeerTag,
+                        peers_, &requests_[n + i]),
+              "Irecv");
+    for (std::size_t i = 0; i < n; ++i) {
+      counters_.exchange_bytes += send[i].size();
+      // MPI_Isend does not write the buffer; the cast only meets the C signature
+      check(MPI_Isend(const_cast<char*>(send[i].data()), as_count(send[i].size()), MPI_BYTE,
+                      peers[i], kPeerTag, peers_, &requests_[i]),
+            "Isend");
+    }
+  }
+
+  // Whether every posted request has completed (once true, its statuses stay as they were:
+  // a completed request is null, and testing it again would blank its status).
+  bool test_peers() {
+    if (peers_done_) return true;
+    int done = 0;
+    check(MPI_Testall(as_count(requests_.size()), requests_.data(), &done, statuses_.data()),
+          "Testall");
+    peers_done_ = done != 0;
+    return peers_done_;
+  }
+
+  // Waits for every posted request, looking for failure notices meanwhile.
+  void wait_peers() {
+    for (unsigned spins = 0; !test_peers(); ++spins) {
+      take_notice();
+      if (spins > 100) sched_yield();
+    }
+  }
+
   void usable() const {
     if (broken_) throw PeerFailed(failure_);
   }
@@ -307,6 +354,9 @@ class MpiComm final : public Comm {
   MPI_Comm peers_ = MPI_COMM_NULL;
   std::vector<MPI_Request> requests_;
   std::vector<MPI_Status> statuses_;
+  bool peers_done_ = false;  // the posted requests completed (their statuses are kept)
+  // the receive buffers of a begin_exchange_peers not yet finished
+  std::vector<std::string>* pending_recv_ = nullptr;
   MPI_Comm notices_ = MPI_COMM_NULL;
   bool broken_ = false;
   std::string failure_;

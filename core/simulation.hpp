@@ -64,6 +64,10 @@ struct SimulationStats {
   std::size_t ghosts = 0;
   std::size_t neighbour_ranks = 0;  // the ranks this one exchanges with (at most 8)
   std::size_t split_touching_pairs = 0;
+  // Over ranks: force evaluations whose ghost update travelled while the pairs of owned
+  // particles only (interior_pairs of the current list) were evaluated (cumulative).
+  std::uint64_t overlapped_updates = 0;
+  std::size_t interior_pairs = 0;
   // Wall-clock seconds spent by step() in each phase, accumulated while time_phases(true):
   // the closing and the first half kick, drift and rebuild check; neighbour rebuilds; pair
   // kernel; gather.

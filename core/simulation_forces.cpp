@@ -11,7 +11,7 @@
 
 namespace chute::core {
 
-void Simulation::Impl::evaluate_pairs(bool setup) {
+void Simulation::Impl::evaluate_pairs(bool setup, bool halo_in_flight) {
   bool batched = params.pair_kernel == PairKernel::batched;
   const bool tuning = params.pair_kernel == PairKernel::automatic &&
                       tuner.evaluations <= PairKernelTuner::kTimedSteps;
@@ -23,12 +23,31 @@ void Simulation::Impl::evaluate_pairs(bool setup) {
   for (auto& s : pair_scratch) s->changed.clear();
   const auto t0 = std::chrono::steady_clock::now();
   pair_split.prepare(pairs.size() > kParallelMin ? static_cast<int>(team) : 1);
-  stats.touching_pairs = batched ? evaluate_pairs_batched(setup) : evaluate_pairs_fused(setup);
+  const auto run = [&](std::size_t lo, std::size_t hi) {
+    return batched ? evaluate_pairs_batched(setup, lo, hi) : evaluate_pairs_fused(setup, lo, hi);
+  };
+  std::size_t touching_count = 0;
+  double waited = 0.0;  // for the ghost update, not part of the path's time
+  if (halo_in_flight) {
+    for (int c = 0; c < kOverlapChunks; ++c) {
+      touching_count += run(interior_pairs * c / kOverlapChunks,
+                            interior_pairs * (c + 1) / kOverlapChunks);
+      comm->progress_exchange_peers();
+    }
+    const auto w0 = std::chrono::steady_clock::now();
+    finish_ghost_update();
+    waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    touching_count += run(interior_pairs, pairs.size());
+  } else {
+    touching_count = run(0, pairs.size());
+  }
+  stats.touching_pairs = touching_count;
   pair_split.learn();
   stats.batched_pairs = batched;
   if (tuning) {
     // each path's fastest evaluation: the one least disturbed by anything else running
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - waited;
     if (tuner.evaluations > 0) tuner.seconds[batched] = std::min(tuner.seconds[batched], s);
     if (++tuner.evaluations > PairKernelTuner::kTimedSteps)
       tuner.batched = tuner.seconds[1] < tuner.seconds[0];
@@ -41,7 +60,7 @@ void Simulation::Impl::mark_stale_entries() {
     for (const std::uint32_t k : s->changed) stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1;
 }
 
-std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
+std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup, std::size_t lo, std::size_t hi) {
   std::size_t touching_count = 0;
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
@@ -55,7 +74,8 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
     ContactResult* slot = io.slot;
     const ContactFlags flags{touching.data(), spring, &pair_scratch[omp_get_thread_num()]->changed};
     const ThreadTimer timer(pair_split);
-    const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
+    const auto [first, last] =
+        pair_split.range_within(omp_get_thread_num(), omp_get_num_threads(), lo, hi);
     for (std::size_t k = first; k < last; ++k) {
       const PairRecord& pr = pair[k];
       const std::uint32_t i = pr.i, j = pr.j;
@@ -78,7 +98,8 @@ std::size_t Simulation::Impl::evaluate_pairs_fused(bool setup) {
   return touching_count;
 }
 
-std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
+std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup, std::size_t lo,
+                                                     std::size_t hi) {
   std::size_t touching_count = 0;
 #pragma omp parallel reduction(+ : touching_count) if (pairs.size() > kParallelMin)
   {
@@ -94,7 +115,8 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup) {
                              pair_offsets.data(), reach_sq.data(), separation,
                              ContactFlags{touching.data(), spring, &scratch.changed}};
     const ThreadTimer timer(pair_split);
-    const auto [first, last] = pair_split.range(omp_get_thread_num(), omp_get_num_threads());
+    const auto [first, last] =
+        pair_split.range_within(omp_get_thread_num(), omp_get_num_threads(), lo, hi);
     // Per block of candidates: test every distance and list the touching pairs,
     // branch-free (which candidates touch is random to a branch predictor); copy the listed
     // pairs' inputs into lanes, evaluate their contact law a vector of lanes at a time,
@@ -145,14 +167,21 @@ void Simulation::Impl::gather_forces(bool setup) {
 
 void Simulation::Impl::compute_forces(bool setup, bool moved, PhaseClock& clock) {
   const ListUpdate update = list_update(moved);
+  // Over ranks on an unchanged list, the ghost update travels while the interior pairs
+  // are evaluated (its wait then counts in the pair phase's time); a list built anew needs
+  // the ghosts' positions first.
+  const bool overlap = halo_overlap && distributed() && update == ListUpdate::none;
+  stats.overlapped_updates += overlap;
   if (update == ListUpdate::outer) {
     rebuild();
+  } else if (overlap) {
+    begin_ghost_update();
   } else {
     if (distributed()) update_ghosts();
     if (update == ListUpdate::inner) build_inner();
   }
   clock.lap(&SimulationStats::PhaseSeconds::neighbor);
-  evaluate_pairs(setup);
+  evaluate_pairs(setup, overlap);
   clock.lap(&SimulationStats::PhaseSeconds::pairs);
   gather_forces(setup);
   clock.lap(&SimulationStats::PhaseSeconds::gather);

@@ -118,6 +118,13 @@ struct Simulation::Impl {
   std::uint64_t last_list_step = 0;  // the step of the last build, inner or outer
   std::vector<std::uint32_t> inner_to_outer;
   std::vector<PairRecord> pairs;
+  // pairs[0, interior_pairs) join two owned particles (all of them alone); over ranks the
+  // pairs with a ghost come after them, so that the pair phase evaluates the first while
+  // the ghosts' new positions travel (compute_forces).
+  std::size_t interior_pairs = 0;
+  // Whether the ghost update overlaps the interior pairs (CHUTE_HALO_OVERLAP=0 turns it
+  // off, for a comparison; the bits are the same either way).
+  bool halo_overlap = true;
   std::vector<double> history;  // 3 per pair, as seen by pairs[k].i
   std::vector<std::uint8_t> touching;
   std::vector<ContactResult> slots;
@@ -207,11 +214,16 @@ struct Simulation::Impl {
   }
 
   // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
-  void evaluate_pairs(bool setup);
-  // Returns the touching pairs' count. Both keep the list's invariant: an open pair's
-  // spring is zero.
-  std::size_t evaluate_pairs_fused(bool setup);
-  std::size_t evaluate_pairs_batched(bool setup);
+  // `halo_in_flight`: a ghost update is begun (begin_ghost_update); the interior pairs are
+  // evaluated in a few chunks, the transport moved on between them, then the update is
+  // finished and the pairs with a ghost follow. Which pairs go first changes no bit (each
+  // pair's result is its own; the gather sums in partner-id order).
+  void evaluate_pairs(bool setup, bool halo_in_flight = false);
+  static constexpr int kOverlapChunks = 4;
+  // Pairs [lo, hi) of the list, each thread its share of them. Returns the touching pairs'
+  // count. Both keep the list's invariant: an open pair's spring is zero.
+  std::size_t evaluate_pairs_fused(bool setup, std::size_t lo, std::size_t hi);
+  std::size_t evaluate_pairs_batched(bool setup, std::size_t lo, std::size_t hi);
 
   // PairKernel::automatic: after each rebuild, the first evaluations alternate the two
   // paths and are timed (the very first, on caches the rebuild has stirred, is not);
@@ -311,7 +323,14 @@ struct Simulation::Impl {
 
   // Between rebuilds: the ghosts' new positions and velocities, in the order of the last
   // rebuild's exchange. Exact bits, so a pair split over two ranks sees the same inputs.
-  void update_ghosts();
+  // In halves around the interior pairs (begin: pack and post; finish: wait and unpack),
+  // or whole where a list is rebuilt from the ghosts' positions.
+  void begin_ghost_update();
+  void finish_ghost_update();
+  void update_ghosts() {
+    begin_ghost_update();
+    finish_ghost_update();
+  }
 
   // This rank's owned particles and the histories it reports, as a message.
   std::string local_part() const;

@@ -219,6 +219,16 @@ void Simulation::Impl::build_inner() {
       pairs_within(outer_pairs, p.position, PeriodicSeparation(box), inner_skin, parallel,
                    closed_outer);
   const std::size_t n_pairs = chosen.size();
+  // Over ranks, the pairs with no ghost first (evaluated while the ghost update travels),
+  // each part in its order above.
+  interior_pairs = n_pairs;
+  if (distributed()) {
+    const auto ghost_free = [&](std::uint32_t o) {
+      return outer_pairs[o].i < n_own && outer_pairs[o].j < n_own;
+    };
+    interior_pairs = static_cast<std::size_t>(
+        std::stable_partition(chosen.begin(), chosen.end(), ghost_free) - chosen.begin());
+  }
   std::vector<std::uint8_t> closed(n_pairs);
 
   // Springs and flags carried from the current list by outer index. A pair left out is
@@ -262,6 +272,7 @@ void Simulation::Impl::build_inner() {
   last_list_step = step;
   ++stats.inner_builds;
   stats.candidate_pairs = n_pairs;
+  stats.interior_pairs = interior_pairs;
   stats.inner_skin = inner_skin;
 }
 

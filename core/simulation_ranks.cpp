@@ -177,7 +177,7 @@ const char* get_vec(const char* at, Vec3& v) {
 
 }  // namespace
 
-void Simulation::Impl::update_ghosts() {
+void Simulation::Impl::begin_ghost_update() {
   // Written into the buffers of the last exchange: after the first step following a
   // rebuild, a step allocates nothing here.
   const std::size_t np = peers.size();
@@ -191,7 +191,12 @@ void Simulation::Impl::update_ghosts() {
     }
     peer_recv[i].resize(kUpdateBytes * ghosts_from[i]);
   }
-  comm->exchange_peers(peers, peer_send, peer_recv, /*sizes_known=*/true);
+  comm->begin_exchange_peers(peers, peer_send, peer_recv);
+}
+
+void Simulation::Impl::finish_ghost_update() {
+  comm->finish_exchange_peers();
+  const std::size_t np = peers.size();
   std::size_t g = n_own;
   for (std::size_t i = 0; i < np; ++i) {
     const char* at = peer_recv[i].data();

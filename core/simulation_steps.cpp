@@ -2,7 +2,9 @@
 #include "core/simulation_impl.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "core/test_fault.hpp"
 
@@ -85,7 +87,21 @@ void Simulation::Impl::step_once() {
   ++step;
 }
 
+namespace {
+
+// CHUTE_HALO_OVERLAP: unset, "" or "1" overlap, "0" does not; anything else is refused.
+bool halo_overlap_from_environment() {
+  const char* asked = std::getenv("CHUTE_HALO_OVERLAP");
+  if (asked == nullptr || *asked == '\0' || std::string(asked) == "1") return true;
+  if (std::string(asked) == "0") return false;
+  throw std::invalid_argument(std::string("environment variable CHUTE_HALO_OVERLAP is '") +
+                              asked + "': expected 0 or 1");
+}
+
+}  // namespace
+
 void Simulation::Impl::init(const State& initial, const SimulationParams& sp) {
+  halo_overlap = halo_overlap_from_environment();
   step = initial.step;
   box = initial.box;
   total_particles = initial.particles.size();

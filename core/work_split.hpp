@@ -41,7 +41,14 @@ class WorkSplit {
   // in the learned shares (evenly until a team of nt has been timed); consecutive threads'
   // ranges meet, so together they cover every item once.
   std::pair<std::size_t, std::size_t> range(int t, int nt) const {
-    return {boundary(t, nt), boundary(t + 1, nt)};
+    return range_within(t, nt, 0, size());
+  }
+  // The same for a loop over items [lo, hi) only (the pairs with no ghost while the halo is
+  // in flight, then the others): their cost split in the same shares. range() is
+  // range_within(t, nt, 0, size()).
+  std::pair<std::size_t, std::size_t> range_within(int t, int nt, std::size_t lo,
+                                                   std::size_t hi) const {
+    return {boundary(t, nt, lo, hi), boundary(t + 1, nt, lo, hi)};
   }
 
   // Before a team of nt threads starts on the ranges: sizes the timing (a new team size
@@ -93,13 +100,15 @@ class WorkSplit {
     return static_cast<double>(t) / static_cast<double>(nt);
   }
 
-  std::size_t boundary(int t, int nt) const {
-    if (t <= 0) return 0;
-    if (t >= nt) return size();
-    const double target = prefix_.back() * fraction(static_cast<std::size_t>(t),
-                                                    static_cast<std::size_t>(nt));
-    return static_cast<std::size_t>(std::lower_bound(prefix_.begin(), prefix_.end(), target) -
-                                    prefix_.begin());
+  std::size_t boundary(int t, int nt, std::size_t lo, std::size_t hi) const {
+    if (t <= 0 || prefix_.empty()) return lo;
+    if (t >= nt) return hi;
+    const double target =
+        prefix_[lo] + (prefix_[hi] - prefix_[lo]) *
+                          fraction(static_cast<std::size_t>(t), static_cast<std::size_t>(nt));
+    const auto at = std::lower_bound(prefix_.begin() + static_cast<std::ptrdiff_t>(lo),
+                                     prefix_.begin() + static_cast<std::ptrdiff_t>(hi), target);
+    return static_cast<std::size_t>(at - prefix_.begin());
   }
 
   std::vector<double> prefix_;

@@ -10,6 +10,9 @@
 
 #include "core/decomposition.hpp"
 #include "core/neighbor_list.hpp"
+#include "core/simulation.hpp"
+#include "support/agitated_pile.hpp"
+#include "support/scoped_env.hpp"
 #include "core/rng.hpp"
 #include "support/agitated_pile.hpp"
 
@@ -139,4 +142,18 @@ TEST_CASE("the neighbour list over a rank's part of the box finds the same pairs
     std::sort(so.begin(), so.end());
     for (std::size_t k = 0; k < so.size(); ++k) CHECK(so[k] == k);
   }
+}
+
+TEST_CASE("CHUTE_HALO_OVERLAP is 0 or 1, and anything else is refused naming it",
+          "[core][ranks]") {
+  // The switch of the ghost update's overlap with the interior pairs (a comparison only:
+  // the bits are the same either way, as the MPI digest tests check with it on).
+  const core::State pile = test::agitated_pile();
+  for (const char* ok : {"0", "1", ""}) {
+    test::ScopedEnv env("CHUTE_HALO_OVERLAP", ok);
+    CHECK_NOTHROW(core::Simulation(pile, core::SimulationParams{}));
+  }
+  test::ScopedEnv env("CHUTE_HALO_OVERLAP", "yes");
+  CHECK_THROWS_WITH(core::Simulation(pile, core::SimulationParams{}),
+                    Catch::Contains("CHUTE_HALO_OVERLAP") && Catch::Contains("expected 0 or 1"));
 }

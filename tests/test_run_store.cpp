@@ -10,38 +10,17 @@
 #include "storage/checkpoint.hpp"
 #include "storage/errors.hpp"
 #include "storage/run_store.hpp"
+#include "support/scoped_env.hpp"
 #include "support/storage_fixtures.hpp"
 
 using namespace chute;
 using namespace chute::storage;
 using chute::test::ScratchDir;
+using chute::test::ScopedEnv;
 using chute::test::snapshot_tree;
 
 namespace {
 
-// Sets or clears an environment variable for one scope.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value) {
-      ::setenv(name, value, 1);
-    } else {
-      ::unsetenv(name);
-    }
-  }
-  ~ScopedEnv() {
-    if (old_) {
-      ::setenv(name_, old_->c_str(), 1);
-    } else {
-      ::unsetenv(name_);
-    }
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
 
 std::string id_of(const std::string& manifest) {
   return core::sha256_hex(manifest);

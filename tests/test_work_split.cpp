@@ -2,6 +2,7 @@
 // the shares moved to the threads' measured speeds.
 #include <catch2/catch.hpp>
 
+#include <utility>
 #include <vector>
 
 #include "core/work_split.hpp"
@@ -35,6 +36,34 @@ TEST_CASE("thread ranges cover every item once and balance the cost", "[core][wo
   const auto [first, last] = split.range(0, 2);
   CHECK(first == 0);
   CHECK(last == 300);  // 300 items at 5 = half of the total 3000
+}
+
+TEST_CASE("ranges within part of the items split that part's cost in the same shares",
+          "[core][work_split]") {
+  // As the pair phase splits the pairs with no ghost, then the others.
+  std::vector<double> costs(1000, 1.0);
+  for (std::size_t k = 0; k < 500; ++k) costs[k] = 5.0;
+  WorkSplit split;
+  split.assign(costs);
+  for (int nt : {1, 2, 3}) {
+    for (int t = 0; t < nt; ++t) CHECK(split.range_within(t, nt, 0, 1000) == split.range(t, nt));
+    std::vector<int> seen(costs.size(), 0);
+    for (auto [lo, hi] : {std::pair<std::size_t, std::size_t>{0, 400}, {400, 1000}}) {
+      std::size_t next = lo;
+      for (int t = 0; t < nt; ++t) {
+        const auto [first, last] = split.range_within(t, nt, lo, hi);
+        CHECK(first == next);  // consecutive threads' ranges meet inside [lo, hi)
+        CHECK(last <= hi);
+        for (std::size_t k = first; k < last; ++k) ++seen[k];
+        next = last;
+      }
+      CHECK(next == hi);
+    }
+    for (int count : seen) REQUIRE(count == 1);
+  }
+  // [400, 1000) costs 100 * 5 + 500 = 1000: two threads split it at 500
+  CHECK(split.range_within(0, 2, 400, 1000) == std::pair<std::size_t, std::size_t>{400, 500});
+  CHECK(split.range_within(1, 2, 400, 1000) == std::pair<std::size_t, std::size_t>{500, 1000});
 }
 
 TEST_CASE("an empty split gives empty ranges", "[core][work_split]") {

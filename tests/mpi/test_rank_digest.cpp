@@ -177,6 +177,10 @@ void check_pile(const core::State& pile, int steps, int every) {
       CHECK(t.stats.migrated > 0);              // particles changed owner
       CHECK(t.stats.ghosts > 0);
       CHECK(t.stats.split_touching_pairs > 0);  // contacts across a rank boundary
+      // most steps' ghost updates travelled while the interior pairs were evaluated
+      CHECK(t.stats.overlapped_updates > static_cast<std::uint64_t>(t.steps) / 2);
+      CHECK(t.stats.interior_pairs > 0);
+      CHECK(t.stats.interior_pairs < t.stats.candidate_pairs);
       check_messages(t, ranks);
     }
   }

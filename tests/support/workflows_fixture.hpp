@@ -23,6 +23,7 @@
 #include "storage/run_store.hpp"
 
 #include "cli_runner.hpp"
+#include "scoped_env.hpp"
 #include "storage_fixtures.hpp"
 
 namespace chute::test::workflows {
@@ -90,23 +91,7 @@ inline void copy_store(const fs::path& from, const fs::path& to) {
 }
 
 // Sets an environment variable for the scope (TMPDIR for the scratch stores of reproduce).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    ::setenv(name, value.c_str(), 1);
-  }
-  ~ScopedEnv() {
-    if (old_)
-      ::setenv(name_, old_->c_str(), 1);
-    else
-      ::unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
+using chute::test::ScopedEnv;
 
 // The fork of the parent at its second checkpoint with less friction.
 inline std::vector<std::string> fork_args(const Parent& p, const fs::path& store) {
