@@ -179,7 +179,7 @@ void Simulation::advance(std::uint64_t steps) {
     // the last step's closing kick is given however the run ends, a throw included
     struct GiveClosingKick {
       Impl& s;
-      ~GiveClosingKick() { s.give_closing_kick(); }
+      ~GiveClosingKick() { s.integrator.give_closing_kick(s.p); }
     } at_end{s};
     for (std::uint64_t k = 0; k < steps; ++k) s.step_once();
   });

@@ -137,7 +137,7 @@ std::size_t Simulation::Impl::evaluate_pairs_batched(bool setup, std::size_t lo,
 }
 
 void Simulation::Impl::gather_forces(bool setup) {
-  const ContactGather g{.a = ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
+  const ContactGather g{.a = integrator.arrays(p),
                         .start = gather_start.data(),
                         .entries = gather.data(),
                         .touching_entries = gather_touching.data(),

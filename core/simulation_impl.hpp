@@ -26,6 +26,7 @@
 #include "core/contact_gather.hpp"
 #include "core/contact_kernel.hpp"
 #include "core/decomposition.hpp"
+#include "core/integrator.hpp"
 #include "core/kick_drift.hpp"
 #include "core/lane_io.hpp"
 #include "core/neighbor_list.hpp"
@@ -33,30 +34,6 @@
 #include "core/work_split.hpp"
 
 namespace chute::core {
-
-// Below this many items a loop runs on one thread: a parallel region costs more than it
-// saves, and far more when the cores are shared with other work.
-inline constexpr std::size_t kParallelMin = 2048;
-
-// Within a parallel region: the calling thread's time from here to the end of its scope,
-// recorded in the split whose range it worked on (core/work_split.hpp), if it is timing.
-class ThreadTimer {
- public:
-  explicit ThreadTimer(WorkSplit& split) : split_(split) {
-    if (split_.timing()) start_ = std::chrono::steady_clock::now();
-  }
-  ~ThreadTimer() {
-    if (!split_.timing()) return;
-    split_.record(omp_get_thread_num(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
-  }
-  ThreadTimer(const ThreadTimer&) = delete;
-  ThreadTimer& operator=(const ThreadTimer&) = delete;
-
- private:
-  WorkSplit& split_;
-  std::chrono::steady_clock::time_point start_;
-};
 
 // Throws std::invalid_argument naming the first bad parameter.
 void check_params(const SimulationParams& sp);
@@ -99,9 +76,8 @@ struct Simulation::Impl {
   Particles p;                                   // memory order
   std::vector<std::uint32_t> index_of_id_order;  // k-th smallest id -> memory index
 
-  // per-particle integration constants (same expressions as LAMMPS fix nve/sphere)
-  std::vector<double> dtf_over_m;
-  std::vector<double> dtf_rot_over_i;
+  // velocity Verlet: its constants, its threads' split and the deferred closing kick
+  Integrator integrator;
 
   // The outer Verlet list (every pair within params.skin) and each particle's entries of
   // it in partner-id order, with the positions it was built at (core/simulation_lists.cpp).
@@ -147,14 +123,12 @@ struct Simulation::Impl {
   std::vector<Vec3> position_at_build;  // at the last build, inner or outer
   bool list_valid = false;
 
-  // Thread ranges of the per-pair loop, the per-particle gather and the integrator,
-  // weighted by their cost at the last rebuild and shifted by the threads' measured times
-  // (core/work_split.hpp). The integrator's is weighted by the gather's cost, so that each
-  // thread integrates about the particles whose forces it has just written (a split by a
-  // cost of its own took 0.084 s against 0.052 s per 1000 two-thread steps of the
-  // integrator at alpha 1), and learns from its own times (the gather's learned shares put
-  // 1.6x the first thread's integration on the second at alpha 1).
-  WorkSplit pair_split, gather_split, kick_split;
+  // Thread ranges of the per-pair loop and the per-particle gather, weighted by their cost
+  // at the last rebuild and shifted by the threads' measured times (core/work_split.hpp);
+  // the integrator's split is weighted by the gather's cost (core/integrator.hpp), and
+  // learns from its own times (the gather's learned shares put 1.6x the first thread's
+  // integration on the second at alpha 1).
+  WorkSplit pair_split, gather_split;
 
   // flat wall contacts, per particle in memory order
   std::vector<Vec3> wall_history;
@@ -168,8 +142,6 @@ struct Simulation::Impl {
   SimulationStats stats;
 
   void set_params(const SimulationParams& sp);
-
-  void integration_constants();
 
   double eta_for(std::uint32_t i, std::uint32_t j) const {
     const double m_eff = effective_mass(p.mass[i], p.mass[j], p.frozen[i], p.frozen[j]);
@@ -267,21 +239,6 @@ struct Simulation::Impl {
 
   // The forces of the current positions; `moved` as for list_update.
   void compute_forces(bool setup, bool moved, PhaseClock& clock);
-
-  // A step's closing half kick (LAMMPS final_integrate) needs only the step's new force,
-  // and the next step's opening half kick uses the same force: so within a run of steps
-  // the closing kick waits for the next step's pass over the velocities, which gives both
-  // (core/kick_drift.hpp), and the run's last one is given when the run ends
-  // (give_closing_kick). Between runs no kick is pending: everything that reads the state
-  // sees the velocities of the step's end.
-  bool closing_kick_pending = false;
-  void give_closing_kick();
-
-  // The pending closing kick, half kick and drift together (LAMMPS initial_integrate),
-  // then the periodic wrap, which happens every step so that positions are always in their
-  // canonical image. Returns whether some particle of this rank has moved more than skin/2
-  // since the last rebuild (false while there is no list).
-  bool kick_drift_wrap();
 
   // One velocity-Verlet step, its closing kick left pending; the phases are timed into
   // stats.phase_seconds when time_phases is set (benchmarks) and otherwise a branch per

@@ -61,13 +61,7 @@ void Simulation::Impl::rebuild() {
     // depends on memory order except speed.
     const std::vector<std::size_t> order = neighbors.spatial_order(p, box);
     p.permute(order);
-    auto reorder = [&](std::vector<double>& v) {
-      std::vector<double> out(v.size());
-      for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
-      v.swap(out);
-    };
-    reorder(dtf_over_m);
-    reorder(dtf_rot_over_i);
+    integrator.permute(order);
     n_own = p.size();
   }
   index_ids();
@@ -320,7 +314,7 @@ void Simulation::Impl::split_work(const std::vector<std::uint8_t>& closed) {
     cost[k] = c;
   }
   gather_split.assign(cost);
-  kick_split.assign(cost);
+  integrator.split().assign(cost);
 }
 
 bool Simulation::Impl::moved_past_half_skin() const {

@@ -129,7 +129,7 @@ void Simulation::Impl::redistribute() {
     ghosts_from[i] = p.size() - before;
   }
   std::sort(pending_pairs.begin(), pending_pairs.end(), id_pair_less);
-  integration_constants();
+  integrator.set_constants(p, params.dt);
   stats.ghosts = p.size() - n_own;
 }
 

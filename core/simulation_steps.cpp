@@ -27,63 +27,18 @@ void Simulation::Impl::set_params(const SimulationParams& sp) {
           sp.contact.damping_factor(),
           sp.contact.tangential_damping,
           sp.dt};
-  integration_constants();
+  integrator.set_constants(p, params.dt);
   if (eta_changes && list_valid) rebuild();
-}
-
-void Simulation::Impl::integration_constants() {
-  const double dtf = 0.5 * params.dt;
-  const double dtfrotate = dtf / 0.4;  // I = 0.4 m r^2
-  dtf_over_m.resize(p.size());
-  dtf_rot_over_i.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    dtf_over_m[k] = dtf / p.mass[k];
-    dtf_rot_over_i[k] = dtfrotate / (p.radius[k] * p.radius[k] * p.mass[k]);
-  }
-}
-
-bool Simulation::Impl::kick_drift_wrap() {
-  // The rebuild check is made in the same pass, while the new position is in registers:
-  // has any particle moved more than inner_skin/2 from where the list was last built?
-  int moved = 0;
-  const bool parallel = kick_split.size() > kParallelMin;
-  kick_split.prepare(parallel ? omp_get_max_threads() : 1);
-#pragma omp parallel reduction(| : moved) if (parallel)
-  {
-    const ThreadTimer timer(kick_split);
-    const KickDrift pass{ParticleArrays(p, dtf_over_m, dtf_rot_over_i),
-                         closing_kick_pending,
-                         params.dt,
-                         box.lx,
-                         box.ly,
-                         list_valid ? position_at_build.data() : nullptr,
-                         SkinCheck(box, inner_skin)};
-    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
-    moved |= kick_drift(pass, first, last);
-  }
-  kick_split.learn();
-  closing_kick_pending = false;
-  return moved != 0;
-}
-
-void Simulation::Impl::give_closing_kick() {
-  if (!closing_kick_pending) return;
-#pragma omp parallel if (kick_split.size() > kParallelMin)
-  {
-    const ParticleArrays a(p, dtf_over_m, dtf_rot_over_i);
-    const auto [first, last] = kick_split.range(omp_get_thread_num(), omp_get_num_threads());
-    closing_kick(a, first, last);
-  }
-  closing_kick_pending = false;
 }
 
 void Simulation::Impl::step_once() {
   test_fault(comm->rank(), step, 1, FaultPoint::step);  // tests only (core/test_fault.hpp)
   PhaseClock clock(time_phases ? &stats.phase_seconds : nullptr);
-  const bool moved = kick_drift_wrap();
+  const bool moved = integrator.kick_drift_wrap(
+      p, box, params.dt, list_valid ? position_at_build.data() : nullptr, inner_skin);
   clock.lap(&SimulationStats::PhaseSeconds::integrate);
   compute_forces(/*setup=*/false, moved, clock);
-  closing_kick_pending = true;
+  integrator.defer_closing_kick();
   ++step;
 }
 

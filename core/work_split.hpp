@@ -18,12 +18,19 @@
 // parts of the pile each thread holds, changes slowly.
 #pragma once
 
+#include <omp.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <utility>
 #include <vector>
 
 namespace chute::core {
+
+// Below this many items a loop runs on one thread: a parallel region costs more than it
+// saves, and far more when the cores are shared with other work.
+inline constexpr std::size_t kParallelMin = 2048;
 
 class WorkSplit {
  public:
@@ -115,6 +122,26 @@ class WorkSplit {
   std::vector<double> fraction_;  // nt + 1 learned boundaries, or empty
   std::vector<double> seconds_;   // per thread, since the shares last moved
   int rounds_ = 0;
+};
+
+// Within a parallel region: the calling thread's time from here to the end of its scope,
+// recorded in the split whose range it worked on, if it is timing.
+class ThreadTimer {
+ public:
+  explicit ThreadTimer(WorkSplit& split) : split_(split) {
+    if (split_.timing()) start_ = std::chrono::steady_clock::now();
+  }
+  ~ThreadTimer() {
+    if (!split_.timing()) return;
+    split_.record(omp_get_thread_num(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  }
+  ThreadTimer(const ThreadTimer&) = delete;
+  ThreadTimer& operator=(const ThreadTimer&) = delete;
+
+ private:
+  WorkSplit& split_;
+  std::chrono::steady_clock::time_point start_;
 };
 
 }  // namespace chute::core
