@@ -28,8 +28,8 @@
 #include "core/decomposition.hpp"
 #include "core/integrator.hpp"
 #include "core/kick_drift.hpp"
-#include "core/lane_io.hpp"
 #include "core/neighbor_list.hpp"
+#include "core/pair_phase.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
 
@@ -116,19 +116,22 @@ struct Simulation::Impl {
   // step (about 0.5 % of the touching ones in the benchmark's chutes), so the gather reads
   // these instead of testing every candidate's flag, and refills a particle's list before
   // its gather when one of its pairs changed (stale_entries[k]), which the pair phase
-  // reports in pair_scratch[].changed.
+  // reports (PairPhase::for_each_changed).
   std::vector<GatherEntry> gather_touching;
   std::vector<std::uint32_t> touching_entries;
   std::vector<std::uint8_t> stale_entries;
   std::vector<Vec3> position_at_build;  // at the last build, inner or outer
   bool list_valid = false;
 
-  // Thread ranges of the per-pair loop and the per-particle gather, weighted by their cost
-  // at the last rebuild and shifted by the threads' measured times (core/work_split.hpp);
-  // the integrator's split is weighted by the gather's cost (core/integrator.hpp), and
-  // learns from its own times (the gather's learned shares put 1.6x the first thread's
+  // The per-particle gather's thread ranges, weighted by its cost at the last rebuild and
+  // shifted by the threads' measured times (core/work_split.hpp); the pair phase and the
+  // integrator keep their own (the integrator's weighted by the gather's cost: it learns
+  // from its own times; the gather's learned shares put 1.6x the first thread's
   // integration on the second at alpha 1).
-  WorkSplit pair_split, gather_split;
+  WorkSplit gather_split;
+
+  // The pair kernels, their tuner and per-thread scratch (core/pair_phase.hpp).
+  PairPhase pair_phase;
 
   // flat wall contacts, per particle in memory order
   std::vector<Vec3> wall_history;
@@ -179,41 +182,9 @@ struct Simulation::Impl {
   // The inner skin for the next inner list, from the steps the last one lasted.
   void adapt_inner_skin();
 
-  // The arrays both pair paths read and write, for each thread to copy.
-  LaneIO lane_io() {
-    return {pairs.data(), p.velocity.data(), p.angular_velocity.data(),
-            p.radius.data(), history.data(), slots.data()};
-  }
-
-  // The pair phase: PairKernel::fused or ::batched, as params.pair_kernel and the tuner say.
-  // `halo_in_flight`: a ghost update is begun (begin_ghost_update); the interior pairs are
-  // evaluated in a few chunks, the transport moved on between them, then the update is
-  // finished and the pairs with a ghost follow. Which pairs go first changes no bit (each
-  // pair's result is its own; the gather sums in partner-id order).
+  // The pair phase over the inner list (PairPhase). `halo_in_flight`: a ghost update is
+  // begun (begin_ghost_update); the interior pairs run while it travels.
   void evaluate_pairs(bool setup, bool halo_in_flight = false);
-  static constexpr int kOverlapChunks = 4;
-  // Pairs [lo, hi) of the list, each thread its share of them. Returns the touching pairs'
-  // count. Both keep the list's invariant: an open pair's spring is zero.
-  std::size_t evaluate_pairs_fused(bool setup, std::size_t lo, std::size_t hi);
-  std::size_t evaluate_pairs_batched(bool setup, std::size_t lo, std::size_t hi);
-
-  // PairKernel::automatic: after each rebuild, the first evaluations alternate the two
-  // paths and are timed (the very first, on caches the rebuild has stirred, is not);
-  // then the path with the faster best evaluation runs until the next rebuild.
-  struct PairKernelTuner {
-    static constexpr int kTimedSteps = 16;
-    int evaluations = 0;  // since the rebuild
-    double seconds[2] = {1e300, 1e300};  // fastest evaluation: fused, batched
-    bool batched = false;
-  } tuner;
-  // Per thread of the pair phase: the batched path's lanes, and the pairs whose contact
-  // opened or closed in this phase. Made once (zeroed, so lanes past a batch's last pair
-  // hold numbers).
-  struct PairScratch {
-    ContactBatch batch;
-    std::vector<std::uint32_t> changed;
-  };
-  std::vector<std::unique_ptr<PairScratch>> pair_scratch;
 
   // After a pair phase: marks the particles of every pair whose contact opened or closed.
   void mark_stale_entries();

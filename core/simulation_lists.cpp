@@ -118,7 +118,7 @@ void Simulation::Impl::rebuild() {
   std::iota(inner_to_outer.begin(), inner_to_outer.end(), 0u);
   position_at_outer_build = p.position;
   outer_skin = params.skin;
-  tuner = PairKernelTuner{};
+  pair_phase.restart_tuning();
   list_valid = true;
   ++stats.neighbor_builds;
   build_inner();
@@ -299,7 +299,7 @@ void Simulation::Impl::build_gather_lists() {
 void Simulation::Impl::split_work(const std::vector<std::uint8_t>& closed) {
   std::vector<double> cost(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) cost[k] = closed[k] ? 5.0 : 1.0;
-  pair_split.assign(cost);
+  pair_phase.split().assign(cost);
   cost.assign(n_own, 0.0);
 #pragma omp parallel for schedule(static) if (n_own > kParallelMin)
   for (std::size_t k = 0; k < n_own; ++k) {
