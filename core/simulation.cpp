@@ -218,11 +218,7 @@ const SimulationStats& Simulation::stats() const {
   // Counted when asked, not in the pair loop of every step: only tests and benchmarks
   // read it, and a serial engine has no ghosts.
   Impl& m = *impl_;
-  std::size_t split = 0;
-  if (m.n_own < m.p.size())
-    for (std::size_t k = 0; k < m.pairs.size(); ++k)
-      split += m.touching[k] && (m.pairs[k].i >= m.n_own || m.pairs[k].j >= m.n_own);
-  m.stats.split_touching_pairs = split;
+  m.stats.split_touching_pairs = m.n_own < m.p.size() ? m.lists.split_touching(m.n_own) : 0;
   return m.stats;
 }
 

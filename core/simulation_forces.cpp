@@ -6,14 +6,7 @@
 namespace chute::core {
 
 void Simulation::Impl::evaluate_pairs(bool setup, bool halo_in_flight) {
-  const PairList list{.pairs = pairs.data(),
-                      .size = pairs.size(),
-                      .interior = interior_pairs,
-                      .spring = history.data(),
-                      .touching = touching.data(),
-                      .slot = slots.data(),
-                      .offsets = batched_available ? pair_offsets.data() : nullptr,
-                      .reach_sq = batched_available ? reach_sq.data() : nullptr};
+  const PairList list = lists.pair_view();
   HaloInFlight halo;
   if (halo_in_flight) {
     halo.progress = [this] { comm->progress_exchange_peers(); };
@@ -27,19 +20,19 @@ void Simulation::Impl::evaluate_pairs(bool setup, bool halo_in_flight) {
 }
 
 void Simulation::Impl::mark_stale_entries() {
-  pair_phase.for_each_changed(
-      [&](std::uint32_t k) { stale_entries[pairs[k].i] = stale_entries[pairs[k].j] = 1; });
+  pair_phase.for_each_changed([&](std::uint32_t k) { lists.mark_changed(k); });
 }
 
 void Simulation::Impl::gather_forces(bool setup) {
+  const PairLists::GatherView l = lists.gather_view();
   const ContactGather g{.a = integrator.arrays(p),
-                        .start = gather_start.data(),
-                        .entries = gather.data(),
-                        .touching_entries = gather_touching.data(),
-                        .count = touching_entries.data(),
-                        .stale = stale_entries.data(),
-                        .touching = touching.data(),
-                        .slot = slots.data(),
+                        .start = l.start,
+                        .entries = l.entries,
+                        .touching_entries = l.touching_entries,
+                        .count = l.count,
+                        .stale = l.stale,
+                        .touching = l.touching,
+                        .slot = l.slot,
                         .wall_spring = wall_history.data(),
                         .wall_on = wall_touching.data(),
                         .coef = coef,

@@ -1,11 +1,13 @@
 // The engine's inside, shared by the files that implement Simulation (core/simulation*.cpp):
-// its state (particles in memory order, the Verlet list and the contact histories on it,
-// the rank's part of a decomposition) and the steps that act on it. Not for use outside
-// core/: the public face is core/simulation.hpp.
+// the particles in memory order, the wall contacts, the rank's part of a decomposition, the
+// parts that own their own state (the integrator, the pair lists, the pair phase:
+// core/integrator.hpp, pair_lists.hpp, pair_phase.hpp), and the order in which a step calls
+// them. Not for use outside core/: the public face is core/simulation.hpp.
 //
 //   simulation_steps.cpp   parameters, start, velocity-Verlet step
-//   simulation_lists.cpp   the outer Verlet list and the inner list the steps use
-//   simulation_forces.cpp  pair kernel, fixed-order gather
+//   simulation_lists.cpp   when and how the lists are rebuilt (particles re-sorted or
+//                          redistributed, histories carried), the threads' splits
+//   simulation_forces.cpp  the pair phase's call, fixed-order gather
 //   simulation_ranks.cpp   over several ranks: cuts, migration, ghosts, gathers
 //   simulation.cpp         the public class and the calls the leader sends to followers
 #pragma once
@@ -29,6 +31,7 @@
 #include "core/integrator.hpp"
 #include "core/kick_drift.hpp"
 #include "core/neighbor_list.hpp"
+#include "core/pair_lists.hpp"
 #include "core/pair_phase.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
@@ -37,11 +40,6 @@ namespace chute::core {
 
 // Throws std::invalid_argument naming the first bad parameter.
 void check_params(const SimulationParams& sp);
-
-// The order of pair histories keyed by ids: by the lower id, then the higher.
-inline bool id_pair_less(const PairHistory& a, const PairHistory& b) {
-  return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
-}
 
 struct Simulation::Impl {
   // Over several ranks: the communicator, this rank's part in it and the sub-domains.
@@ -79,49 +77,11 @@ struct Simulation::Impl {
   // velocity Verlet: its constants, its threads' split and the deferred closing kick
   Integrator integrator;
 
-  // The outer Verlet list (every pair within params.skin) and each particle's entries of
-  // it in partner-id order, with the positions it was built at (core/simulation_lists.cpp).
-  NeighborList neighbors;
-  std::vector<PairRecord> outer_pairs;
-  std::vector<std::uint32_t> outer_gather_start;
-  std::vector<GatherEntry> outer_gather;
-  std::vector<Vec3> position_at_outer_build;
-  double outer_skin = 0.0;  // params.skin when it was built
-
-  // The list the steps use, chosen from the outer one with a thinner skin, and the contact
-  // state that lives on it: pairs[k] is outer_pairs[inner_to_outer[k]].
-  double inner_skin = 0.0;
-  std::uint64_t last_list_step = 0;  // the step of the last build, inner or outer
-  std::vector<std::uint32_t> inner_to_outer;
-  std::vector<PairRecord> pairs;
-  // pairs[0, interior_pairs) join two owned particles (all of them alone); over ranks the
-  // pairs with a ghost come after them, so that the pair phase evaluates the first while
-  // the ghosts' new positions travel (compute_forces).
-  std::size_t interior_pairs = 0;
+  // The outer and inner pair lists and the contact state on them (core/pair_lists.hpp).
+  PairLists lists;
   // Whether the ghost update overlaps the interior pairs (CHUTE_HALO_OVERLAP=0 turns it
   // off, for a comparison; the bits are the same either way).
   bool halo_overlap = true;
-  std::vector<double> history;  // 3 per pair, as seen by pairs[k].i
-  std::vector<std::uint8_t> touching;
-  std::vector<ContactResult> slots;
-  // The batched path's copy of what its distance test reads (core/candidate_scan.hpp):
-  // per pair 3 i and 3 j, and (r_i + r_j)^2. Made at each rebuild where the indices fit.
-  std::vector<std::int32_t> pair_offsets;
-  std::vector<double> reach_sq;
-  bool batched_available = false;
-  std::vector<std::uint32_t> gather_start;
-  std::vector<GatherEntry> gather;
-  // Per particle k, its touching entries of `gather`, in the same order:
-  // gather_touching[gather_start[k] .. + touching_entries[k]). Few pairs open or close in a
-  // step (about 0.5 % of the touching ones in the benchmark's chutes), so the gather reads
-  // these instead of testing every candidate's flag, and refills a particle's list before
-  // its gather when one of its pairs changed (stale_entries[k]), which the pair phase
-  // reports (PairPhase::for_each_changed).
-  std::vector<GatherEntry> gather_touching;
-  std::vector<std::uint32_t> touching_entries;
-  std::vector<std::uint8_t> stale_entries;
-  std::vector<Vec3> position_at_build;  // at the last build, inner or outer
-  bool list_valid = false;
 
   // The per-particle gather's thread ranges, weighted by its cost at the last rebuild and
   // shifted by the threads' measured times (core/work_split.hpp); the pair phase and the
@@ -146,11 +106,6 @@ struct Simulation::Impl {
 
   void set_params(const SimulationParams& sp);
 
-  double eta_for(std::uint32_t i, std::uint32_t j) const {
-    const double m_eff = effective_mass(p.mass[i], p.mass[j], p.frozen[i], p.frozen[j]);
-    return coef.damping_factor * std::sqrt(m_eff * coef.k_n);
-  }
-
   void index_ids();
 
   // Touching histories of the current list, keyed by ids (as seen by the lower id).
@@ -159,28 +114,19 @@ struct Simulation::Impl {
 
   // The outer list and everything on it, then the inner list from it.
   void rebuild();
-  // The inner list from the outer one: the pairs within inner_skin, with the springs and
-  // flags of the current list, their gather entries, work split and distance-test copies.
+  // The inner list from the outer one, then weigh_work.
   void build_inner();
-
-  // Per particle, its outer pair slots ordered by partner id: the fixed summation order.
-  void build_gather_lists();
-
-  // Relative costs measured on the chute benchmark: a touching pair costs about five
-  // times an open one; a frozen particle is skipped by the integrator and the gather.
-  // closed[k]: pair k touches at the current positions.
-  void split_work(const std::vector<std::uint8_t>& closed);
+  // After a build: the threads' splits weighted by the new list's costs, and its stats.
+  void weigh_work();
 
   // Whether a particle of this rank has moved more than inner_skin/2 since the last build
   // (the check kick_drift_wrap makes on the fly, for a force evaluation outside a step).
-  bool moved_past_half_skin() const;
+  bool moved_past_half_skin() const { return lists.moved_past_half_skin(p, n_own, box); }
   // What the lists need before the pair phase, `moved` being this rank's
   // moved_past_half_skin(): nothing, the inner list, or both. Over ranks, every rank
   // rebuilds when any one must.
   enum class ListUpdate { none, inner, outer };
   ListUpdate list_update(bool moved);
-  // The inner skin for the next inner list, from the steps the last one lasted.
-  void adapt_inner_skin();
 
   // The pair phase over the inner list (PairPhase). `halo_in_flight`: a ghost update is
   // begun (begin_ghost_update); the interior pairs run while it travels.

@@ -21,10 +21,10 @@ void Simulation::Impl::keep_first(std::size_t n) {
 
 void Simulation::Impl::balance_cuts() {
   std::vector<std::uint64_t> xc(domain->x_bins(), 0), yc(domain->y_bins(), 0);
-  const bool have_list = list_valid && gather_start.size() > n_own;
+  const bool have_list = lists.has_entries_for(n_own);
   for (std::size_t k = 0; k < n_own; ++k) {
     std::uint64_t c = p.frozen[k] ? 1 : 8;
-    if (have_list && !p.frozen[k]) c += 2 * (gather_start[k + 1] - gather_start[k]);
+    if (have_list && !p.frozen[k]) c += 2 * lists.entries_of(k);
     xc[domain->x_bin(p.position[k].x())] += c;
     yc[domain->y_bin(p.position[k].y())] += c;
   }
@@ -90,7 +90,7 @@ void Simulation::Impl::redistribute() {
   peers = domain->neighbours(comm->rank());
   stats.neighbour_ranks = peers.size();
   migrate();
-  p.permute(neighbors.spatial_order(p, box, bin_origin()));
+  p.permute(lists.spatial_order(p, box, bin_origin()));
   n_own = p.size();
   std::sort(pending_pairs.begin(), pending_pairs.end(), id_pair_less);
   std::sort(pending_wall.begin(), pending_wall.end(),

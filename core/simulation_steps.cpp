@@ -18,7 +18,7 @@ void check_params(const SimulationParams& sp) {
 
 void Simulation::Impl::set_params(const SimulationParams& sp) {
   check_params(sp);
-  const bool eta_changes = !list_valid || sp.contact.k_n != params.contact.k_n ||
+  const bool eta_changes = !lists.valid() || sp.contact.k_n != params.contact.k_n ||
                            sp.contact.restitution != params.contact.restitution;
   params = sp;
   coef = {sp.contact.k_n,
@@ -28,14 +28,14 @@ void Simulation::Impl::set_params(const SimulationParams& sp) {
           sp.contact.tangential_damping,
           sp.dt};
   integrator.set_constants(p, params.dt);
-  if (eta_changes && list_valid) rebuild();
+  if (eta_changes && lists.valid()) rebuild();
 }
 
 void Simulation::Impl::step_once() {
   test_fault(comm->rank(), step, 1, FaultPoint::step);  // tests only (core/test_fault.hpp)
   PhaseClock clock(time_phases ? &stats.phase_seconds : nullptr);
   const bool moved = integrator.kick_drift_wrap(
-      p, box, params.dt, list_valid ? position_at_build.data() : nullptr, inner_skin);
+      p, box, params.dt, lists.built_at(), lists.inner_skin());
   clock.lap(&SimulationStats::PhaseSeconds::integrate);
   compute_forces(/*setup=*/false, moved, clock);
   integrator.defer_closing_kick();

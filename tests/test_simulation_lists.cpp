@@ -1,4 +1,4 @@
-// The engine's two neighbour lists (core/simulation_lists.cpp): the thin inner list the
+// The engine's two neighbour lists (core/pair_lists.hpp) inside the engine: the thin inner list the
 // steps use, chosen from the outer Verlet list and rebuilt from it, never misses a touching
 // pair, however often either list is rebuilt; its skin follows the flow (it grows in the
 // agitated pile, shrinks where particles barely move); and it changes no bit of the
