@@ -200,8 +200,7 @@ void Simulation::set_params(const SimulationParams& params) {
   lead_and_prepare(s, Op::set_params, pack_params(params), [&] {
     check_params(params);
     // a new skin changes the ghost width: the box must still fit the ranks
-    if (s.distributed() && params.skin != s.params.skin)
-      s.domain.emplace(s.box, s.comm->size(), 2.0 * s.largest_radius + params.skin);
+    if (s.distributed() && params.skin != s.params.skin) s.rank->set_skin(s.box, params.skin);
   });
   collective(s, [&] { s.set_params(params); });
 }

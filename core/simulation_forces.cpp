@@ -9,7 +9,7 @@ void Simulation::Impl::evaluate_pairs(bool setup, bool halo_in_flight) {
   const PairList list = lists.pair_view();
   HaloInFlight halo;
   if (halo_in_flight) {
-    halo.progress = [this] { comm->progress_exchange_peers(); };
+    halo.progress = [this] { rank->progress_ghost_update(); };
     halo.finish = [this] { finish_ghost_update(); };
   }
   const PairPhase::Outcome out = pair_phase.evaluate(list, p, box, coef, params.pair_kernel,

@@ -27,12 +27,12 @@
 #include "core/contact_batch.hpp"
 #include "core/contact_gather.hpp"
 #include "core/contact_kernel.hpp"
-#include "core/decomposition.hpp"
 #include "core/integrator.hpp"
 #include "core/kick_drift.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/pair_lists.hpp"
 #include "core/pair_phase.hpp"
+#include "core/rank_part.hpp"
 #include "core/simulation.hpp"
 #include "core/work_split.hpp"
 
@@ -42,30 +42,20 @@ namespace chute::core {
 void check_params(const SimulationParams& sp);
 
 struct Simulation::Impl {
-  // Over several ranks: the communicator, this rank's part in it and the sub-domains.
-  // Alone: a serial communicator and no decomposition; every particle is owned.
+  // Over several ranks: the communicator and this rank's part in it. Alone: a serial
+  // communicator and no decomposition; every particle is owned.
   enum class Role { alone, leader, follower };
   std::shared_ptr<Comm> comm;
   Role role = Role::alone;
   std::uint64_t handle = 0;  // the leader's name for this engine on the followers
-  std::optional<Decomposition> domain;
-  double largest_radius = 0;  // of the whole pile: the ghost width is 2 of it + skin
+  // Over several ranks: the sub-domains, this rank's neighbours and the halo
+  // (core/rank_part.hpp); alone, none.
+  std::optional<RankPart> rank;
   std::size_t n_own = 0;      // p[0, n_own) are owned here, the rest are ghosts
   std::size_t total_particles = 0;  // of the whole pile (every rank's), from the initial state
-  // This rank's neighbours under the current cuts (Decomposition::neighbours, ascending):
-  // the only ranks its ghosts and migrants go to. Slot i of the vectors below is peers[i].
-  std::vector<int> peers;
-  // Per peer, the owned particles it holds as ghosts, in the order it stores them (fixed
-  // between rebuilds, so a step's update is positions and velocities only).
-  std::vector<std::vector<std::uint32_t>> ghost_send;
-  // Per peer, the ghosts it sent here at the last rebuild: the size of its updates.
-  std::vector<std::size_t> ghosts_from;
-  // Per peer, the messages of the last exchange, kept so that a step's ghost update
-  // reuses their memory instead of allocating.
-  std::vector<std::string> peer_send, peer_recv;
   mutable State gathered;  // the leader's copy of the whole state for particles()
 
-  bool distributed() const { return domain.has_value(); }
+  bool distributed() const { return rank.has_value(); }
 
   SimulationParams params;
   ContactCoefficients coef{};
@@ -169,14 +159,10 @@ struct Simulation::Impl {
 
   // ---- over several ranks ----
 
-  // Keeps particles [0, n) of p (the owned ones), dropping the ghosts.
-  void keep_first(std::size_t n);
-
-  // Moves the cuts by the cost of each owned particle: a frozen one is skipped by the
+  // The cost of each owned particle by which the cuts move: a frozen one is skipped by the
   // integrator and the gather, a mobile one costs its candidate pairs (measured on the
-  // list being replaced; coarse particles near fine ones are the expensive ones). Integer
-  // costs summed over ranks exactly, so every rank places the same cuts.
-  void balance_cuts();
+  // list being replaced; coarse particles near fine ones are the expensive ones).
+  std::vector<std::uint64_t> cut_costs() const;
 
   // At a rebuild over ranks: new cuts, particles to their new owners (with their force,
   // images and the histories keyed by them), owned particles re-sorted for locality, then
@@ -184,23 +170,13 @@ struct Simulation::Impl {
   // pending_wall holding every history a local pair can need.
   void redistribute();
 
-  // Particles to their owners under the new cuts, with their histories: to the
-  // neighbours only, unless some particle's new owner is no neighbour (cuts that moved
-  // more than a sub-domain, as at the first rebuild after the initial equal cuts); then,
-  // on every rank alike, one all-to-all. Arrivals are appended in rank order either way.
-  void migrate();
+  // Where this rank's grids start (RankPart::bin_origin); alone, the whole box.
+  BinOrigin bin_origin() const { return distributed() ? rank->bin_origin(box) : BinOrigin{}; }
 
-  // Where this rank's grids start (core/neighbor_list.hpp): a ghost width before its
-  // sub-domain along each axis that is cut, so that it bins its sub-domain and ghost layer
-  // only. Alone, or along an uncut axis: the whole box.
-  BinOrigin bin_origin() const;
-
-  // Between rebuilds: the ghosts' new positions and velocities, in the order of the last
-  // rebuild's exchange. Exact bits, so a pair split over two ranks sees the same inputs.
-  // In halves around the interior pairs (begin: pack and post; finish: wait and unpack),
-  // or whole where a list is rebuilt from the ghosts' positions.
-  void begin_ghost_update();
-  void finish_ghost_update();
+  // Between rebuilds: the ghosts' new positions and velocities (RankPart), in halves around
+  // the interior pairs, or whole where a list is rebuilt from the ghosts' positions.
+  void begin_ghost_update() { rank->begin_ghost_update(p); }
+  void finish_ghost_update() { rank->finish_ghost_update(p, n_own); }
   void update_ghosts() {
     begin_ghost_update();
     finish_ghost_update();

@@ -67,11 +67,12 @@ void Simulation::Impl::init(const State& initial, const SimulationParams& sp) {
   if (role == Role::alone) {
     p = initial.particles;
   } else {
+    double largest_radius = 0;  // of the whole pile: the ghost width is 2 of it + skin
     for (double r : initial.particles.radius) largest_radius = std::max(largest_radius, r);
-    domain.emplace(box, comm->size(), 2.0 * largest_radius + sp.skin);
+    rank.emplace(comm, box, largest_radius, sp.skin);
     std::vector<std::size_t> mine;
     for (std::size_t k = 0; k < initial.particles.size(); ++k)
-      if (domain->owner(initial.particles.position[k]) == comm->rank()) mine.push_back(k);
+      if (rank->owner(initial.particles.position[k]) == comm->rank()) mine.push_back(k);
     p = initial.particles;
     p.permute(mine);
     std::vector<std::uint64_t> ids(p.id.begin(), p.id.end());

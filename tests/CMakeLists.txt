@@ -31,6 +31,19 @@ if(CHUTE_WITH_MPI)
   target_include_directories(chute_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(chute_mpi_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
   add_test(NAME "mpi: digests on 1 rank" COMMAND chute_mpi_tests "[mpi]")
+  # the rank part's collectives, every rank running the test body (tests/mpi/spmd_main.cpp)
+  add_executable(chute_mpi_spmd_tests mpi/spmd_main.cpp mpi/test_rank_part.cpp)
+  target_include_directories(chute_mpi_spmd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(chute_mpi_spmd_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
+  add_test(NAME "mpi: the rank part on 1 rank" COMMAND chute_mpi_spmd_tests "[mpi]")
+  foreach(ranks 2 4 9 16)
+    add_test(NAME "mpi: the rank part on ${ranks} ranks"
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                     --mca mpi_yield_when_idle 1 ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:chute_mpi_spmd_tests> ${MPIEXEC_POSTFLAGS} "[mpi]")
+    set_tests_properties("mpi: the rank part on ${ranks} ranks" PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 120)
+  endforeach()
   foreach(ranks 2 3 4 6 9 16)
     # --oversubscribe: more ranks than cores; mpi_yield_when_idle: waiting ranks give their
     # core away instead of spinning (the machine is shared)
