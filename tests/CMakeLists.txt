@@ -25,35 +25,32 @@ add_test(NAME "slurm: sweeps and long runs on a one-node cluster" COMMAND chute_
 set_tests_properties("slurm: sweeps and long runs on a one-node cluster" PROPERTIES RUN_SERIAL TRUE)
 
 # MPI: the engine over 1-4, 6, 9 and 16 ranks (oversubscribed on small machines) gives the single
-# process's digests (tests/mpi/). One binary with its own main, run under mpiexec.
+# process's digests (tests/mpi/). Binaries with their own main, run under mpiexec.
 if(CHUTE_WITH_MPI)
+  # A test binary's "[mpi]" cases alone ("NAME on 1 rank") and under mpiexec on each of RANKS
+  # ("NAME on P ranks"). --oversubscribe: more ranks than cores; mpi_yield_when_idle: waiting
+  # ranks give their core away instead of spinning (the machine is shared).
+  function(chute_mpi_test name target timeout)
+    add_test(NAME "${name} on 1 rank" COMMAND ${target} "[mpi]")
+    foreach(ranks ${ARGN})
+      add_test(NAME "${name} on ${ranks} ranks"
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                       --mca mpi_yield_when_idle 1 ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:${target}> ${MPIEXEC_POSTFLAGS} "[mpi]")
+      set_tests_properties("${name} on ${ranks} ranks" PROPERTIES
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT ${timeout})
+    endforeach()
+  endfunction()
+  # rank 0 runs the tests, the other ranks follow its engines (tests/mpi/main.cpp)
   add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp mpi/test_rank_sums.cpp)
-  target_include_directories(chute_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(chute_mpi_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
-  add_test(NAME "mpi: digests on 1 rank" COMMAND chute_mpi_tests "[mpi]")
   # the rank part's collectives, every rank running the test body (tests/mpi/spmd_main.cpp)
   add_executable(chute_mpi_spmd_tests mpi/spmd_main.cpp mpi/test_rank_part.cpp)
-  target_include_directories(chute_mpi_spmd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(chute_mpi_spmd_tests PRIVATE chute_experiments chute_core Catch2::Catch2)
-  add_test(NAME "mpi: the rank part on 1 rank" COMMAND chute_mpi_spmd_tests "[mpi]")
-  foreach(ranks 2 4 9 16)
-    add_test(NAME "mpi: the rank part on ${ranks} ranks"
-             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
-                     --mca mpi_yield_when_idle 1 ${MPIEXEC_PREFLAGS}
-                     $<TARGET_FILE:chute_mpi_spmd_tests> ${MPIEXEC_POSTFLAGS} "[mpi]")
-    set_tests_properties("mpi: the rank part on ${ranks} ranks" PROPERTIES
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 120)
+  foreach(target chute_mpi_tests chute_mpi_spmd_tests)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${target} PRIVATE chute_experiments chute_core Catch2::Catch2)
   endforeach()
-  foreach(ranks 2 3 4 6 9 16)
-    # --oversubscribe: more ranks than cores; mpi_yield_when_idle: waiting ranks give their
-    # core away instead of spinning (the machine is shared)
-    add_test(NAME "mpi: digests on ${ranks} ranks"
-             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
-                     --mca mpi_yield_when_idle 1 ${MPIEXEC_PREFLAGS}
-                     $<TARGET_FILE:chute_mpi_tests> ${MPIEXEC_POSTFLAGS} "[mpi]")
-    set_tests_properties("mpi: digests on ${ranks} ranks" PROPERTIES
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
-  endforeach()
+  chute_mpi_test("mpi: digests" chute_mpi_tests 300 2 3 4 6 9 16)
+  chute_mpi_test("mpi: the rank part" chute_mpi_spmd_tests 120 2 4 9 16)
 endif()
 if(CHUTE_WITH_MPI)
   # the CLI under mpirun: same digest, checkpoint objects and profiles as one process, the
