@@ -69,7 +69,7 @@ TEST_CASE("a run records its flow start before its first checkpoint, and a fork 
   REQUIRE(status.checkpoints.size() >= 2);
   const std::uint64_t at = status.checkpoints[1].step;
   REQUIRE(at > start);
-  provenance::ForkRequest request{r.run_id, at, {"contact.friction=0.4"}, ""};
+  provenance::ForkRequest request{r.run_id, at, {"contact.friction=0.4"}, "", std::nullopt};
   const provenance::RunResult child = provenance::fork_run(store, request, {});
   REQUIRE(child.finished);
   const RunStatus forked = store.status(child.run_id);

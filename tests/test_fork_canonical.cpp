@@ -113,7 +113,7 @@ TEST_CASE("a fork to a smaller dt records its renumbered start step, and only su
   REQUIRE(run_id(text) != run_id(canonical_text(f.manifest, code(), ForkOrigin{
                                                    f.origin.parent_run, f.origin.parent_step,
                                                    f.origin.parent_checkpoint, f.origin.changes,
-                                                   std::nullopt})));
+                                                   std::nullopt, std::nullopt})));
   // A start step at or below the parent's is not a renumbering to a smaller dt.
   std::string bad = text;
   bad.replace(bad.find("start_step = 96666"), 18, "start_step = 36666");

@@ -33,7 +33,6 @@ struct KeySpec {
 
 constexpr auto P = &Manifest::particles;
 constexpr auto G = &Manifest::geometry;
-constexpr auto C = &Manifest::contact;
 constexpr auto R = &Manifest::run;
 constexpr auto O = &Manifest::output;
 constexpr auto I = &Manifest::initial;
