@@ -66,6 +66,31 @@ inline V abs_lanes(V x) {
   return reinterpret_cast<V>(reinterpret_cast<M>(x) & sign_clear);
 }
 
+// The tangential spring h of a step (the scalar kernel's expressions, lane by lane): turned
+// into the contact plane keeping its length where it has a component along n worth
+// removing, then stretched by the relative tangential velocity vtr over dt. Inlined into
+// evaluate(), so that the lanes stay in registers.
+[[gnu::always_inline]] inline void advance_spring(const ContactCoefficients& c, V nx, V ny, V nz,
+                                                  V vtr1, V vtr2, V vtr3, V fs_crit, V& h0,
+                                                  V& h1, V& h2) {
+  const V zero{};
+  const V rsht = h0 * nx + h1 * ny + h2 * nz;
+  const M reproject = abs_lanes(rsht) * c.k_t > kFrameUpdateEpsilon * fs_crit;
+  const V shrmag = sqrt_lanes(h0 * h0 + h1 * h1 + h2 * h2);
+  V p0 = h0 - rsht * nx, p1 = h1 - rsht * ny, p2 = h2 - rsht * nz;
+  const V prjmag = sqrt_lanes(p0 * p0 + p1 * p1 + p2 * p2);
+  const V scale = prjmag > zero ? shrmag / prjmag : zero;
+  p0 *= scale;
+  p1 *= scale;
+  p2 *= scale;
+  h0 = reproject ? p0 : h0;
+  h1 = reproject ? p1 : h1;
+  h2 = reproject ? p2 : h2;
+  h0 += vtr1 * c.dt;
+  h1 += vtr2 * c.dt;
+  h2 += vtr3 * c.dt;
+}
+
 }  // namespace
 
 void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool setup) {
@@ -96,23 +121,7 @@ void evaluate(const ContactCoefficients& c, ContactBatch& b, std::size_t n, bool
     const V vtr3 = vt3 - (ny * wr0 - nx * wr1);
     const V damp_t = c.tangential_damping * eta_n;
 
-    if (!setup) {
-      const V rsht = h0 * nx + h1 * ny + h2 * nz;
-      const M reproject = abs_lanes(rsht) * c.k_t > kFrameUpdateEpsilon * fs_crit;
-      const V shrmag = sqrt_lanes(h0 * h0 + h1 * h1 + h2 * h2);
-      V p0 = h0 - rsht * nx, p1 = h1 - rsht * ny, p2 = h2 - rsht * nz;
-      const V prjmag = sqrt_lanes(p0 * p0 + p1 * p1 + p2 * p2);
-      const V scale = prjmag > zero ? shrmag / prjmag : zero;
-      p0 *= scale;
-      p1 *= scale;
-      p2 *= scale;
-      h0 = reproject ? p0 : h0;
-      h1 = reproject ? p1 : h1;
-      h2 = reproject ? p2 : h2;
-      h0 += vtr1 * c.dt;
-      h1 += vtr2 * c.dt;
-      h2 += vtr3 * c.dt;
-    }
+    if (!setup) advance_spring(c, nx, ny, nz, vtr1, vtr2, vtr3, fs_crit, h0, h1, h2);
 
     V fs1 = -damp_t * vtr1, fs2 = -damp_t * vtr2, fs3 = -damp_t * vtr3;
     fs1 -= c.k_t * h0;
