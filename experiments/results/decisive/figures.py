@@ -5,6 +5,8 @@ Usage:
   figures.py bursts  -o DIR LABEL=PROFILES_H5 ...      kinetic energy, H and the layers' order
   figures.py bracket -o DIR LABEL=PROFILES_H5 ...      segregation index of both starts
   figures.py stiffness -o DIR --from T1 --to T2 parent=H5 stiff=H5 twin=H5
+  figures.py fluctuations -o DIR --from T1 --to T2 [--lag L] LABEL=PROFILES_H5 ...
+                                                       how far the flow strays from calm
 
 The layers' order Lambda(t) drawn here is experiments/layer_order.hpp's (Run.order), the
 same numbers `chute bursts` reports. In units of phi_c: 0 for a uniform mixture, 2/pi ~ 0.64
@@ -164,19 +166,81 @@ def stiffness(runs, out, t1, t2):
     axes[0].legend()
     fig.savefig(os.path.join(out, "stiffness_check.png"), dpi=110)
 
+def running_median(t, y, window):
+    """Median of y within +- window/2 of each sample's time: `chute bursts`' baseline
+    (experiments/bursts.hpp), so "x its baseline" here is what its thresholds compare."""
+    lo = np.searchsorted(t, t - 0.5 * window, side="left")
+    hi = np.searchsorted(t, t + 0.5 * window, side="right")
+    return np.array([np.median(y[a:b]) for a, b in zip(lo, hi)])
+
+
+def rise(y, k):
+    """Largest increase of y over k consecutive samples (y[i + k] - y[i], any i)."""
+    return np.nanmax(y[k:] - y[:-k]) if len(y) > k else np.nan
+
+
+def fluctuations(runs, out, t1, t2, lag, baseline=500.0):
+    """The evidence for "no burst": how far the kinetic energy, H and the layers' order
+    stray within [t1, t2] — a burst swells the pile and lifts the kinetic energy within a
+    few tau, so the largest rises over `lag` tau are what a burst would set."""
+    print(f"window {t1:g} <= t <= {t2:g}, rises over {lag:g} tau; KE against its running "
+          f"median over {baseline:g} tau (`chute bursts`' baseline, whose threshold is 3x)")
+    print(f"{'run':10s} {'KE median':>10s} {'max/base':>8s} {'min/base':>8s} {'CV':>6s} "
+          f"{'KE rise':>8s} {'trend %/tau':>11s} {'H mean':>7s} {'H std':>6s} {'H rise':>7s} "
+          f"{'order':>6s} {'min':>6s} {'<0.1':>5s}")
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
+    for r in runs:
+        kw = (r.ke_t >= t1) & (r.ke_t <= t2)
+        t, e = r.ke_t[kw], r.ke[kw]
+        if kw.sum() < 3 or r.window(t1, t2).sum() < 3:
+            print(f"{r.label:10s} fewer than 3 samples in the window (its run ends at "
+                  f"t = {r.t[-1]:g})")
+            continue
+        med = np.median(e)
+        base = running_median(r.ke_t, r.ke, baseline)[kw]
+        ke_lag = max(1, int(round(lag / np.median(np.diff(t)))))
+        e_rise = np.nanmax(e[ke_lag:] / e[:-ke_lag])
+        trend = 100.0 * slope(t, e) / np.mean(e)
+        w = r.window(t1, t2)
+        h = r.h[w]
+        h_lag = max(1, int(round(lag / np.median(np.diff(r.t[w])))))
+        o = r.order()[w]
+        print(f"{r.label:10s} {med:10.4g} {np.max(e / base):8.3f} {np.min(e / base):8.3f} "
+              f"{np.std(e / base):6.3f} {e_rise:8.3f} {trend:11.4f} {np.nanmean(h):7.2f} "
+              f"{np.nanstd(h):6.2f} {rise(h, h_lag):7.2f} {np.nanmean(o):6.3f} "
+              f"{np.nanmin(o):6.3f} {np.mean(o < 0.1):5.3f}")
+        axes[0].hist(e / base, bins=60, histtype="step", density=True, label=r.label)
+        dz = r.z[1] - r.z[0]  # H comes in steps of the bin width
+        dh = h - np.nanmean(h)
+        edges = np.arange(np.nanmin(dh) - dz / 2, np.nanmax(dh) + dz, dz)
+        axes[1].hist(dh, bins=edges, histtype="step", density=True, label=r.label)
+        axes[2].hist(o[np.isfinite(o)], bins=40, histtype="step", density=True, label=r.label)
+    axes[0].set_xlabel(f"kinetic energy / its running median over {baseline:g} $\\tau$")
+    axes[0].set_yscale("log")
+    axes[0].axvline(3.0, color="k", lw=0.6, ls="--")  # `chute bursts`' default threshold
+    axes[1].set_xlabel("$H$ minus its mean [$d$]")
+    axes[2].set_xlabel("layer order $\\Lambda$")
+    for ax in axes:
+        ax.set_ylabel("probability density")
+    axes[0].legend()
+    fig.suptitle(f"fluctuations over {t1:g} $\\leq t \\leq$ {t2:g}")
+    fig.savefig(os.path.join(out, "fluctuations.png"), dpi=110)
+
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=["bursts", "bracket", "stiffness"])
+    p.add_argument("what", choices=["bursts", "bracket", "stiffness", "fluctuations"])
     p.add_argument("runs", nargs="+", help="LABEL=PROFILES_H5")
     p.add_argument("-o", "--output", default=os.path.dirname(os.path.abspath(__file__)))
     p.add_argument("--from", dest="t1", type=float, default=0.0)
     p.add_argument("--to", dest="t2", type=float, default=np.inf)
+    p.add_argument("--lag", type=float, default=10.0, help="tau over which rises are taken")
     a = p.parse_args()
     os.makedirs(a.output, exist_ok=True)
     runs = runs_of(a.runs)
     {"bursts": lambda: bursts(runs, a.output), "bracket": lambda: bracket(runs, a.output),
-     "stiffness": lambda: stiffness(runs, a.output, a.t1, a.t2)}[a.what]()
+     "stiffness": lambda: stiffness(runs, a.output, a.t1, a.t2),
+     "fluctuations": lambda: fluctuations(runs, a.output, a.t1, a.t2, a.lag)}[a.what]()
 
 
 if __name__ == "__main__":
