@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -66,6 +67,7 @@ void fields(provenance::RunSummary& s, std::string& manifest, Visit&& v) {
   v.real("index_final", s.results.index_final);
   v.real("index_final_raw", s.results.index_final_raw);
   v.real("index_window_mean", s.results.index_window_mean);
+  v.real("index_window_mean_raw", s.results.index_window_mean_raw);
   v.text("steady", s.results.steady);
   v.optional_size("bursts", s.results.bursts);
   v.real("flow_height", s.results.flow_height);
@@ -117,7 +119,10 @@ struct Reader {
     v = std::strtoll(at(k).c_str(), nullptr, 10);
   }
   void size(const char* k, std::size_t& v) { v = std::strtoull(at(k).c_str(), nullptr, 10); }
-  void real(const char* k, double& v) { v = std::strtod(at(k).c_str(), nullptr); }
+  // A key an older cache lacks reads as NaN ("none"), not 0.
+  void real(const char* k, double& v) {
+    v = has(k) ? std::strtod(at(k).c_str(), nullptr) : std::numeric_limits<double>::quiet_NaN();
+  }
   void optional_size(const char* k, std::optional<std::size_t>& v) {
     if (has(k)) v = std::strtoull(at(k).c_str(), nullptr, 10);
   }

@@ -1,5 +1,6 @@
 #include "cli/report_pages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -340,11 +341,17 @@ std::string campaign_page(const Model& m, const CampaignEntry& c) {
         (here ? run_link(r.run_id, "../") : "<code>" + escape(r.run_id.substr(0, 12)) + "</code>") +
         "</td>" + text_cell(r.state, "state") + num_cell(r.alpha, "%.3g") +
         num_cell(r.coarse_mass_fraction, "%.3g") + num_cell(r.flow_time) + num_cell(r.duration) +
-        num_cell(r.index_final, "%.3f") + num_cell(r.index_window_mean, "%.3f") +
+        num_cell(r.judged_index_final(), r.normalizable ? "%.3f" : "%.3f*") +
+        num_cell(r.judged_index_window_mean(), r.normalizable ? "%.3f" : "%.3f*") +
         num_cell(r.flow_height, "%.3g") + text_cell(r.steady) +
         num_cell(static_cast<double>(r.bursts), "%.0f") + "</tr>\n";
   }
-  body += "</tbody></table>\n<h2>f_c* (the index crosses zero)</h2>\n<ul>\n";
+  body += "</tbody></table>\n";
+  if (std::any_of(c.rows.begin(), c.rows.end(), [](const auto& r) { return !r.normalizable; }))
+    body += "<p class=\"muted\">* the raw index 2 (COM_c &minus; COM_f) / H: a start other than "
+            "the stacked one has no +1 to normalize by (and f_c* below is from the stacked "
+            "starts).</p>\n";
+  body += "<h2>f_c* (the index crosses zero)</h2>\n<ul>\n";
   for (const auto& f : c.fc_star)
     body += "<li>&alpha; = " + num(f.alpha, "%.3g") + ": " +
             (std::isfinite(f.value) ? num(f.value, "%.2f")

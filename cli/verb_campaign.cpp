@@ -53,13 +53,20 @@ std::string num(double v, const char* format = "%.3g") {
 void print_rows(const std::vector<provenance::CampaignRow>& rows) {
   std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6s\n", "point", "run", "state",
               "flow time / end", "S (last)", "S (mean)", "H", "steady", "bursts");
+  bool raw = false;
   for (const auto& r : rows) {
     const std::string flow = num(r.flow_time, "%.4g") + " / " + num(r.duration, "%.4g");
+    const std::string mark = r.normalizable ? "" : "*";
+    raw = raw || !r.normalizable;
     std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6zu\n", r.label.c_str(),
                 r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
-                num(r.index_final).c_str(), num(r.index_window_mean).c_str(),
-                num(r.flow_height).c_str(), r.steady.c_str(), r.bursts);
+                (num(r.judged_index_final()) + mark).c_str(),
+                (num(r.judged_index_window_mean()) + mark).c_str(), num(r.flow_height).c_str(),
+                r.steady.c_str(), r.bursts);
   }
+  if (raw)
+    std::printf("* the raw index 2 (COM_c - COM_f) / H: a start other than the stacked one has "
+                "no +1 to normalize by\n");
 }
 
 provenance::Campaign load(const CampaignOptions& o) {

@@ -5,6 +5,7 @@
 // repository's files alone, finishing with the same digests as one never interrupted.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -126,7 +127,7 @@ TEST_CASE("campaign: variants multiply the grid, each patch merged last, named i
   storage::RunStore empty(dir.path() / "store");
   const std::string csv = provenance::summary_csv(provenance::campaign_rows(empty, c));
   REQUIRE_THAT(csv.substr(0, csv.find('\n')), Contains(",flow_height,variant"));
-  REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,-,0,,mixed\n"));
+  REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,,-,0,,mixed\n"));
   const auto plain = provenance::load_campaign(write_file(dir.path() / "p.toml", tiny_campaign(0.3)));
   const std::string plain_csv = provenance::summary_csv(provenance::campaign_rows(empty, plain));
   REQUIRE(plain_csv.substr(0, plain_csv.find('\n')).ends_with(",flow_height"));
@@ -141,6 +142,42 @@ TEST_CASE("campaign: variants multiply the grid, each patch merged last, named i
   // Two variants that give the same manifest are one point twice.
   refused("[variants.x.initial]\nlayout = \"mixed\"\n[variants.y.initial]\nlayout = \"mixed\"\n",
           "appears twice");
+}
+
+TEST_CASE(
+    "campaign: a start other than the stacked one is judged by its raw index, and f_c* comes "
+    "from the stacked starts alone",
+    "[campaign]") {
+  // Two points at one alpha and f_c (the bracket of issue 26) and one more f_c. A mixed
+  // start's index begins near 0, so its "normalized" index (here -40 from -0.2 / 0.005) is
+  // noise: the row must show the raw one, and it must not cross the stacked curve.
+  auto row = [](double fc, bool stacked, double normalized, double raw) {
+    provenance::CampaignRow r;
+    r.alpha = 8.0;
+    r.coarse_mass_fraction = fc;
+    r.normalizable = stacked;
+    r.index_final = r.index_window_mean = normalized;
+    r.index_final_raw = r.index_window_mean_raw = raw;
+    r.state = "finished";
+    r.steady = "yes";
+    return r;
+  };
+  const std::vector<provenance::CampaignRow> rows = {row(0.3, false, -40.0, -0.2),
+                                                     row(0.3, true, 0.25, 0.24),
+                                                     row(0.5, true, 0.6, 0.58)};
+  REQUIRE(rows[0].judged_index_final() == -0.2);
+  REQUIRE(rows[0].judged_index_window_mean() == -0.2);
+  REQUIRE(rows[1].judged_index_window_mean() == 0.25);
+  const auto f = provenance::fc_star(rows);
+  REQUIRE(f.size() == 1);
+  REQUIRE(f[0].points == 2);  // the stacked starts
+  REQUIRE_FALSE(std::isfinite(f[0].value));
+  REQUIRE(f[0].below_grid);  // both stacked points usual: f_c* below 0.3
+  // With the mixed row counted as a curve point, its -40 would put a crossing at 0.3.
+  const std::string csv = provenance::summary_csv(rows);
+  REQUIRE_THAT(csv.substr(0, csv.find('\n')),
+               Contains("index_final,index_window_mean,index_final_raw,index_window_mean_raw,"));
+  REQUIRE_THAT(csv, Contains(",-40,-40,-0.2,-0.2,yes,"));
 }
 
 TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campaign]") {

@@ -408,6 +408,7 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
     row.coarse_mass_fraction = p.point.coarse_mass_fraction;
     row.run_id = p.point.run_id;
     row.duration = p.point.manifest.run.duration;
+    row.normalizable = p.point.manifest.initial.layout == "stacked";
     row.steady = "-";
     std::error_code ec;
     // A point finished elsewhere is read from its published record; one not in the store
@@ -434,6 +435,7 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
       row.index_final = r.index_final;
       row.index_final_raw = r.index_final_raw;
       row.index_window_mean = r.index_window_mean;
+      row.index_window_mean_raw = r.index_window_mean_raw;
       row.steady = r.steady;
       row.bursts = r.bursts.value_or(0);
       row.flow_height = r.flow_height;
@@ -457,13 +459,13 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
       std::any_of(rows.begin(), rows.end(), [](const auto& r) { return !r.variant.empty(); });
   std::string out =
       "alpha,f_c,run_id,state,flow_time,duration,index_final,index_window_mean,index_final_raw,"
-      "steady,bursts,flow_height" +
+      "index_window_mean_raw,steady,bursts,flow_height" +
       std::string(variants ? ",variant" : "") + "\n";
   for (const auto& r : rows)
     out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
            "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
            num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
-           "," + r.steady + "," + std::to_string(r.bursts) + "," + num(r.flow_height) +
+           "," + num(r.index_window_mean_raw) + "," + r.steady + "," + std::to_string(r.bursts) + "," + num(r.flow_height) +
            (variants ? "," + r.variant : std::string()) + "\n";
   return out;
 }
@@ -476,7 +478,7 @@ std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows) {
     if (seen) continue;
     std::vector<std::pair<double, double>> curve;  // (f_c, index), by f_c
     for (const auto& q : rows) {
-      if (q.alpha != r.alpha) continue;
+      if (q.alpha != r.alpha || !q.normalizable) continue;
       const double s = std::isfinite(q.index_window_mean) ? q.index_window_mean : q.index_final;
       if (std::isfinite(s)) curve.emplace_back(q.coarse_mass_fraction, s);
     }

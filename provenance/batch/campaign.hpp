@@ -96,10 +96,19 @@ struct CampaignRow {
   double duration = 0.0;     // the manifest's
   // The segregation index normalized to +1 at the start of flow, as the paper's Fig. 3: of
   // the last sample, and its mean over the averaging window's samples; and the raw index
-  // 2 (COM_c - COM_f) / H of the last sample.
+  // 2 (COM_c - COM_f) / H of the last sample and over the window.
   double index_final = experiments::kNaN;
   double index_window_mean = experiments::kNaN;
   double index_final_raw = experiments::kNaN;
+  double index_window_mean_raw = experiments::kNaN;
+  // Normalizing needs the paper's stacked start (index near +1 at t = 0): a mixed start's
+  // index starts near 0 (dividing by it is noise) and an inverted one's near -1 (dividing
+  // flips the sign). Other starts are judged by the raw index; see judged_index*.
+  bool normalizable = true;
+  double judged_index_final() const { return normalizable ? index_final : index_final_raw; }
+  double judged_index_window_mean() const {
+    return normalizable ? index_window_mean : index_window_mean_raw;
+  }
   std::string steady;        // yes, no, - (not finished)
   std::size_t bursts = 0;
   double flow_height = experiments::kNaN;  // H of the window average
@@ -118,7 +127,9 @@ std::string summary_csv(const std::vector<CampaignRow>& rows);
 // The paper's f_c* per alpha: the coarse mass fraction at which the coarse are spread
 // uniformly over the depth, below which they sink (reverse segregation) and above which
 // they rise. Estimated as the zero of the segregation index against f_c (its window mean
-// where a point finished, else its last value), linear between the two grid points that
+// where a point finished, else its last value) over the points from the paper's stacked
+// start (the others bracket a point's steady index; they are not a second curve), linear
+// between the two grid points that
 // bracket the first sign change from below zero to above; `below_grid` when every point
 // with an index is usual (f_c* under the lowest of them), `above_grid` when every one is
 // reverse (f_c* over the highest).

@@ -27,15 +27,19 @@ RunResults read_run_results(const std::filesystem::path& profiles, const storage
       std::isfinite(sum.steady.kinetic_energy_tolerance) ? (sum.steady.steady ? "yes" : "no") : "-";
   r.bursts = sum.bursts.size();
   r.flow_height = sum.flow_height;
-  double total = 0.0;
-  std::size_t n = 0;
-  for (const auto& tp : data.profiles)
-    if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
-        std::isfinite(tp.segregation.index_normalized)) {
-      total += tp.segregation.index_normalized;
-      ++n;
-    }
-  if (n > 0) r.index_window_mean = total / static_cast<double>(n);
+  auto window_mean = [&](auto index_of) {
+    double total = 0.0;
+    std::size_t n = 0;
+    for (const auto& tp : data.profiles)
+      if (tp.time > sum.window_start_time && tp.time <= sum.window_end_time &&
+          std::isfinite(index_of(tp.segregation))) {
+        total += index_of(tp.segregation);
+        ++n;
+      }
+    return n > 0 ? total / static_cast<double>(n) : experiments::kNaN;
+  };
+  r.index_window_mean = window_mean([](const auto& s) { return s.index_normalized; });
+  r.index_window_mean_raw = window_mean([](const auto& s) { return s.index; });
   return r;
 }
 

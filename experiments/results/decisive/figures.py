@@ -36,6 +36,7 @@ class Run:
             self.vx = f["profiles/vx"][()]
             self.h = f["series/flow_height"][()]
             self.s = f["series/segregation_index_normalized"][()]
+            self.s_raw = f["series/segregation_index"][()]
             ke = f["kinetic_energy"]
             self.ke_t, self.ke = ke["time"][()], ke["total"][()]
 
@@ -98,16 +99,19 @@ def bursts(runs, out):
 
 
 def bracket(runs, out):
+    """The raw index 2 (COM_c - COM_f) / H of every start: the mixed start begins near 0,
+    so the paper's normalization by the start value would divide by noise there."""
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     for r in runs:
-        ax.plot(r.t, r.s, lw=1.0, label=r.label)
+        ax.plot(r.t, r.s_raw, lw=1.0, label=r.label)
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel("$t$ [$\\sqrt{d/g}$]")
-    ax.set_ylabel("segregation index (normalized)")
+    ax.set_ylabel("segregation index $2(COM_c - COM_f)/H$ (raw)")
     ax.legend()
     fig.savefig(os.path.join(out, "bracket_index.png"), dpi=120)
     for r in runs:
-        print(f"{r.label}: t = {r.t[-1]:g}, index {r.s[-1]:.3f}")
+        print(f"{r.label}: t = {r.t[-1]:g}, raw index {r.s_raw[-1]:.3f} (start "
+              f"{r.s_raw[0]:.3f}), normalized {r.s[-1]:.3f}")
 
 
 def slope(t, y):
