@@ -3,7 +3,9 @@
 
 Usage:
   figures.py bursts  -o DIR LABEL=PROFILES_H5 ...      kinetic energy, H and the layers' order
-  figures.py bracket -o DIR LABEL=PROFILES_H5 ...      segregation index of both starts
+  figures.py bracket -o DIR [--window W] STACKED=H5 MIXED=H5
+                                                       raw segregation index of both starts,
+                                                       and whether they have met
   figures.py stiffness -o DIR --from T1 --to T2 parent=H5 stiff=H5 twin=H5
   figures.py fluctuations -o DIR --from T1 --to T2 [--lag L] LABEL=PROFILES_H5 ...
                                                        how far the flow strays from calm
@@ -98,7 +100,7 @@ def bursts(runs, out):
               f"order {o[-1]:.3f} (max {np.nanmax(o):.3f} at t = {r.t[np.nanargmax(o)]:g})")
 
 
-def bracket(runs, out):
+def bracket(runs, out, window=200.0):
     """The raw index 2 (COM_c - COM_f) / H of every start: the mixed start begins near 0,
     so the paper's normalization by the start value would divide by noise there."""
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
@@ -112,6 +114,36 @@ def bracket(runs, out):
     for r in runs:
         print(f"{r.label}: t = {r.t[-1]:g}, raw index {r.s_raw[-1]:.3f} (start "
               f"{r.s_raw[0]:.3f}), normalized {r.s[-1]:.3f}")
+    if len(runs) == 2:
+        meeting(runs, window)
+
+
+def block_mean(t, y, t1, t2, blocks):
+    """Mean of y over [t1, t2] and its standard error from `blocks` equal time blocks (the
+    index is correlated over many samples: the blocks' scatter, not the samples', is the
+    honest error when each block is longer than that correlation)."""
+    edges = np.linspace(t1, t2, blocks + 1)
+    means = [np.nanmean(y[(t >= a) & (t < b)]) for a, b in zip(edges[:-1], edges[1:])]
+    means = np.array([m for m in means if np.isfinite(m)])
+    if len(means) < 2:
+        return np.nan, np.nan
+    return means.mean(), means.std(ddof=1) / np.sqrt(len(means))
+
+
+def meeting(runs, window, blocks=4):
+    """Whether the two starts' raw indices have met: their means over the last `window` tau
+    both runs reached, each with a block-averaged standard error; they meet when the
+    difference is within twice the combined error. The steady index is then the two
+    starts' mean, its uncertainty the larger of the combined error and half their gap."""
+    t2 = min(r.t[-1] for r in runs)
+    t1 = max(0.0, t2 - window)
+    (m0, e0), (m1, e1) = (block_mean(r.t, r.s_raw, t1, t2, blocks) for r in runs)
+    gap, err = m0 - m1, np.hypot(e0, e1)
+    print(f"over {t1:g} <= t <= {t2:g} ({blocks} blocks): {runs[0].label} {m0:.3f} +- {e0:.3f}, "
+          f"{runs[1].label} {m1:.3f} +- {e1:.3f}; gap {gap:.3f} +- {err:.3f}: "
+          + ("met" if abs(gap) <= 2.0 * err else "not met"))
+    if abs(gap) <= 2.0 * err:
+        print(f"steady index {(m0 + m1) / 2:.3f} +- {max(err, abs(gap) / 2):.3f}")
 
 
 def slope(t, y):
@@ -239,10 +271,13 @@ def main():
     p.add_argument("--from", dest="t1", type=float, default=0.0)
     p.add_argument("--to", dest="t2", type=float, default=np.inf)
     p.add_argument("--lag", type=float, default=10.0, help="tau over which rises are taken")
+    p.add_argument("--window", type=float, default=200.0,
+                   help="bracket: the last tau both starts reached, over which they are compared")
     a = p.parse_args()
     os.makedirs(a.output, exist_ok=True)
     runs = runs_of(a.runs)
-    {"bursts": lambda: bursts(runs, a.output), "bracket": lambda: bracket(runs, a.output),
+    {"bursts": lambda: bursts(runs, a.output),
+     "bracket": lambda: bracket(runs, a.output, a.window),
      "stiffness": lambda: stiffness(runs, a.output, a.t1, a.t2),
      "fluctuations": lambda: fluctuations(runs, a.output, a.t1, a.t2, a.lag)}[a.what]()
 
