@@ -465,7 +465,8 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
     out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
            "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
            num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
-           "," + num(r.index_window_mean_raw) + "," + r.steady + "," + std::to_string(r.bursts) + "," + num(r.flow_height) +
+           "," + num(r.index_window_mean_raw) + "," + r.steady + "," + std::to_string(r.bursts) +
+           "," + num(r.flow_height) +
            (variants ? "," + r.variant : std::string()) + "\n";
   return out;
 }

@@ -129,10 +129,9 @@ std::string summary_csv(const std::vector<CampaignRow>& rows);
 // they rise. Estimated as the zero of the segregation index against f_c (its window mean
 // where a point finished, else its last value) over the points from the paper's stacked
 // start (the others bracket a point's steady index; they are not a second curve), linear
-// between the two grid points that
-// bracket the first sign change from below zero to above; `below_grid` when every point
-// with an index is usual (f_c* under the lowest of them), `above_grid` when every one is
-// reverse (f_c* over the highest).
+// between the two grid points that bracket the first sign change from below zero to
+// above; `below_grid` when every point with an index is usual (f_c* under the lowest of
+// them), `above_grid` when every one is reverse (f_c* over the highest).
 struct FcStar {
   double alpha = 0.0;
   double value = experiments::kNaN;
