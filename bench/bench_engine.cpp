@@ -61,6 +61,7 @@ struct Options {
   bool prepare_only = false;      // build and write, time nothing
   bool phases = false;            // also print seconds per phase (a clock read per phase)
   std::optional<double> skin;     // the Verlet skin, else the engine's default (speed only)
+  bool fixed_skin = false;        // keep the outer skin at `skin` (no adaptation; speed only)
   core::PairKernel pair_kernel = core::PairKernel::automatic;  // speed only
 };
 
@@ -72,7 +73,7 @@ struct Options {
       "--height H [--tile KXxKY] [--coverage C] [--settle T] [--flow N] [--seed S] "
       "[-o DIR] [--prepare-only])\n"
       "                    [--steps N] [--threads 1,2] [--angle DEG] [--dt DT] "
-      "[--kn KN] [--skin S] [--pair-kernel auto|fused|batched] [--phases]\n",
+      "[--kn KN] [--skin S] [--fixed-skin] [--pair-kernel auto|fused|batched] [--phases]\n",
       why);
   std::exit(2);
 }
@@ -99,6 +100,8 @@ Options parse(int argc, char** argv) {
       o.model.contact.k_n = std::stod(value());
     else if (a == "--skin")
       o.skin = std::stod(value());
+    else if (a == "--fixed-skin")
+      o.fixed_skin = true;
     else if (a == "--pair-kernel") {
       const std::string k = value();
       if (k == "auto")
@@ -228,6 +231,7 @@ int lead(int argc, char** argv) {
       omp_set_num_threads(t);
       core::SimulationParams params = experiments::simulation_params(o.model, /*tilted=*/true);
       if (o.skin) params.skin = *o.skin;
+      params.adapt_skin = !o.fixed_skin;
       params.pair_kernel = o.pair_kernel;
       core::Simulation sim(start, params);
       sim.evaluate_forces();  // as LAMMPS's setup, outside the timed loop as there
@@ -248,11 +252,13 @@ int lead(int argc, char** argv) {
       const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / s;
       std::printf(
           "RESULT ranks=%d threads=%d particles=%zu steps=%llu seconds=%.3f rate=%.4g cpu=%.0f%% "
-          "neighbor_builds=%llu inner_builds=%llu inner_skin=%.3g candidates=%zu touching=%zu "
+          "neighbor_builds=%llu inner_builds=%llu inner_skin=%.3g outer_skin=%.3g candidates=%zu "
+          "touching=%zu "
           "pair_kernel=%s simd=%s digest=%s%s\n",
           sim.ranks(), t, n, static_cast<unsigned long long>(o.steps), s, rate, 100.0 * cpu,
           static_cast<unsigned long long>(sim.stats().neighbor_builds),
           static_cast<unsigned long long>(sim.stats().inner_builds), sim.stats().inner_skin,
+          sim.stats().outer_skin,
           sim.stats().candidate_pairs,
           sim.stats().touching_pairs, sim.stats().batched_pairs ? "batched" : "fused",
           core::simd_in_use(), core::to_hex(d).substr(0, 16).c_str(),

@@ -142,6 +142,7 @@ std::string pack_params(const SimulationParams& sp) {
   out.put<std::uint8_t>(sp.wall_z ? 1 : 0);
   out.put(sp.wall_z.value_or(0.0));
   out.put(static_cast<std::uint8_t>(sp.pair_kernel));
+  out.put<std::uint8_t>(sp.adapt_skin ? 1 : 0);
   return std::move(out.str());
 }
 
@@ -159,6 +160,7 @@ SimulationParams unpack_params(ByteReader& in) {
   const double wall = in.get<double>();
   if (has_wall) sp.wall_z = wall;
   sp.pair_kernel = static_cast<PairKernel>(in.get<std::uint8_t>());
+  sp.adapt_skin = in.get<std::uint8_t>() != 0;
   return sp;
 }
 

@@ -43,6 +43,13 @@ struct SimulationParams {
   double dt = 5.0e-5;
   // Verlet skin in fine diameters. Affects speed only, never the trajectory.
   double skin = 0.15;
+  // Whether the outer list's skin follows the flow (Simulation::Impl::next_outer_skin):
+  // from `skin` it grows while the outer lists last few steps (a fast, dilute flow, where
+  // a fixed 0.15 d spent 60 % of the time rebuilding) and shrinks back while they last
+  // long, at most to the 0.5 d margin of the periodic side rule (core/periodic_box.hpp).
+  // Speed only, never the trajectory; alone only (over ranks the skin sets the ghost
+  // width the decomposition was cut for, so it stays `skin`).
+  bool adapt_skin = true;
   // Optional flat frozen wall z = wall_z with normal +z and the same contact law (m_eff = m).
   std::optional<double> wall_z;
   // Speed only, never the trajectory.
@@ -51,9 +58,10 @@ struct SimulationParams {
 
 // Counters for progress displays and benchmarks; not part of the state.
 struct SimulationStats {
-  std::uint64_t neighbor_builds = 0;  // of the outer Verlet list (params.skin)
+  std::uint64_t neighbor_builds = 0;  // of the outer Verlet list (its skin: outer_skin)
   std::uint64_t inner_builds = 0;     // of the list the steps use, chosen from the outer
   double inner_skin = 0;              // that list's skin, tuned to the flow
+  double outer_skin = 0;              // the outer list's skin at its last build
   std::size_t candidate_pairs = 0;    // pairs in that list
   std::size_t touching_pairs = 0;   // pairs in contact at the last force evaluation
   bool batched_pairs = false;       // the last force evaluation used PairKernel::batched

@@ -34,9 +34,30 @@ void Simulation::Impl::collect_histories(std::vector<PairHistory>& pair_out,
             [](const auto& a, const auto& b) { return a.id < b.id; });
 }
 
+double Simulation::Impl::next_outer_skin() {
+  const double floor = params.skin;
+  outer_skin_cap = floor;
+  if (distributed() || !params.adapt_skin) return floor;
+  // The periodic side rule leaves 0.5 d over 2 r_max (core/periodic_box.hpp): each side
+  // then spans two interaction ranges, 2 r_max + skin, and no image is a candidate twice.
+  const double fits = 0.5 * std::min(box.lx, box.ly) - 2.0 * largest_radius;
+  outer_skin_cap = std::max(floor, std::min(0.5, fits));
+  if (!(outer_skin > 0.0)) return floor;  // the first build
+  const std::uint64_t lasted = step - last_outer_build;
+  double skin = outer_skin;
+  if (lasted < 200) skin *= 1.4;
+  if (lasted > 1000) skin /= 1.4;
+  return std::clamp(skin, floor, outer_skin_cap);
+}
+
+double Simulation::Impl::inner_skin_ceiling() const {
+  return outer_skin < outer_skin_cap ? 0.5 * outer_skin : outer_skin;
+}
+
 void Simulation::Impl::rebuild() {
+  outer_skin = next_outer_skin();
   if (lists.valid()) collect_histories(pending_pairs, pending_wall);
-  lists.prepare_inner_skin(params.skin);
+  lists.prepare_inner_skin(outer_skin);
 
   if (distributed()) {
     redistribute();
@@ -52,8 +73,10 @@ void Simulation::Impl::rebuild() {
 
   // Over ranks the pairs with a ghost go last in the inner list: the interior ones run
   // while the ghost update travels (compute_forces).
-  lists.build_outer(p, n_own, box, params.skin, bin_origin(), pending_pairs, coef,
+  lists.build_outer(p, n_own, box, outer_skin, bin_origin(), pending_pairs, coef,
                     distributed(), step);
+  last_outer_build = step;
+  stats.outer_skin = outer_skin;
   pending_pairs.clear();
 
   wall_history.assign(p.size(), Vec3::Zero());
@@ -95,7 +118,7 @@ Simulation::Impl::ListUpdate Simulation::Impl::list_update(bool moved) {
   // schedule is a function of the whole state, the same for every rank count.
   if (distributed()) moved = comm->max(static_cast<std::uint64_t>(moved)) != 0;
   if (!moved) return ListUpdate::none;
-  lists.adapt_inner_skin(step);
+  lists.adapt_inner_skin(step, inner_skin_ceiling());
   bool outer = lists.moved_past_outer(p, n_own, box);
   if (distributed()) outer = comm->max(static_cast<std::uint64_t>(outer)) != 0;
   return outer ? ListUpdate::outer : ListUpdate::inner;

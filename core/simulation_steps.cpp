@@ -64,11 +64,13 @@ void Simulation::Impl::init(const State& initial, const SimulationParams& sp) {
   check_params(sp);
   pending_pairs = initial.pair_history;
   pending_wall = initial.wall_history;
+  // of the whole pile: over ranks the ghost width is 2 of it + skin; alone it caps the
+  // adaptive skin (next_outer_skin)
+  largest_radius = 0.0;
+  for (double r : initial.particles.radius) largest_radius = std::max(largest_radius, r);
   if (role == Role::alone) {
     p = initial.particles;
   } else {
-    double largest_radius = 0;  // of the whole pile: the ghost width is 2 of it + skin
-    for (double r : initial.particles.radius) largest_radius = std::max(largest_radius, r);
     rank.emplace(comm, box, largest_radius, sp.skin);
     std::vector<std::size_t> mine;
     for (std::size_t k = 0; k < initial.particles.size(); ++k)

@@ -77,6 +77,59 @@ TEST_CASE("re-sorting particles in memory and changing the skin leave the digest
   CHECK(run_digest(s, 2, 300, 0.4) == reference);
 }
 
+namespace {
+
+// The agitated pile 40x hotter: speeds up to ~35 sqrt(g d), a dilute, fast flow in which a
+// 0.15 d skin lasts a few dozen steps, as in the decisive campaign's alpha = 8 chute.
+core::State hot_pile(double width = 20.0) {
+  core::State s = test::agitated_pile(24.0, width);
+  for (std::size_t k = 0; k < s.particles.size(); ++k)
+    if (!s.particles.frozen[k]) s.particles.velocity[k] *= 40.0;
+  return s;
+}
+
+struct SkinRun {
+  std::string digest;
+  double outer_skin;
+  std::uint64_t builds;
+};
+
+SkinRun run_hot(const core::State& s, bool adapt, int threads, double skin = 0.15) {
+  omp_set_num_threads(threads);
+  core::SimulationParams params = tilted(skin);
+  params.adapt_skin = adapt;
+  core::Simulation sim(s, params);
+  sim.evaluate_forces();
+  sim.advance(600);
+  omp_set_num_threads(omp_get_num_procs());
+  return {core::to_hex(core::state_digest(sim.state())), sim.stats().outer_skin,
+          sim.stats().neighbor_builds};
+}
+
+}  // namespace
+
+TEST_CASE("the adaptive outer skin grows in a fast flow and changes no bit", "[core][determinism]") {
+  const core::State s = hot_pile();
+  const SkinRun fixed = run_hot(s, false, 1);
+  const SkinRun adapted = run_hot(s, true, 2);
+  CHECK(fixed.outer_skin == 0.15);
+  CHECK(adapted.outer_skin > 0.3);   // grown, by 1.4 per short-lived list...
+  CHECK(adapted.outer_skin <= 0.5);  // ...to at most the periodic rule's margin
+  CHECK(adapted.builds < fixed.builds);
+  CHECK(adapted.digest == fixed.digest);
+  CHECK(run_hot(s, true, 1).digest == fixed.digest);
+  CHECK(run_hot(s, false, 2, 0.5).digest == fixed.digest);
+}
+
+TEST_CASE("the adaptive outer skin stays within what the box admits", "[core][determinism]") {
+  // 10 d wide, below the periodic side rule for these radii (2 (2 r_max + 0.5) = 10.9 d;
+  // the engine alone does not refuse it): no room to grow, the skin stays at 0.15
+  const core::State s = hot_pile(10.0);
+  const SkinRun adapted = run_hot(s, true, 2);
+  CHECK(adapted.outer_skin == 0.15);
+  CHECK(adapted.digest == run_hot(s, false, 1).digest);
+}
+
 TEST_CASE("a restored mid-run state continues bit for bit", "[core][determinism]") {
   const core::State s = test::agitated_pile();
   core::Simulation straight(s, tilted());

@@ -175,4 +175,11 @@ TEST_CASE("the movement checks and the inner skin's adaptation", "[core][pair_li
   CHECK(lists.inner_skin() == Approx(inner));
   for (int k = 0; k < 20; ++k) lists.adapt_inner_skin(lists.last_build_step() + 1);
   CHECK(lists.inner_skin() <= 0.32);
+  CHECK(lists.inner_skin() == Approx(0.32));
+  // under a ceiling (the engine's while it still grows the outer skin): never above it,
+  // and a thicker skin is brought down to it at once
+  lists.adapt_inner_skin(lists.last_build_step() + 1, 0.16);
+  CHECK(lists.inner_skin() == Approx(0.16));
+  for (int k = 0; k < 20; ++k) lists.adapt_inner_skin(lists.last_build_step() + 1, 0.16);
+  CHECK(lists.inner_skin() == Approx(0.16));
 }
