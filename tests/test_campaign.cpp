@@ -2,19 +2,25 @@
 // per-alpha geometry, the errors a bad file gets, and the life of a campaign through the
 // real binary: run, publish, reproduce a published point from its folder (whole and
 // --until), and a campaign stopped by its wall-time budget carried to a fresh store by the
-// repository's files alone, finishing with the same digests as one never interrupted.
+// repository's files alone, finishing with the same digests as one never interrupted; one
+// stopped by SIGTERM carries its points all the same.
 #include <catch2/catch.hpp>
 
+#include <signal.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "provenance/batch/campaign.hpp"
 #include "provenance/manifest/canonical.hpp"
 #include "storage/run_store.hpp"
+#include "support/background_process.hpp"
 #include "support/cli_runner.hpp"
 #include "support/storage_fixtures.hpp"
 
@@ -304,4 +310,60 @@ TEST_CASE(
     REQUIRE(test::read_file(provenance::published_folder(c, p) / "manifest.toml") ==
             test::read_file(other.path() / "results" / "points" / p.label / "manifest.toml"));
   }
+}
+
+TEST_CASE("campaign: stopped by SIGTERM, it still carries every stopped point and exits 143",
+          "[campaign][e2e]") {
+  // Before the fix the carry after a SIGTERM gave up on the stop request it was written
+  // for: the process died in std::terminate, each bundle's temporary left in carry/ and
+  // the bundles as old as the session's start.
+  ScratchDir dir;
+  const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(200.0));
+  const fs::path store = dir.path() / "store";
+  const auto c = provenance::load_campaign(file);
+  test::Background campaign({"campaign", "run", file.string(), "--store", store.string(),
+                             "--jobs", "2", "--threads", "1"});
+  // Stopped once two points have flowing checkpoints (a checkpoint every 0.15 of 200).
+  auto flowing_checkpoints = [&] {
+    std::size_t n = 0;
+    for (const auto& p : c.points) {
+      try {
+        const storage::RunStore s(store);
+        if (!s.has_run(p.point.run_id)) continue;
+        const auto st = s.status(p.point.run_id);
+        n += st.flow_start_step && st.latest_checkpoint &&
+             st.latest_checkpoint->step > *st.flow_start_step;
+      } catch (const std::exception&) {
+        // a store or log being created as we look
+      }
+    }
+    return n;
+  };
+  for (int i = 0; i < 6000 && flowing_checkpoints() < 2 && campaign.alive(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(campaign.alive());
+  REQUIRE(flowing_checkpoints() >= 2);
+  ::kill(campaign.pid(), SIGTERM);
+  REQUIRE(campaign.wait() == 128 + SIGTERM);
+
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(c.results / "carry"))
+    left.push_back(e.path().filename().string());
+  std::size_t carried = 0;
+  const storage::RunStore first(store);
+  for (const auto& p : c.points) {
+    INFO(p.label);
+    for (const auto& name : left) REQUIRE_FALSE(name.starts_with(".tmp-"));
+    if (!first.has_run(p.point.run_id) || !first.status(p.point.run_id).latest_checkpoint)
+      continue;  // stopped while settling: nothing to carry yet
+    const auto stopped_at = first.status(p.point.run_id).latest_checkpoint->step;
+    // The bundle holds the checkpoint the run stopped at: a fresh store continues from it.
+    const fs::path bundle = provenance::carry_bundle(c, p);
+    REQUIRE(fs::exists(bundle));
+    const fs::path fresh = dir.path() / ("fresh-" + p.label);
+    chute_ok({"import", bundle.string(), "--store", fresh.string()});
+    REQUIRE(storage::RunStore(fresh).status(p.point.run_id).latest_checkpoint->step == stopped_at);
+    ++carried;
+  }
+  REQUIRE(carried >= 2);
 }

@@ -382,6 +382,7 @@ std::vector<std::string> publish_points(const storage::RunStore& store, const Ca
     fs::create_directories(carried.parent_path());
     ExportOptions o;
     o.checkpoints = BundleCheckpoints::latest;
+    o.stop_on_request = false;  // a campaign stopped by SIGTERM carries its points all the same
     ExportResult r;
     try {
       r = export_bundle(store, id, carried, o);

@@ -235,8 +235,8 @@ ExportResult export_bundle(const storage::RunStore& store, const std::string& ru
   storage::BundleWriter writer(out);
   // A stop request (SIGTERM, Ctrl-C) is honoured between entries: the half-written
   // temporary is removed as the writer unwinds, and nothing is left in the -o folder.
-  const auto stop_point = [] {
-    if (stop_signal() != 0) throw StopRequested{};
+  const auto stop_point = [&options] {
+    if (options.stop_on_request && stop_signal() != 0) throw StopRequested{};
   };
   writer.add(kManifest, status.manifest);
   writer.add(kEvents, log);

@@ -30,6 +30,10 @@ enum class BundleCheckpoints { ends, all, latest };
 
 struct ExportOptions {
   BundleCheckpoints checkpoints = BundleCheckpoints::ends;
+  // `chute export` gives up on a stop request (SIGTERM, Ctrl-C) between entries, leaving
+  // nothing. A campaign's carry does not: it is written after the runs stopped, very
+  // often because of that request, and is then what lets the next machine continue.
+  bool stop_on_request = true;
 };
 
 struct ExportResult {
