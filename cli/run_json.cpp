@@ -86,6 +86,7 @@ void add_fields(JsonObject& o, const storage::EventBody& body) {
           [&](const storage::Advanced& e) {
             o.count("from_step", e.from_step).count("to_step", e.to_step).text("digest", e.digest);
             if (e.ranks > 0) o.count("ranks", e.ranks).count("threads", e.threads);
+            if (!e.build.empty()) o.text("build", e.build);
             // Over several ranks: the exchanges since the process's previous record, summed
             // over the ranks (the text shows them per rank and step).
             if (e.ranks > 1)

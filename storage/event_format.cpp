@@ -81,6 +81,7 @@ std::string format_event(const Event& event) {
             std::string t = steps(e.from_step, e.to_step) + "  digest " + e.digest;
             if (e.ranks > 0)
               t += "  ranks " + std::to_string(e.ranks) + " threads " + std::to_string(e.threads);
+            if (!e.build.empty()) t += "  build " + e.build;
             // per rank and step: what a neighbour-only exchange keeps independent of P
             if (e.ranks > 1 && e.to_step > e.from_step && e.messages > 0) {
               const double per = static_cast<double>(e.to_step - e.from_step) * e.ranks;

@@ -53,6 +53,10 @@ struct Advanced {
   messages @5 :UInt64;
   exchangeBytes @6 :UInt64;
   commNanoseconds @7 :UInt64;
+  # The build that computed the segment: its commit's first 12 hex digits, "-dirty" if built
+  # from a modified tree (empty in older logs). A run keeps the id of the build that created
+  # it; one resumed by a later build (same bits, as the tests promise) says so here.
+  build @8 :Text;
 }
 
 # The state at step (with that digest) was stored as the object at address.

@@ -42,6 +42,7 @@ void build(schema::Event::Builder e, const Event& event) {
                    b.setMessages(r.messages);
                    b.setExchangeBytes(r.exchange_bytes);
                    b.setCommNanoseconds(r.comm_nanoseconds);
+                   b.setBuild(ptr(r.build));
                  },
                  [&](const Checkpointed& r) {
                    auto b = e.initCheckpointed();
@@ -105,7 +106,7 @@ EventBody read_body(schema::Event::Reader e, std::string_view source) {
       auto r = e.getAdvanced();
       return Advanced{r.getFromStep(), r.getToStep(), text(r.getDigest()), r.getRanks(),
                       r.getThreads(), r.getMessages(), r.getExchangeBytes(),
-                      r.getCommNanoseconds()};
+                      r.getCommNanoseconds(), text(r.getBuild())};
     }
     case W::CHECKPOINTED: {
       auto r = e.getCheckpointed();

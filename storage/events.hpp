@@ -29,6 +29,8 @@ struct Advanced {
   std::uint64_t messages = 0;
   std::uint64_t exchange_bytes = 0;
   std::uint64_t comm_nanoseconds = 0;
+  // The build that computed the segment (events.capnp); empty in older logs.
+  std::string build;
   bool operator==(const Advanced&) const = default;
 };
 

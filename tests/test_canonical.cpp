@@ -281,6 +281,15 @@ TEST_CASE("the build info describes this binary", "[canonical]") {
   CHECK(std::regex_match(b.capnp_version, version));
   CHECK(std::regex_match(b.hdf5_version, version));
   CHECK(std::regex_match(b.zstd_version, version));
+  // the label a log's advanced records carry
+  BuildInfo clean = b;
+  clean.commit = "7f4005f08ad00b8335e46bc6dddb5eb3ba5708fc";
+  clean.dirty = false;
+  CHECK(build_label(clean) == "7f4005f08ad0");
+  clean.dirty = true;
+  CHECK(build_label(clean) == "7f4005f08ad0-dirty");
+  clean.commit = "unknown";
+  CHECK(build_label(clean) == "unknown-dirty");
 }
 
 TEST_CASE("a key written only when set: absent it is its default, present it round-trips, "

@@ -357,3 +357,18 @@ TEST_CASE("an Advanced record keeps its exchange counters and shows them per ran
   a.messages = a.exchange_bytes = a.comm_nanoseconds = 0;
   CHECK(format_event(Event{5, 0, a}).find("per rank") == std::string::npos);
 }
+
+TEST_CASE("an Advanced record names the build that computed it; older records name none",
+          "[storage][event_log]") {
+  Advanced a{1000, 2000, kDigestA, 1, 2};
+  a.build = "7f4005f08ad0-dirty";
+  const Event e{6, 0, a};
+  const Event back = decode_event(encode_event(e), "test");
+  REQUIRE(back == e);
+  CHECK(std::get<Advanced>(back.body).build == "7f4005f08ad0-dirty");
+  CHECK(format_event(back).find("ranks 1 threads 2  build 7f4005f08ad0-dirty") != std::string::npos);
+  a.build.clear();  // as every record before the field was added reads back
+  const Event old{6, 0, a};
+  CHECK(decode_event(encode_event(old), "test") == old);
+  CHECK(format_event(old).find("build") == std::string::npos);
+}

@@ -1,6 +1,6 @@
 // The flow start, read in one place (storage/flow_start.hpp): the FlowStarted record every
 // run writes before its first checkpoint, the flow start every checkpoint carries, and the
-// reading rule for logs written before the record existed.
+// reading rule for logs written before the record existed; and the build each segment names.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include "core/digest.hpp"
 #include "core/sha256.hpp"
 #include "provenance/run/fork.hpp"
+#include "provenance/manifest/build_info.hpp"
 #include "provenance/manifest/manifest.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "storage/checkpoint.hpp"
@@ -75,6 +76,24 @@ TEST_CASE("a run records its flow start before its first checkpoint, and a fork 
   const RunStatus forked = store.status(child.run_id);
   CHECK(forked.flow_start_step == start);
   CHECK(recorded_flow_start(store, forked) == start);
+}
+
+TEST_CASE("a run's advanced records name the build that computed them",
+          "[provenance][flow_start][workflows]") {
+  // A run keeps the id of the build that created it; a later build resuming it says so in
+  // the segments it adds (storage/events.capnp, Advanced.build).
+  ScratchDir dir;
+  RunStore store(dir.path() / "store");
+  const provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
+  const provenance::RunResult r = provenance::start_run(store, m, {});
+  std::size_t segments = 0;
+  for (const auto& e : store.read_events(r.run_id).events)
+    if (const auto* a = std::get_if<Advanced>(&e.body)) {
+      CHECK(a->build == provenance::build_label());
+      ++segments;
+    }
+  CHECK(segments > 1);
+  CHECK_FALSE(provenance::build_label().empty());
 }
 
 TEST_CASE("logs without a flow-started record keep their flow start",

@@ -41,4 +41,8 @@ const BuildInfo& build_info() {
   return info;
 }
 
+std::string build_label(const BuildInfo& b) {
+  return b.commit.substr(0, 12) + (b.dirty ? "-dirty" : "");
+}
+
 }  // namespace chute::provenance

@@ -20,4 +20,8 @@ struct BuildInfo {
 // This binary's build info; computed once.
 const BuildInfo& build_info();
 
+// The build in a few characters, as a log's `advanced` records name it: the commit's first
+// 12 hex digits, "-dirty" appended if the tree was modified ("unknown" outside git).
+std::string build_label(const BuildInfo& b = build_info());
+
 }  // namespace chute::provenance

@@ -451,6 +451,7 @@ class Execution {
     storage::Advanced advanced{last_checkpoint_step_, step, digest,
                                static_cast<std::uint32_t>(sim_->ranks()),
                                static_cast<std::uint32_t>(omp_get_max_threads())};
+    advanced.build = build_label();
     if (sim_->ranks() > 1) {
       // the communicator counts for the process's life: the segment's share is the change
       const core::Simulation::RankTotals now = sim_->rank_totals();
