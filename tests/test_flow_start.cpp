@@ -37,14 +37,19 @@ struct OldRun {
       : id(core::sha256_hex(manifest)), run(store.create_run(id, manifest)) {}
 };
 
+// The tiny preset run to its end in `store`.
+provenance::RunResult tiny_run(RunStore& store) {
+  const provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
+  return provenance::start_run(store, m, {});
+}
+
 }  // namespace
 
 TEST_CASE("a run records its flow start before its first checkpoint, and a fork its parent's",
           "[provenance][flow_start][workflows]") {
   ScratchDir dir;
   RunStore store(dir.path() / "store");
-  const provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
-  const provenance::RunResult r = provenance::start_run(store, m, {});
+  const provenance::RunResult r = tiny_run(store);
   REQUIRE(r.finished);
   const RunStatus status = store.status(r.run_id);
   REQUIRE(status.flow_start_step);
@@ -84,8 +89,7 @@ TEST_CASE("a run's advanced records name the build that computed them",
   // the segments it adds (storage/events.capnp, Advanced.build).
   ScratchDir dir;
   RunStore store(dir.path() / "store");
-  const provenance::Manifest m = provenance::parse_manifest("preset = \"tiny\"\n", "tiny");
-  const provenance::RunResult r = provenance::start_run(store, m, {});
+  const provenance::RunResult r = tiny_run(store);
   std::size_t segments = 0;
   for (const auto& e : store.read_events(r.run_id).events)
     if (const auto* a = std::get_if<Advanced>(&e.body)) {
