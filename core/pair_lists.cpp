@@ -273,14 +273,11 @@ bool PairLists::moved_past_outer(const Particles& p, std::size_t owned, const Bo
   return outer != 0;
 }
 
-void PairLists::adapt_inner_skin(std::uint64_t step) { adapt_inner_skin(step, outer_skin_); }
-
 void PairLists::adapt_inner_skin(std::uint64_t step, double ceiling) {
-  const double top = std::min(ceiling, outer_skin_);
   const std::uint64_t interval = step - last_build_step_;
-  if (interval < 50) inner_skin_ = std::min(top, 1.4 * inner_skin_);
+  if (interval < 50) inner_skin_ *= 1.4;
   if (interval > 200) inner_skin_ = std::max(outer_skin_ / 64, inner_skin_ / 1.4);
-  inner_skin_ = std::min(inner_skin_, top);
+  inner_skin_ = std::min(inner_skin_, std::min(ceiling, outer_skin_));
 }
 
 PairList PairLists::pair_view() {

@@ -79,11 +79,10 @@ class PairLists {
   // of it costs two to four steps, a thinner list makes every step cheaper; 50-200 steps
   // between rebuilds (25-100 made alpha = 8 2.7 % slower in the benchmark's chute). The
   // steps between rebuilds are the same on every rank, so every rank picks the same skin.
-  void adapt_inner_skin(std::uint64_t step);
-  // The same, the inner skin at most `ceiling` (and the outer skin): while the engine
-  // still grows the outer skin (Simulation::Impl::next_outer_skin) it keeps the inner one
-  // at half of it, so that an inner rebuild does not force an outer one and the outer
-  // list's lifetime tells how far it should grow.
+  // At most `ceiling` and the outer skin: while the engine still grows the outer skin
+  // (Simulation::Impl::next_outer_skin) it keeps the inner one at half of it, so that an
+  // inner rebuild does not force an outer one and the outer list's lifetime tells how far
+  // it should grow.
   void adapt_inner_skin(std::uint64_t step, double ceiling);
 
   // What the pair phase reads and writes.

@@ -72,7 +72,6 @@ struct Simulation::Impl {
   // The outer list's skin (params.skin, or as next_outer_skin adapts it), the step of its
   // last build, and the pile's largest radius (the skin's cap depends on it).
   double outer_skin = 0.0;
-  double outer_skin_cap = 0.0;  // the largest it may grow to
   std::uint64_t last_outer_build = 0;
   double largest_radius = 0.0;
   // Whether the ghost update overlaps the interior pairs (CHUTE_HALO_OVERLAP=0 turns it
@@ -115,8 +114,11 @@ struct Simulation::Impl {
   // than 200 steps, shrunk by 1.4 when it lasted more than 1000, within [params.skin, the
   // largest skin the box admits: 0.5 d, less if a periodic side is shorter than
   // 2 (2 r_max + 0.5)]. A function of the rebuild schedule only, which is the same for
-  // every thread count. Sets outer_skin_cap.
+  // every thread count.
   double next_outer_skin();
+  // The largest outer skin: params.skin over ranks or without adaptation, else 0.5 d or
+  // what the box admits.
+  double outer_skin_cap() const;
   // The largest inner skin the next inner list may have: half the outer skin while that
   // may still grow, else the outer skin (PairLists::adapt_inner_skin).
   double inner_skin_ceiling() const;

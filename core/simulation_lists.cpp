@@ -34,24 +34,25 @@ void Simulation::Impl::collect_histories(std::vector<PairHistory>& pair_out,
             [](const auto& a, const auto& b) { return a.id < b.id; });
 }
 
-double Simulation::Impl::next_outer_skin() {
-  const double floor = params.skin;
-  outer_skin_cap = floor;
-  if (distributed() || !params.adapt_skin) return floor;
+double Simulation::Impl::outer_skin_cap() const {
+  if (distributed() || !params.adapt_skin) return params.skin;
   // The periodic side rule leaves 0.5 d over 2 r_max (core/periodic_box.hpp): each side
   // then spans two interaction ranges, 2 r_max + skin, and no image is a candidate twice.
   const double fits = 0.5 * std::min(box.lx, box.ly) - 2.0 * largest_radius;
-  outer_skin_cap = std::max(floor, std::min(0.5, fits));
-  if (!(outer_skin > 0.0)) return floor;  // the first build
+  return std::max(params.skin, std::min(0.5, fits));
+}
+
+double Simulation::Impl::next_outer_skin() {
+  if (!(outer_skin > 0.0)) return params.skin;  // the first build
   const std::uint64_t lasted = step - last_outer_build;
   double skin = outer_skin;
   if (lasted < 200) skin *= 1.4;
   if (lasted > 1000) skin /= 1.4;
-  return std::clamp(skin, floor, outer_skin_cap);
+  return std::clamp(skin, params.skin, outer_skin_cap());
 }
 
 double Simulation::Impl::inner_skin_ceiling() const {
-  return outer_skin < outer_skin_cap ? 0.5 * outer_skin : outer_skin;
+  return outer_skin < outer_skin_cap() ? 0.5 * outer_skin : outer_skin;
 }
 
 void Simulation::Impl::rebuild() {

@@ -66,8 +66,8 @@ TEST_CASE("the outer and inner lists hold exactly the pairs within their skins",
   lists.build_outer(p, p.size(), s.box, 0.3, {}, {}, kCoef, false, 0);
   CHECK(listed(lists, p) == within(p, s.box, lists.inner_skin()));
   // a thicker inner skin picks more of the outer list (every pair within it)
-  lists.adapt_inner_skin(10);
-  lists.adapt_inner_skin(10);
+  lists.adapt_inner_skin(10, 0.3);
+  lists.adapt_inner_skin(10, 0.3);
   lists.build_inner(p, p.size(), s.box, false, 10);
   CHECK(lists.inner_skin() == Approx(1.96 * 0.3 / 16));
   CHECK(listed(lists, p) == within(p, s.box, lists.inner_skin()));
@@ -168,12 +168,12 @@ TEST_CASE("the movement checks and the inner skin's adaptation", "[core][pair_li
   p.position[5].z() += 0.5 * (0.32 - inner);  // beyond (outer - inner) / 2
   CHECK(lists.moved_past_outer(p, p.size(), s.box));
   // rebuilt after 20 steps: thicker; after 300: thinner, never beyond the outer skin
-  lists.adapt_inner_skin(120);
+  lists.adapt_inner_skin(120, 0.32);
   CHECK(lists.inner_skin() == Approx(1.4 * inner));
   lists.build_inner(p, p.size(), s.box, false, 120);
-  lists.adapt_inner_skin(420);
+  lists.adapt_inner_skin(420, 0.32);
   CHECK(lists.inner_skin() == Approx(inner));
-  for (int k = 0; k < 20; ++k) lists.adapt_inner_skin(lists.last_build_step() + 1);
+  for (int k = 0; k < 20; ++k) lists.adapt_inner_skin(lists.last_build_step() + 1, 0.32);
   CHECK(lists.inner_skin() <= 0.32);
   CHECK(lists.inner_skin() == Approx(0.32));
   // under a ceiling (the engine's while it still grows the outer skin): never above it,
