@@ -9,6 +9,8 @@ Usage:
   figures.py stiffness -o DIR --from T1 --to T2 parent=H5 stiff=H5 twin=H5
   figures.py fluctuations -o DIR --from T1 --to T2 [--lag L] LABEL=PROFILES_H5 ...
                                                        how far the flow strays from calm
+  figures.py profiles -o DIR --windows T1:T2,T3:T4,... LABEL=PROFILES_H5
+                                                       window-mean phi, phi_c and v_x against z
 
 The layers' order Lambda(t) drawn here is experiments/layer_order.hpp's (Run.order), the
 same numbers `chute bursts` reports. In units of phi_c: 0 for a uniform mixture, 2/pi ~ 0.64
@@ -114,8 +116,27 @@ def bracket(runs, out, window=200.0):
     for r in runs:
         print(f"{r.label}: t = {r.t[-1]:g}, raw index {r.s_raw[-1]:.3f} (start "
               f"{r.s_raw[0]:.3f}), normalized {r.s[-1]:.3f}")
+    for r in runs:
+        trend(r, window)
     if len(runs) == 2:
         meeting(runs, window)
+
+
+def trend(r, window):
+    """How fast a start's raw index moves over its last `window` tau, and over each half of
+    it (a slope that changes between the halves says the line is not the whole story); where
+    the index is above zero and falling, the time a straight line would take it to zero.
+    That time is an extrapolation, printed to plan the budget, not a measurement."""
+    t2 = r.t[-1]
+    t1 = max(0.0, t2 - window)
+    tm = 0.5 * (t1 + t2)
+    whole, first, second = (100.0 * slope(r.t[r.window(a, b)], r.s_raw[r.window(a, b)])
+                            for a, b in ((t1, t2), (t1, tm), (tm, t2)))
+    line = (f"{r.label}: slope over {t1:g} <= t <= {t2:g} {whole:+.4f} per 100 tau "
+            f"(halves {first:+.4f}, {second:+.4f})")
+    if r.s_raw[-1] > 0.0 and whole < 0.0:
+        line += f"; a straight line reaches 0 at t ~ {t2 + r.s_raw[-1] / (-whole / 100.0):.0f}"
+    print(line)
 
 
 def block_mean(t, y, t1, t2, blocks):
@@ -263,9 +284,34 @@ def fluctuations(runs, out, t1, t2, lag, baseline=500.0):
     fig.savefig(os.path.join(out, "fluctuations.png"), dpi=110)
 
 
+def profiles(runs, out, windows):
+    """The window means of phi(z), phi_c(z) and v_x(z) of one run, one curve per window:
+    where in the pile a change of the flow sits (which layers densified, where the shear
+    went). Also prints, per window, the mean kinetic energy and layer order."""
+    (r,) = runs
+    order = r.order()
+    fig, axes = plt.subplots(1, 3, figsize=(12, 5.5), sharey=True, constrained_layout=True)
+    for t1, t2 in windows:
+        w = r.window(t1, t2)
+        kw = (r.ke_t >= t1) & (r.ke_t <= t2)
+        label = f"{t1:g}-{t2:g}"
+        for ax, field in zip(axes, (r.phi, r.phi_c, r.vx)):
+            ax.plot(np.nanmean(field[w], axis=0), r.z, lw=1.0, label=label)
+        print(f"{r.label} {label}: {w.sum()} samples, kinetic energy {np.mean(r.ke[kw]):.4g}, "
+              f"order {np.nanmean(order[w]):.3f}, H {np.nanmean(r.h[w]):.3g}, "
+              f"v_x at H {np.interp(np.nanmean(r.h[w]), r.z, np.nanmean(r.vx[w], axis=0)):.3g}")
+    for ax, name in zip(axes, ("$\\phi$", "$\\phi_c$", "$v_x$ [$\\sqrt{gd}$]")):
+        ax.set_xlabel(name)
+    axes[0].set_ylabel("$z$ [$d$]")
+    axes[0].set_ylim(0.0, 1.3 * np.nanmax(r.h))  # above it only ballistic fines
+    axes[0].legend(title="$t$ window")
+    fig.suptitle(f"{r.label} ($\\alpha$ = {r.alpha:g}): window means")
+    fig.savefig(os.path.join(out, f"profiles_{r.label}.png"), dpi=110)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=["bursts", "bracket", "stiffness", "fluctuations"])
+    p.add_argument("what", choices=["bursts", "bracket", "stiffness", "fluctuations", "profiles"])
     p.add_argument("runs", nargs="+", help="LABEL=PROFILES_H5")
     p.add_argument("-o", "--output", default=os.path.dirname(os.path.abspath(__file__)))
     p.add_argument("--from", dest="t1", type=float, default=0.0)
@@ -273,13 +319,17 @@ def main():
     p.add_argument("--lag", type=float, default=10.0, help="tau over which rises are taken")
     p.add_argument("--window", type=float, default=200.0,
                    help="bracket: the last tau both starts reached, over which they are compared")
+    p.add_argument("--windows", default="",
+                   help="profiles: comma-separated T1:T2 windows, e.g. 1400:1450,1750:1800")
     a = p.parse_args()
     os.makedirs(a.output, exist_ok=True)
     runs = runs_of(a.runs)
     {"bursts": lambda: bursts(runs, a.output),
      "bracket": lambda: bracket(runs, a.output, a.window),
      "stiffness": lambda: stiffness(runs, a.output, a.t1, a.t2),
-     "fluctuations": lambda: fluctuations(runs, a.output, a.t1, a.t2, a.lag)}[a.what]()
+     "fluctuations": lambda: fluctuations(runs, a.output, a.t1, a.t2, a.lag),
+     "profiles": lambda: profiles(runs, a.output, [tuple(float(x) for x in w.split(":"))
+                                                   for w in a.windows.split(",") if w])}[a.what]()
 
 
 if __name__ == "__main__":
