@@ -297,9 +297,11 @@ def profiles(runs, out, windows):
         label = f"{t1:g}-{t2:g}"
         for ax, field in zip(axes, (r.phi, r.phi_c, r.vx)):
             ax.plot(np.nanmean(field[w], axis=0), r.z, lw=1.0, label=label)
+        h = np.nanmean(r.h[w])
         print(f"{r.label} {label}: {w.sum()} samples, kinetic energy {np.mean(r.ke[kw]):.4g}, "
-              f"order {np.nanmean(order[w]):.3f}, H {np.nanmean(r.h[w]):.3g}, "
-              f"v_x at H {np.interp(np.nanmean(r.h[w]), r.z, np.nanmean(r.vx[w], axis=0)):.3g}")
+              f"order {np.nanmean(order[w]):.3f}, H {h:.3g}, "
+              f"v_x at H {np.interp(h, r.z, np.nanmean(r.vx[w], axis=0)):.3g}")
+        bands(r, w, h)
     for ax, name in zip(axes, ("$\\phi$", "$\\phi_c$", "$v_x$ [$\\sqrt{gd}$]")):
         ax.set_xlabel(name)
     axes[0].set_ylabel("$z$ [$d$]")
@@ -307,6 +309,26 @@ def profiles(runs, out, windows):
     axes[0].legend(title="$t$ window")
     fig.suptitle(f"{r.label} ($\\alpha$ = {r.alpha:g}): window means")
     fig.savefig(os.path.join(out, f"profiles_{r.label}.png"), dpi=110)
+
+
+def bands(r, w, h, fine_below=0.55):
+    """Where the shear sits in the layered bulk (3d < z < 0.6 H, above the base's fines and
+    below the pure-coarse top): the window-mean v_x's increase across the fine-rich bands
+    (phi_c < fine_below) against the whole bulk's, and the mean shear rate dv_x/dz in each
+    kind of layer; with the fine-rich bands' phi and phi_c (coarse entering them loosens the
+    layers' order)."""
+    pc, ph, vx = (np.nanmean(f[w], axis=0) for f in (r.phi_c, r.phi, r.vx))
+    dz = r.z[1] - r.z[0]
+    shear = np.gradient(vx, dz)
+    bulk = (r.z > 3.0) & (r.z < 0.6 * h) & np.isfinite(pc)
+    fine = bulk & (pc < fine_below)
+    coarse = bulk & ~fine
+    dv_fine, dv_bulk = shear[fine].sum() * dz, shear[bulk].sum() * dz
+    print(f"  bulk 3d-{0.6 * h:.1f}d: v_x rises by {dv_bulk:.2f}, {dv_fine:.2f} of it "
+          f"({100 * dv_fine / dv_bulk:.0f} %) across the fine-rich bands ({fine.sum() * dz:.1f}d "
+          f"of {bulk.sum() * dz:.1f}d; phi {ph[fine].mean():.3f}, phi_c {pc[fine].mean():.3f}); "
+          f"shear rate {dv_fine / (fine.sum() * dz):.3f} there, "
+          f"{(dv_bulk - dv_fine) / (coarse.sum() * dz):.3f} in the coarse-rich layers")
 
 
 def main():
