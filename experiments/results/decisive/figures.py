@@ -41,6 +41,8 @@ class Run:
             self.h = f["series/flow_height"][()]
             self.s = f["series/segregation_index_normalized"][()]
             self.s_raw = f["series/segregation_index"][()]
+            self.com_c = f["series/com_coarse"][()]
+            self.com_f = f["series/com_fine"][()]
             ke = f["kinetic_energy"]
             self.ke_t, self.ke = ke["time"][()], ke["total"][()]
 
@@ -136,7 +138,10 @@ def trend(r, window):
             f"(halves {first:+.4f}, {second:+.4f})")
     if r.s_raw[-1] > 0.0 and whole < 0.0:
         line += f"; a straight line reaches 0 at t ~ {t2 + r.s_raw[-1] / (-whole / 100.0):.0f}"
-    print(line)
+    w = r.window(t1, t2)
+    print(line + f"\n  over it COM_c {100.0 * slope(r.t[w], r.com_c[w]):+.3f} d and COM_f "
+          f"{100.0 * slope(r.t[w], r.com_f[w]):+.3f} d per 100 tau (now {r.com_c[-1]:.2f}d, "
+          f"{r.com_f[-1]:.2f}d)")
 
 
 def block_mean(t, y, t1, t2, blocks):
