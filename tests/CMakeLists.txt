@@ -44,13 +44,22 @@ if(CHUTE_WITH_MPI)
   # rank 0 runs the tests, the other ranks follow its engines (tests/mpi/main.cpp)
   add_executable(chute_mpi_tests mpi/main.cpp mpi/test_rank_digest.cpp mpi/test_rank_sums.cpp)
   # the rank part's collectives, every rank running the test body (tests/mpi/spmd_main.cpp)
-  add_executable(chute_mpi_spmd_tests mpi/spmd_main.cpp mpi/test_rank_part.cpp)
+  add_executable(chute_mpi_spmd_tests mpi/spmd_main.cpp mpi/test_rank_part.cpp
+                                      mpi/test_spmd_report.cpp)
   foreach(target chute_mpi_tests chute_mpi_spmd_tests)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${target} PRIVATE chute_experiments chute_core Catch2::Catch2)
   endforeach()
   chute_mpi_test("mpi: digests" chute_mpi_tests 300 2 3 4 6 9 16)
   chute_mpi_test("mpi: the rank part" chute_mpi_spmd_tests 120 2 4 9 16)
+  # a rank beyond 0 that fails prints its report (the job's output names rank 1's failure)
+  add_test(NAME "mpi: a failure on rank 1 alone comes with its report"
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                   --mca mpi_yield_when_idle 1 ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:chute_mpi_spmd_tests> ${MPIEXEC_POSTFLAGS} "[spmd-report]")
+  set_tests_properties("mpi: a failure on rank 1 alone comes with its report" PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "rank 1 failed; its report:.*rank == expected.*end of rank 1's report")
 endif()
 if(CHUTE_WITH_MPI)
   # the CLI under mpirun: same digest, checkpoint objects and profiles as one process, the
