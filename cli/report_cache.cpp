@@ -68,6 +68,8 @@ void fields(provenance::RunSummary& s, std::string& manifest, Visit&& v) {
   v.real("index_final_raw", s.results.index_final_raw);
   v.real("index_window_mean", s.results.index_window_mean);
   v.real("index_window_mean_raw", s.results.index_window_mean_raw);
+  v.real("index_window_error", s.results.index_window_error);
+  v.real("index_window_error_raw", s.results.index_window_error_raw);
   v.text("steady", s.results.steady);
   v.optional_size("bursts", s.results.bursts);
   v.real("flow_height", s.results.flow_height);

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "cli/json_text.hpp"
+#include "cli/mean_text.hpp"
 #include "cli/report_site.hpp"
 #include "provenance/manifest/keys.hpp"
 #include "storage/event_format.hpp"
@@ -239,9 +240,10 @@ std::string summary_table(const RunEntry& e) {
       row("flow time / duration",
           num(s.flow_time, "%.6g") + " / " + num(s.duration, "%.6g") + " &tau;") +
       row("last step", std::to_string(s.last_step)) +
-      row("S final (raw), S window mean", num(s.results.index_final, "%.4f") + " (" +
-                                              num(s.results.index_final_raw, "%.4f") + "), " +
-                                              num(s.results.index_window_mean, "%.4f")) +
+      row("S final (raw), S window mean",
+          num(s.results.index_final, "%.4f") + " (" + num(s.results.index_final_raw, "%.4f") +
+              "), " +
+              escape(mean_with_error(s.results.index_window_mean, s.results.index_window_error))) +
       row("steady, bursts, H",
           escape(steady_text(s)) + ", " +
               (s.results.bursts ? std::to_string(*s.results.bursts) : std::string("-")) + ", " +
@@ -332,8 +334,8 @@ std::string campaign_page(const Model& m, const CampaignEntry& c) {
   body +=
       "<table class=\"sortable\" id=\"points\"><thead><tr><th>point</th><th>run</th>"
       "<th>state</th><th>&alpha;</th><th>f_c</th><th>flow time</th><th>duration</th>"
-      "<th>S (last)</th><th>S (mean)</th><th>H</th><th>steady</th><th>bursts</th></tr>"
-      "</thead><tbody>\n";
+      "<th>S (last)</th><th>S (mean)</th><th>&plusmn; se</th><th>H</th><th>steady</th>"
+      "<th>bursts</th></tr></thead><tbody>\n";
   for (const auto& r : c.rows) {
     const bool here = m.runs.count(r.run_id) > 0;
     body +=
@@ -343,7 +345,7 @@ std::string campaign_page(const Model& m, const CampaignEntry& c) {
         num_cell(r.coarse_mass_fraction, "%.3g") + num_cell(r.flow_time) + num_cell(r.duration) +
         num_cell(r.judged_index_final(), r.normalizable ? "%.3f" : "%.3f*") +
         num_cell(r.judged_index_window_mean(), r.normalizable ? "%.3f" : "%.3f*") +
-        num_cell(r.flow_height, "%.3g") + text_cell(r.steady) +
+        num_cell(r.judged_index_window_error(), "%.2g") + num_cell(r.flow_height, "%.3g") + text_cell(r.steady) +
         num_cell(static_cast<double>(r.bursts), "%.0f") + "</tr>\n";
   }
   body += "</tbody></table>\n";

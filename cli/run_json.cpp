@@ -25,6 +25,8 @@ std::string run_summary_json(const provenance::RunSummary& r) {
       .number("index_final_raw", res.index_final_raw)
       .number("index_window_mean", res.index_window_mean)
       .number("index_window_mean_raw", res.index_window_mean_raw)
+      .number("index_window_error", res.index_window_error)
+      .number("index_window_error_raw", res.index_window_error_raw)
       .number("flow_height_d", res.flow_height)
       .count_or_null("bursts",
                      res.bursts ? std::optional<std::uint64_t>(*res.bursts) : std::nullopt)
@@ -66,6 +68,8 @@ std::string campaign_row_json(const provenance::CampaignRow& r) {
       .number("index_window_mean", r.index_window_mean)
       .number("index_final_raw", r.index_final_raw)
       .number("index_window_mean_raw", r.index_window_mean_raw)
+      .number("index_window_error", r.index_window_error)
+      .number("index_window_error_raw", r.index_window_error_raw)
       .raw("index_normalizable", r.normalizable ? "true" : "false")
       .number("flow_height_d", r.flow_height)
       .raw("steady", r.steady == "yes"  ? "true"

@@ -17,6 +17,7 @@
 
 #include "cli/json_text.hpp"
 #include "cli/local_sweep.hpp"
+#include "cli/mean_text.hpp"
 #include "cli/option_checks.hpp"
 #include "cli/python_script.hpp"
 #include "cli/run_json.hpp"
@@ -51,17 +52,20 @@ std::string num(double v, const char* format = "%.3g") {
 }
 
 void print_rows(const std::vector<provenance::CampaignRow>& rows) {
-  std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6s\n", "point", "run", "state",
-              "flow time / end", "S (last)", "S (mean)", "H", "steady", "bursts");
+  std::printf("%-18s %-12s %-11s %16s %9s %18s %7s %6s %6s\n", "point", "run", "state",
+              "flow time / end", "S (last)", "S (mean +- se)", "H", "steady", "bursts");
   bool raw = false;
   for (const auto& r : rows) {
     const std::string flow = num(r.flow_time, "%.4g") + " / " + num(r.duration, "%.4g");
     const std::string mark = r.normalizable ? "" : "*";
     raw = raw || !r.normalizable;
-    std::printf("%-18s %-12s %-11s %16s %9s %9s %7s %6s %6zu\n", r.label.c_str(),
+    std::printf("%-18s %-12s %-11s %16s %9s %18s %7s %6s %6zu\n", r.label.c_str(),
                 r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
                 (num(r.judged_index_final()) + mark).c_str(),
-                (num(r.judged_index_window_mean()) + mark).c_str(), num(r.flow_height).c_str(),
+                (mean_with_error(r.judged_index_window_mean(), r.judged_index_window_error()) +
+                 mark)
+                    .c_str(),
+                num(r.flow_height).c_str(),
                 r.steady.c_str(), r.bursts);
   }
   if (raw)

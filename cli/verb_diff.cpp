@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cli/json_text.hpp"
+#include "cli/mean_text.hpp"
 #include "cli/output_path.hpp"
 #include "cli/python_script.hpp"
 #include "cli/store_option.hpp"
@@ -49,6 +50,7 @@ std::string diff_json(const provenance::DiffReport& r) {
                  .number("flow_height_d", run->flow_height)
                  .number("index_last", run->segregation_last)
                  .number("index_mean", run->segregation_mean)
+                 .number("index_mean_error", run->segregation_error)
                  .number("window_start_tau", run->first_time)
                  .number("window_end_tau", run->last_time)
                  .flag("steady", run->steady.steady)
@@ -80,12 +82,13 @@ int diff(const DiffOptions& o) {
     return 0;
   }
 
-  std::printf("%-4s %-14s %8s %12s %12s %10s  %-17s %s\n", "", "run", "samples", "H", "S (last)",
-              "S (mean)", "window", "steady");
+  std::printf("%-4s %-14s %8s %12s %12s %16s  %-17s %s\n", "", "run", "samples", "H", "S (last)",
+              "S (mean +- se)", "window", "steady");
   for (const auto* run : {&r.a, &r.b})
-    std::printf("%-4s %-14s %8zu %12s %12s %10s  %-17s %s\n", run == &r.a ? "A" : "B",
+    std::printf("%-4s %-14s %8zu %12s %12s %16s  %-17s %s\n", run == &r.a ? "A" : "B",
                 run->run_id.substr(0, 12).c_str(), run->samples, num(run->flow_height).c_str(),
-                num(run->segregation_last).c_str(), num(run->segregation_mean).c_str(),
+                num(run->segregation_last).c_str(),
+                mean_with_error(run->segregation_mean, run->segregation_error).c_str(),
                 (num(run->first_time) + ":" + num(run->last_time)).c_str(),
                 run->steady.steady ? "yes" : "NOT steady");
   std::printf("\n%-12s %12s %12s %8s %12s %12s %8s\n", "field", "L2 (z)", "max (z)", "points",

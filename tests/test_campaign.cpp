@@ -129,14 +129,15 @@ TEST_CASE("campaign: variants multiply the grid, each patch merged last, named i
     REQUIRE(p.point.manifest.run.duration == (mixed ? 0.6 : 0.3));
     REQUIRE(p.point.manifest.geometry.length == (p.point.alpha == 3.0 ? 9.0 : 8.0));
   }
-  // Their rows say which variant each is; a campaign without variants keeps its columns.
+  // Their rows say which variant each is, in a last column; a campaign without variants has
+  // none.
   storage::RunStore empty(dir.path() / "store");
   const std::string csv = provenance::summary_csv(provenance::campaign_rows(empty, c));
-  REQUIRE_THAT(csv.substr(0, csv.find('\n')), Contains(",flow_height,variant"));
-  REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,,-,0,,mixed\n"));
+  REQUIRE_THAT(csv.substr(0, csv.find('\n')), Contains(",index_window_error_raw,variant"));
+  REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,,-,0,,,,mixed\n"));
   const auto plain = provenance::load_campaign(write_file(dir.path() / "p.toml", tiny_campaign(0.3)));
   const std::string plain_csv = provenance::summary_csv(provenance::campaign_rows(empty, plain));
-  REQUIRE(plain_csv.substr(0, plain_csv.find('\n')).ends_with(",flow_height"));
+  REQUIRE(plain_csv.substr(0, plain_csv.find('\n')).ends_with(",index_window_error_raw"));
 
   auto refused = [&](const std::string& text, const std::string& expected) {
     const fs::path bad = write_file(dir.path() / "bad.toml", tiny_campaign(0.3) + text);
@@ -184,6 +185,17 @@ TEST_CASE(
   REQUIRE_THAT(csv.substr(0, csv.find('\n')),
                Contains("index_final,index_window_mean,index_final_raw,index_window_mean_raw,"));
   REQUIRE_THAT(csv, Contains(",-40,-40,-0.2,-0.2,yes,"));
+  // The window means' standard errors follow H; none known here, so empty cells.
+  REQUIRE_THAT(csv.substr(0, csv.find('\n')),
+               Contains(",flow_height,index_window_error,index_window_error_raw"));
+  auto with_errors = rows;
+  with_errors[1].index_window_error = 0.0125;
+  with_errors[1].index_window_error_raw = 0.011;
+  REQUIRE(with_errors[1].judged_index_window_error() == 0.0125);
+  REQUIRE(with_errors[0].judged_index_window_error() != with_errors[0].judged_index_window_error());
+  const std::string csv2 = provenance::summary_csv(with_errors);
+  REQUIRE_THAT(csv2, Contains(",0.25,0.25,0.24,0.24,yes,0,"));
+  REQUIRE_THAT(csv2, Contains(",0.0125,0.011\n"));
 }
 
 TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campaign]") {

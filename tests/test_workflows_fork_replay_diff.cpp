@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "core/sha256.hpp"
+#include "experiments/batch_error.hpp"
 #include "storage/events.hpp"
 #include "storage/profiles_h5.hpp"
 #include "storage/run_store.hpp"
@@ -272,4 +275,29 @@ TEST_CASE("workflows: a run diffed with itself is exactly zero, with its fork it
       chute_cmd({"diff", p.id, child, "--field", "phi,speed", "--store", store_dir.string()});
   REQUIRE(bad.exit_code != 0);
   REQUIRE_THAT(bad.err, Contains("unknown profile field \"speed\""));
+}
+
+TEST_CASE("workflows: diff --json gives each run's mean index with its batch standard error",
+          "[workflows]") {
+  const Parent& p = parent();
+  const auto r = chute_ok({"diff", p.id, p.id, "--window", "0:1e9", "--json", "--no-plot",
+                           "--store", p.store.string()});
+  // The same number from the profile file: every sample's raw index, in 5 batches.
+  const auto data = storage::read_profiles(storage::RunStore(p.store).profiles_path(p.id));
+  std::vector<double> t, index;
+  for (const auto& s : data.profiles) t.push_back(s.time), index.push_back(s.segregation.index);
+  REQUIRE(t.size() >= experiments::kWindowBatches);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double expected = experiments::batch_standard_error(t, index, -inf, inf);
+  REQUIRE(std::isfinite(expected));
+  REQUIRE(expected > 0.0);
+  const std::string key = "\"index_mean_error\":";
+  const auto at = r.out.find(key);
+  INFO(r.out);
+  REQUIRE(at != std::string::npos);
+  REQUIRE(std::stod(r.out.substr(at + key.size())) == expected);  // %.17g reads back exactly
+  // The table shows it beside the mean, to the error's two digits.
+  const auto table = chute_ok({"diff", p.id, p.id, "--window", "0:1e9", "--no-plot", "--store",
+                               p.store.string()});
+  REQUIRE_THAT(table.out, Contains(" +- "));
 }

@@ -437,6 +437,8 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
       row.index_final_raw = r.index_final_raw;
       row.index_window_mean = r.index_window_mean;
       row.index_window_mean_raw = r.index_window_mean_raw;
+      row.index_window_error = r.index_window_error;
+      row.index_window_error_raw = r.index_window_error_raw;
       row.steady = r.steady;
       row.bursts = r.bursts.value_or(0);
       row.flow_height = r.flow_height;
@@ -454,21 +456,22 @@ std::string summary_csv(const std::vector<CampaignRow>& rows) {
     std::snprintf(buf, sizeof buf, "%.6g", v);
     return std::string(buf);
   };
-  // A campaign with variants gets a last column naming each row's; one without keeps the
-  // columns it always had.
+  // A campaign with variants gets a last column naming each row's; one without has none.
+  // New columns go at the end (before `variant`: the window means' errors came last), so
+  // the older ones keep their places.
   const bool variants =
       std::any_of(rows.begin(), rows.end(), [](const auto& r) { return !r.variant.empty(); });
   std::string out =
       "alpha,f_c,run_id,state,flow_time,duration,index_final,index_window_mean,index_final_raw,"
-      "index_window_mean_raw,steady,bursts,flow_height" +
+      "index_window_mean_raw,steady,bursts,flow_height,index_window_error,index_window_error_raw" +
       std::string(variants ? ",variant" : "") + "\n";
   for (const auto& r : rows)
     out += format_float(r.alpha) + "," + format_float(r.coarse_mass_fraction) + "," + r.run_id +
            "," + r.state + "," + time(r.flow_time) + "," + time(r.duration) + "," +
            num(r.index_final) + "," + num(r.index_window_mean) + "," + num(r.index_final_raw) +
            "," + num(r.index_window_mean_raw) + "," + r.steady + "," + std::to_string(r.bursts) +
-           "," + num(r.flow_height) +
-           (variants ? "," + r.variant : std::string()) + "\n";
+           "," + num(r.flow_height) + "," + num(r.index_window_error) + "," +
+           num(r.index_window_error_raw) + (variants ? "," + r.variant : std::string()) + "\n";
   return out;
 }
 

@@ -101,6 +101,9 @@ struct CampaignRow {
   double index_window_mean = experiments::kNaN;
   double index_final_raw = experiments::kNaN;
   double index_window_mean_raw = experiments::kNaN;
+  // The window means' standard errors (5 batches: experiments/batch_error.hpp).
+  double index_window_error = experiments::kNaN;
+  double index_window_error_raw = experiments::kNaN;
   // Normalizing needs the paper's stacked start (index near +1 at t = 0): a mixed start's
   // index starts near 0 (dividing by it is noise) and an inverted one's near -1 (dividing
   // flips the sign). Other starts are judged by the raw index; see judged_index*.
@@ -108,6 +111,9 @@ struct CampaignRow {
   double judged_index_final() const { return normalizable ? index_final : index_final_raw; }
   double judged_index_window_mean() const {
     return normalizable ? index_window_mean : index_window_mean_raw;
+  }
+  double judged_index_window_error() const {
+    return normalizable ? index_window_error : index_window_error_raw;
   }
   std::string steady;        // yes, no, - (not finished)
   std::size_t bursts = 0;

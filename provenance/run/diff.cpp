@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "experiments/batch_error.hpp"
 #include "experiments/observables_average.hpp"
 #include "experiments/observables_segregation.hpp"
 #include "provenance/manifest/keys.hpp"
@@ -43,6 +44,7 @@ std::string json_run(const RunAverage& r) {
   return "{\"id\": \"" + r.run_id + "\", \"flow_height\": " + json_number(r.flow_height) +
          ", \"segregation_last\": " + json_number(r.segregation_last) +
          ", \"segregation_mean\": " + json_number(r.segregation_mean) +
+         ", \"segregation_error\": " + json_number(r.segregation_error) +
          ", \"samples\": " + std::to_string(r.samples) +
          ", \"first_time\": " + json_number(r.first_time) +
          ", \"last_time\": " + json_number(r.last_time) + "}";
@@ -129,6 +131,7 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
   experiments::ProfileAccumulator acc;
   double index_sum = 0.0;
   std::size_t index_count = 0;
+  std::vector<double> index_times, index_values;
   for (std::size_t k = 0; k < data.profiles.size() && k < chosen.size(); ++k) {
     if (!chosen[k]) continue;
     const auto& s = data.profiles[k];
@@ -140,11 +143,16 @@ RunAverage run_average(const storage::RunStore& store, const std::string& run_id
       index_sum += s.segregation.index;
       ++index_count;
     }
+    index_times.push_back(s.time);
+    index_values.push_back(s.segregation.index);
   }
   r.samples = acc.count();
   r.average = acc.mean();
   r.flow_height = experiments::flow_height(r.average);
   if (index_count > 0) r.segregation_mean = index_sum / static_cast<double>(index_count);
+  // over the averaged samples, all of them (they were chosen above)
+  const double all = std::numeric_limits<double>::infinity();
+  r.segregation_error = experiments::batch_standard_error(index_times, index_values, -all, all);
   const double span = window || steady_window.unlimited(series.profiles.front().time)
                           ? r.last_time - r.first_time
                           : steady_window.width;

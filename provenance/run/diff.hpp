@@ -36,6 +36,9 @@ struct RunAverage {
   double flow_height = experiments::kNaN;
   double segregation_last = experiments::kNaN;  // raw index of the window's last sample
   double segregation_mean = experiments::kNaN;  // mean raw index over the window
+  // its standard error from 5 batches of the averaged samples (experiments/batch_error.hpp);
+  // NaN with fewer than 5 samples
+  double segregation_error = experiments::kNaN;
   std::size_t samples = 0;
   double first_time = 0.0, last_time = 0.0;  // of the averaged samples
   // The steady-state test over the same samples (experiments/observables_steady.hpp): an

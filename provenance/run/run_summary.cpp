@@ -3,7 +3,9 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <vector>
 
+#include "experiments/batch_error.hpp"
 #include "provenance/run/run_check.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "storage/flow_start.hpp"
@@ -40,6 +42,16 @@ RunResults read_run_results(const std::filesystem::path& profiles, const storage
   };
   r.index_window_mean = window_mean([](const auto& s) { return s.index_normalized; });
   r.index_window_mean_raw = window_mean([](const auto& s) { return s.index; });
+  std::vector<double> t, index, raw;
+  for (const auto& tp : data.profiles) {
+    t.push_back(tp.time);
+    index.push_back(tp.segregation.index_normalized);
+    raw.push_back(tp.segregation.index);
+  }
+  r.index_window_error =
+      experiments::batch_standard_error(t, index, sum.window_start_time, sum.window_end_time);
+  r.index_window_error_raw =
+      experiments::batch_standard_error(t, raw, sum.window_start_time, sum.window_end_time);
   return r;
 }
 

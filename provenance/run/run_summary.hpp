@@ -20,13 +20,16 @@ namespace chute::provenance {
 // to +1 at the start of flow, as the paper's Fig. 3, and raw 2 (COM_c - COM_f) / H) and,
 // from the file's summary once the run has finished, whether the flow was steady over the
 // averaging window, the bursts found, the flow height H of the window average and the
-// index's mean over the window's samples (normalized and raw). NaN / "-" where the file
-// holds none yet.
+// index's mean over the window's samples (normalized and raw), with that mean's standard
+// error from 5 batches of the window's samples (experiments/batch_error.hpp). NaN / "-"
+// where the file holds none yet.
 struct RunResults {
   double index_final = experiments::kNaN;
   double index_final_raw = experiments::kNaN;
   double index_window_mean = experiments::kNaN;
   double index_window_mean_raw = experiments::kNaN;
+  double index_window_error = experiments::kNaN;
+  double index_window_error_raw = experiments::kNaN;
   std::string steady = "-";           // yes, no, -
   std::optional<std::size_t> bursts;  // from the summary: none before the run finished
   double flow_height = experiments::kNaN;
