@@ -144,28 +144,31 @@ def trend(r, window):
           f"{r.com_f[-1]:.2f}d)")
 
 
-def block_mean(t, y, t1, t2, blocks):
-    """Mean of y over [t1, t2] and its standard error from `blocks` equal time blocks (the
-    index is correlated over many samples: the blocks' scatter, not the samples', is the
-    honest error when each block is longer than that correlation)."""
-    edges = np.linspace(t1, t2, blocks + 1)
-    means = [np.nanmean(y[(t >= a) & (t < b)]) for a, b in zip(edges[:-1], edges[1:])]
-    means = np.array([m for m in means if np.isfinite(m)])
-    if len(means) < 2:
-        return np.nan, np.nan
-    return means.mean(), means.std(ddof=1) / np.sqrt(len(means))
+def batch_mean(t, y, t1, t2, batches=5):
+    """Mean of the finite y with t1 < t <= t2 and its standard error by batch means, as
+    experiments/batch_error.hpp (and so `chute campaign status`) computes it: the samples in
+    order, cut into `batches` consecutive runs (the first n % batches one longer), the
+    scatter of the runs' means over sqrt(batches). The index is correlated over many
+    samples: the batches' scatter, not the samples', is the honest error."""
+    keep = (t > t1) & (t <= t2) & np.isfinite(y)
+    v = y[keep]
+    if len(v) < batches:
+        return (np.mean(v) if len(v) else np.nan), np.nan
+    sizes = [len(v) // batches + (1 if b < len(v) % batches else 0) for b in range(batches)]
+    means = np.array([c.mean() for c in np.split(v, np.cumsum(sizes)[:-1])])
+    return v.mean(), means.std(ddof=1) / np.sqrt(batches)
 
 
-def meeting(runs, window, blocks=4):
+def meeting(runs, window, batches=5):
     """Whether the two starts' raw indices have met: their means over the last `window` tau
-    both runs reached, each with a block-averaged standard error; they meet when the
+    both runs reached, each with its batch-means standard error; they meet when the
     difference is within twice the combined error. The steady index is then the two
     starts' mean, its uncertainty the larger of the combined error and half their gap."""
     t2 = min(r.t[-1] for r in runs)
     t1 = max(0.0, t2 - window)
-    (m0, e0), (m1, e1) = (block_mean(r.t, r.s_raw, t1, t2, blocks) for r in runs)
+    (m0, e0), (m1, e1) = (batch_mean(r.t, r.s_raw, t1, t2, batches) for r in runs)
     gap, err = m0 - m1, np.hypot(e0, e1)
-    print(f"over {t1:g} <= t <= {t2:g} ({blocks} blocks): {runs[0].label} {m0:.3f} +- {e0:.3f}, "
+    print(f"over {t1:g} <= t <= {t2:g} ({batches} batches): {runs[0].label} {m0:.3f} +- {e0:.3f}, "
           f"{runs[1].label} {m1:.3f} +- {e1:.3f}; gap {gap:.3f} +- {err:.3f}: "
           + ("met" if abs(gap) <= 2.0 * err else "not met"))
     if abs(gap) <= 2.0 * err:
