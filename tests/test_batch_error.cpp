@@ -34,8 +34,9 @@ TEST_CASE("batch error: samples correlated within a batch do not shrink the erro
   REQUIRE(batch_standard_error(t, y, 0.0, 50.0, 5) == Approx(1.0 / std::sqrt(5.0)));
 }
 
-TEST_CASE("batch error: the window is (start, end], non-finite samples are skipped, and the "
-          "first batches take the remainder",
+// (No brackets in a test's name: Catch reads them as tags when CTest runs it by name.)
+TEST_CASE("batch error: the window excludes its start and holds its end, non-finite samples "
+          "are skipped, and the first batches take the remainder",
           "[batch_error]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // t = 0 is outside (0, 5]; the NaN is skipped: samples 1, 3, 4, 6 in 2 batches: means 2, 5
