@@ -17,7 +17,11 @@ add_dependencies(chute_tests chute_enospc_preload)
 target_compile_definitions(chute_tests PRIVATE
   CHUTE_ENOSPC_PRELOAD="$<TARGET_FILE:chute_enospc_preload>")
 # [fuzz-seeds] is a tool (it writes the import fuzzer's seeds when asked), not a test.
-catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]~[fuzz-seeds]" TEST_PREFIX "unit: ")
+# --warn NoTests: an entry whose name matches no case fails instead of passing with "No tests
+# ran". CTest splits a case's name at ';' (a CMake list) and Catch reads ',' and brackets as
+# its own syntax, so such a name used to become entries that ran nothing and passed.
+catch_discover_tests(chute_tests TEST_SPEC "~[slow]~[slurm]~[fuzz-seeds]" TEST_PREFIX "unit: "
+                     EXTRA_ARGS --warn NoTests)
 add_test(NAME "slow: physics of a flowing chute" COMMAND chute_tests "[slow]")
 # The [slurm] tests share one test cluster (tests/slurm/cluster.sh) in one process, and
 # time limits are wall-clock: alone, so no other test takes their cores.

@@ -268,7 +268,7 @@ TEST_CASE("numeric options, verbs and paths are checked", "[e2e][hardening][vali
   CHECK_FALSE(fs::exists(s));
 }
 
-TEST_CASE("CHUTE_SIMD narrows the engine's instruction set to the same bits; a bad value is refused",
+TEST_CASE("CHUTE_SIMD narrows the engine's instruction set to the same bits, and a bad value is refused",
           "[e2e][hardening][validation]") {
   const Stored& done = stored(true);
   const storage::RunStatus reference = storage::RunStore(done.store).status(done.id);

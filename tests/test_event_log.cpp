@@ -358,7 +358,7 @@ TEST_CASE("an Advanced record keeps its exchange counters and shows them per ran
   CHECK(format_event(Event{5, 0, a}).find("per rank") == std::string::npos);
 }
 
-TEST_CASE("an Advanced record names the build that computed it; older records name none",
+TEST_CASE("an Advanced record names the build that computed it, and older records name none",
           "[storage][event_log]") {
   Advanced a{1000, 2000, kDigestA, 1, 2};
   a.build = "7f4005f08ad0-dirty";
