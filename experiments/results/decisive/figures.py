@@ -11,6 +11,8 @@ Usage:
                                                        how far the flow strays from calm
   figures.py profiles -o DIR --windows T1:T2,T3:T4,... LABEL=PROFILES_H5
                                                        window-mean phi, phi_c and v_x against z
+  figures.py bands -o DIR --from T1 [--to T2] LABEL=PROFILES_H5
+                                                       the fine-rich bands against time
 
 The layers' order Lambda(t) drawn here is experiments/layer_order.hpp's (Run.order), the
 same numbers `chute bursts` reports. In units of phi_c: 0 for a uniform mixture, 2/pi ~ 0.64
@@ -319,12 +321,12 @@ def profiles(runs, out, windows):
     fig.savefig(os.path.join(out, f"profiles_{r.label}.png"), dpi=110)
 
 
-def bands(r, w, h, fine_below=0.55):
+def band_numbers(r, w, h, fine_below=0.55):
     """Where the shear sits in the layered bulk (3d < z < 0.6 H, above the base's fines and
-    below the pure-coarse top): the window-mean v_x's increase across the fine-rich bands
-    (phi_c < fine_below) against the whole bulk's, and the mean shear rate dv_x/dz in each
-    kind of layer; with the fine-rich bands' phi and phi_c (coarse entering them loosens the
-    layers' order)."""
+    below the pure-coarse top) over the samples w: the window-mean v_x's rise across the
+    fine-rich bands (phi_c < fine_below) and across the whole bulk, the bands' and the bulk's
+    thickness, the bands' mean phi and phi_c (coarse entering them loosens the layers'
+    order), and the mean shear rate dv_x/dz in each kind of layer."""
     pc, ph, vx = (np.nanmean(f[w], axis=0) for f in (r.phi_c, r.phi, r.vx))
     dz = r.z[1] - r.z[0]
     shear = np.gradient(vx, dz)
@@ -332,16 +334,61 @@ def bands(r, w, h, fine_below=0.55):
     fine = bulk & (pc < fine_below)
     coarse = bulk & ~fine
     dv_fine, dv_bulk = shear[fine].sum() * dz, shear[bulk].sum() * dz
-    print(f"  bulk 3d-{0.6 * h:.1f}d: v_x rises by {dv_bulk:.2f}, {dv_fine:.2f} of it "
-          f"({100 * dv_fine / dv_bulk:.0f} %) across the fine-rich bands ({fine.sum() * dz:.1f}d "
-          f"of {bulk.sum() * dz:.1f}d; phi {ph[fine].mean():.3f}, phi_c {pc[fine].mean():.3f}); "
-          f"shear rate {dv_fine / (fine.sum() * dz):.3f} there, "
-          f"{(dv_bulk - dv_fine) / (coarse.sum() * dz):.3f} in the coarse-rich layers")
+    return dict(top=0.6 * h, dv_bulk=dv_bulk, dv_fine=dv_fine, share=dv_fine / dv_bulk,
+                fine_d=fine.sum() * dz, bulk_d=bulk.sum() * dz, phi=ph[fine].mean(),
+                phi_c=pc[fine].mean(), shear_fine=dv_fine / (fine.sum() * dz),
+                shear_coarse=(dv_bulk - dv_fine) / (coarse.sum() * dz))
+
+
+def bands(r, w, h):
+    b = band_numbers(r, w, h)
+    print(f"  bulk 3d-{b['top']:.1f}d: v_x rises by {b['dv_bulk']:.2f}, {b['dv_fine']:.2f} of it "
+          f"({100 * b['share']:.0f} %) across the fine-rich bands ({b['fine_d']:.1f}d "
+          f"of {b['bulk_d']:.1f}d; phi {b['phi']:.3f}, phi_c {b['phi_c']:.3f}); "
+          f"shear rate {b['shear_fine']:.3f} there, {b['shear_coarse']:.3f} in the coarse-rich layers")
+
+
+def band_series(runs, out, t1, t2, step=50.0):
+    """The fine-rich bands against time, in windows of `step` tau from t1: the kinetic
+    energy and the layers' order beside the bands' phi and phi_c and the share of the bulk's
+    shear they carry (band_numbers). Shows what changes first when a layered flow speeds up
+    or slows down. Prints one line per window."""
+    (r,) = runs
+    order = r.order()
+    t2 = min(t2, r.t[-1])
+    rows = []
+    for a in np.arange(t1, t2 - step + 1e-9, step):
+        w = r.window(a, a + step)
+        kw = (r.ke_t >= a) & (r.ke_t <= a + step)
+        h = np.nanmean(r.h[w])
+        b = band_numbers(r, w, h)
+        rows.append((a + step / 2, np.mean(r.ke[kw]), np.nanmean(order[w]), b["phi"],
+                     b["phi_c"], b["share"], b["shear_fine"]))
+        print(f"{a:g}-{a + step:g}: kinetic energy {rows[-1][1]:.4g}, order {rows[-1][2]:.3f}, "
+              f"bands phi {b['phi']:.3f} phi_c {b['phi_c']:.3f}, {100 * b['share']:.0f} % of the "
+              f"bulk's shear at {b['shear_fine']:.3f} (coarse-rich layers {b['shear_coarse']:.3f})")
+    c = np.array(rows).T
+    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True, constrained_layout=True)
+    axes[0].plot(c[0], c[1], "o-", ms=3)
+    axes[0].set_ylabel("kinetic energy [$\\rho g d^4$]")
+    axes[1].plot(c[0], c[2], "o-", ms=3)
+    axes[1].set_ylabel("layer order $\\Lambda$")
+    axes[2].plot(c[0], c[3], "o-", ms=3, label="$\\phi$")
+    axes[2].plot(c[0], c[4], "s-", ms=3, label="$\\phi_c$")
+    axes[2].set_ylabel("fine-rich bands")
+    axes[2].legend()
+    axes[3].plot(c[0], 100 * c[5], "o-", ms=3)
+    axes[3].set_ylabel("their share of the\nbulk's $v_x$ rise [%]")
+    axes[3].set_xlabel(f"$t$ [$\\sqrt{{d/g}}$], {step:g} $\\tau$ windows")
+    fig.suptitle(f"{r.label} ($\\alpha$ = {r.alpha:g}): the fine-rich bands ($\\phi_c$ < 0.55, "
+                 "3d < z < 0.6 H)")
+    fig.savefig(os.path.join(out, f"bands_{r.label}.png"), dpi=110)
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=["bursts", "bracket", "stiffness", "fluctuations", "profiles"])
+    p.add_argument("what", choices=["bursts", "bracket", "stiffness", "fluctuations", "profiles",
+                                    "bands"])
     p.add_argument("runs", nargs="+", help="LABEL=PROFILES_H5")
     p.add_argument("-o", "--output", default=os.path.dirname(os.path.abspath(__file__)))
     p.add_argument("--from", dest="t1", type=float, default=0.0)
@@ -358,6 +405,7 @@ def main():
      "bracket": lambda: bracket(runs, a.output, a.window),
      "stiffness": lambda: stiffness(runs, a.output, a.t1, a.t2),
      "fluctuations": lambda: fluctuations(runs, a.output, a.t1, a.t2, a.lag),
+     "bands": lambda: band_series(runs, a.output, a.t1, a.t2),
      "profiles": lambda: profiles(runs, a.output, [tuple(float(x) for x in w.split(":"))
                                                    for w in a.windows.split(",") if w])}[a.what]()
 
