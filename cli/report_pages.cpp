@@ -345,14 +345,15 @@ std::string campaign_page(const Model& m, const CampaignEntry& c) {
         num_cell(r.coarse_mass_fraction, "%.3g") + num_cell(r.flow_time) + num_cell(r.duration) +
         num_cell(r.judged_index_final(), r.normalizable ? "%.3f" : "%.3f*") +
         num_cell(r.judged_index_window_mean(), r.normalizable ? "%.3f" : "%.3f*") +
-        num_cell(r.judged_index_window_error(), "%.2g") + num_cell(r.flow_height, "%.3g") + text_cell(r.steady) +
-        num_cell(static_cast<double>(r.bursts), "%.0f") + "</tr>\n";
+        num_cell(r.judged_index_window_error(), "%.2g") + num_cell(r.flow_height, "%.3g") +
+        text_cell(r.steady) + num_cell(static_cast<double>(r.bursts), "%.0f") + "</tr>\n";
   }
   body += "</tbody></table>\n";
   if (std::any_of(c.rows.begin(), c.rows.end(), [](const auto& r) { return !r.normalizable; }))
-    body += "<p class=\"muted\">* the raw index 2 (COM_c &minus; COM_f) / H: a start other than "
-            "the stacked one has no +1 to normalize by (and f_c* below is from the stacked "
-            "starts).</p>\n";
+    body +=
+        "<p class=\"muted\">* the raw index 2 (COM_c &minus; COM_f) / H: a start other than "
+        "the stacked one has no +1 to normalize by (and f_c* below is from the stacked "
+        "starts).</p>\n";
   body += "<h2>f_c* (the index crosses zero)</h2>\n<ul>\n";
   for (const auto& f : c.fc_star)
     body += "<li>&alpha; = " + num(f.alpha, "%.3g") + ": " +

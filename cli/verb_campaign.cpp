@@ -59,18 +59,18 @@ void print_rows(const std::vector<provenance::CampaignRow>& rows) {
     const std::string flow = num(r.flow_time, "%.4g") + " / " + num(r.duration, "%.4g");
     const std::string mark = r.normalizable ? "" : "*";
     raw = raw || !r.normalizable;
-    std::printf("%-18s %-12s %-11s %16s %9s %18s %7s %6s %6zu\n", r.label.c_str(),
-                r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
-                (num(r.judged_index_final()) + mark).c_str(),
-                (mean_with_error(r.judged_index_window_mean(), r.judged_index_window_error()) +
-                 mark)
-                    .c_str(),
-                num(r.flow_height).c_str(),
-                r.steady.c_str(), r.bursts);
+    std::printf(
+        "%-18s %-12s %-11s %16s %9s %18s %7s %6s %6zu\n", r.label.c_str(),
+        r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
+        (num(r.judged_index_final()) + mark).c_str(),
+        (mean_with_error(r.judged_index_window_mean(), r.judged_index_window_error()) + mark)
+            .c_str(),
+        num(r.flow_height).c_str(), r.steady.c_str(), r.bursts);
   }
   if (raw)
-    std::printf("* the raw index 2 (COM_c - COM_f) / H: a start other than the stacked one has "
-                "no +1 to normalize by\n");
+    std::printf(
+        "* the raw index 2 (COM_c - COM_f) / H: a start other than the stacked one has "
+        "no +1 to normalize by\n");
 }
 
 provenance::Campaign load(const CampaignOptions& o) {

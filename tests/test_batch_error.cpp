@@ -35,9 +35,10 @@ TEST_CASE("batch error: samples correlated within a batch do not shrink the erro
 }
 
 // (No brackets in a test's name: Catch reads them as tags when CTest runs it by name.)
-TEST_CASE("batch error: the window excludes its start and holds its end, non-finite samples "
-          "are skipped, and the first batches take the remainder",
-          "[batch_error]") {
+TEST_CASE(
+    "batch error: the window excludes its start and holds its end, non-finite samples "
+    "are skipped, and the first batches take the remainder",
+    "[batch_error]") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // t = 0 is outside (0, 5]; the NaN is skipped: samples 1, 3, 4, 6 in 2 batches: means 2, 5
   const std::vector<double> t = {0.0, 1.0, 2.0, 3.0, 4.0, 5.0};
@@ -50,9 +51,9 @@ TEST_CASE("batch error: the window excludes its start and holds its end, non-fin
 
 TEST_CASE("batch error: too little to say gives NaN, not a smaller claim", "[batch_error]") {
   const std::vector<double> t = {1.0, 2.0, 3.0}, y = {1.0, 2.0, 3.0};
-  REQUIRE(std::isnan(batch_standard_error(t, y, 0.0, 3.0, 5)));          // fewer samples
-  REQUIRE(std::isnan(batch_standard_error(t, y, 0.0, 3.0, 1)));          // one batch
-  REQUIRE(std::isnan(batch_standard_error(t, y, 3.0, 3.0, 3)));          // empty window
+  REQUIRE(std::isnan(batch_standard_error(t, y, 0.0, 3.0, 5)));           // fewer samples
+  REQUIRE(std::isnan(batch_standard_error(t, y, 0.0, 3.0, 1)));           // one batch
+  REQUIRE(std::isnan(batch_standard_error(t, y, 3.0, 3.0, 3)));           // empty window
   REQUIRE(std::isnan(batch_standard_error(t, {1.0, 2.0}, 0.0, 3.0, 3)));  // lengths differ
   REQUIRE(batch_standard_error(t, y, 0.0, 3.0, 3) == Approx(1.0 / std::sqrt(3.0)));
 }

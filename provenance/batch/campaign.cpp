@@ -12,10 +12,10 @@
 #include <toml++/toml.h>
 
 #include "experiments/chute_pile.hpp"
-#include "provenance/run/bundle.hpp"
 #include "provenance/manifest/canonical.hpp"
 #include "provenance/manifest/keys.hpp"
 #include "provenance/manifest/manifest_adapters.hpp"
+#include "provenance/run/bundle.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "provenance/run/run_summary.hpp"
 #include "storage/atomic_file.hpp"

@@ -91,9 +91,9 @@ struct CampaignRow {
   double alpha = 0.0;
   double coarse_mass_fraction = 0.0;
   std::string run_id;
-  std::string state;         // finished, stopped, failed, unfinished, carried, not started
-  double flow_time = 0.0;    // reached
-  double duration = 0.0;     // the manifest's
+  std::string state;       // finished, stopped, failed, unfinished, carried, not started
+  double flow_time = 0.0;  // reached
+  double duration = 0.0;   // the manifest's
   // The segregation index normalized to +1 at the start of flow, as the paper's Fig. 3: of
   // the last sample, and its mean over the averaging window's samples; and the raw index
   // 2 (COM_c - COM_f) / H of the last sample and over the window.
@@ -115,7 +115,7 @@ struct CampaignRow {
   double judged_index_window_error() const {
     return normalizable ? index_window_error : index_window_error_raw;
   }
-  std::string steady;        // yes, no, - (not finished)
+  std::string steady;  // yes, no, - (not finished)
   std::size_t bursts = 0;
   double flow_height = experiments::kNaN;  // H of the window average
   std::filesystem::path profiles;          // the file the row was read from, if any
@@ -143,7 +143,7 @@ struct FcStar {
   double value = experiments::kNaN;
   bool below_grid = false;
   bool above_grid = false;
-  std::size_t points = 0;  // points with an index
+  std::size_t points = 0;                                          // points with an index
   double lowest = experiments::kNaN, highest = experiments::kNaN;  // their f_c range
 };
 std::vector<FcStar> fc_star(const std::vector<CampaignRow>& rows);

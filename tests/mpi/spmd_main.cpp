@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
     if (code != 0) {
       std::ostringstream text;
       text << std::ifstream(report).rdbuf();
-      std::cerr << "---- rank " << rank << " failed; its report:\n" << text.str() << "---- end of rank "
-                << rank << "'s report\n";
+      std::cerr << "---- rank " << rank << " failed; its report:\n"
+                << text.str() << "---- end of rank " << rank << "'s report\n";
     }
     std::remove(report.c_str());
   }
