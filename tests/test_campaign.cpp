@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -59,8 +60,7 @@ CommandResult chute_cmd(std::vector<std::string> args) {
 
 CommandResult chute_ok(const std::vector<std::string>& args) {
   CommandResult r = chute_cmd(args);
-  INFO("chute " << args.front() << " " << (args.size() > 1 ? args[1] : "") << ": "
-                << r.describe());
+  INFO("chute " << args.front() << " " << (args.size() > 1 ? args[1] : "") << ": " << r.describe());
   REQUIRE(r.exit_code == 0);
   return r;
 }
@@ -118,10 +118,10 @@ TEST_CASE("campaign: variants multiply the grid, each patch merged last, named i
   std::vector<std::string> labels;
   for (const auto& p : c.points) labels.push_back(p.label);
   // Variants in name order within each (alpha, f_c).
-  REQUIRE(labels == std::vector<std::string>{"a2-fc0.3-mixed", "a2-fc0.3-stacked",
-                                             "a2-fc0.6-mixed", "a2-fc0.6-stacked",
-                                             "a3-fc0.3-mixed", "a3-fc0.3-stacked",
-                                             "a3-fc0.6-mixed", "a3-fc0.6-stacked"});
+  REQUIRE(labels == std::vector<std::string>{"a2-fc0.3-mixed", "a2-fc0.3-stacked", "a2-fc0.6-mixed",
+                                             "a2-fc0.6-stacked", "a3-fc0.3-mixed",
+                                             "a3-fc0.3-stacked", "a3-fc0.6-mixed",
+                                             "a3-fc0.6-stacked"});
   for (const auto& p : c.points) {
     INFO(p.label);
     const bool mixed = p.variant == "mixed";
@@ -135,20 +135,66 @@ TEST_CASE("campaign: variants multiply the grid, each patch merged last, named i
   const std::string csv = provenance::summary_csv(provenance::campaign_rows(empty, c));
   REQUIRE_THAT(csv.substr(0, csv.find('\n')), Contains(",index_window_error_raw,variant"));
   REQUIRE_THAT(csv, Contains("not started,0,0.6,,,,,-,0,,,,mixed\n"));
-  const auto plain = provenance::load_campaign(write_file(dir.path() / "p.toml", tiny_campaign(0.3)));
+  const auto plain =
+      provenance::load_campaign(write_file(dir.path() / "p.toml", tiny_campaign(0.3)));
   const std::string plain_csv = provenance::summary_csv(provenance::campaign_rows(empty, plain));
   REQUIRE(plain_csv.substr(0, plain_csv.find('\n')).ends_with(",index_window_error_raw"));
 
   auto refused = [&](const std::string& text, const std::string& expected) {
     const fs::path bad = write_file(dir.path() / "bad.toml", tiny_campaign(0.3) + text);
     INFO(text);
-    REQUIRE_THROWS_WITH(provenance::load_campaign(bad), Contains(bad.string()) && Contains(expected));
+    REQUIRE_THROWS_WITH(provenance::load_campaign(bad),
+                        Contains(bad.string()) && Contains(expected));
   };
   refused("[variants]\n", "variants: expected tables");
   refused("[variants.\"a b\".initial]\nlayout = \"mixed\"\n", "expected a name of letters");
   // Two variants that give the same manifest are one point twice.
   refused("[variants.x.initial]\nlayout = \"mixed\"\n[variants.y.initial]\nlayout = \"mixed\"\n",
           "appears twice");
+}
+
+TEST_CASE(
+    "campaign: points run least work left first, so a started point goes before a new "
+    "one of the same cost",
+    "[campaign]") {
+  // Three starts of one pile, equal in cost: in name order (inverted, mixed, stacked) until
+  // one has a recorded run; then the started ones lead, the furthest first. A variant added
+  // to a running campaign must not take the job of a point already under way.
+  ScratchDir dir;
+  const std::string text =
+      "name = \"b\"\nresults = \"results\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [0.3]\n"
+      "[manifest]\npreset = \"tiny\"\n"
+      "[variants.stacked.initial]\nlayout = \"stacked\"\n"
+      "[variants.mixed.initial]\nlayout = \"mixed\"\n"
+      "[variants.inverted.initial]\nlayout = \"inverted\"\n";
+  auto c = provenance::load_campaign(write_file(dir.path() / "b.toml", text));
+  REQUIRE(c.points.size() == 3);
+  auto order = [&] {
+    std::vector<std::string> ids;
+    for (const auto& p : provenance::execution_order(c)) ids.push_back(p.run_id);
+    return ids;
+  };
+  auto id_of = [&](const std::string& variant) {
+    for (const auto& p : c.points)
+      if (p.variant == variant) return p.point.run_id;
+    FAIL("no variant " << variant);
+    return std::string();
+  };
+  auto point = [&](const std::string& variant) -> provenance::CampaignPoint& {
+    for (auto& p : c.points)
+      if (p.variant == variant) return p;
+    throw std::logic_error("no variant " + variant);
+  };
+  REQUIRE(point("mixed").particle_steps() == point("inverted").particle_steps());
+  REQUIRE(order() == std::vector<std::string>{id_of("inverted"), id_of("mixed"), id_of("stacked")});
+  point("stacked").steps_done = 10;
+  point("mixed").steps_done = 20;
+  REQUIRE(point("mixed").particle_steps_left() < point("stacked").particle_steps_left());
+  REQUIRE(order() == std::vector<std::string>{id_of("mixed"), id_of("stacked"), id_of("inverted")});
+  // A run past its planned steps (settling ended late, say) has nothing left, not a negative.
+  point("inverted").steps_done = point("inverted").steps + 5;
+  REQUIRE(point("inverted").particle_steps_left() == 0.0);
+  REQUIRE(order().front() == id_of("inverted"));
 }
 
 TEST_CASE(
@@ -169,9 +215,8 @@ TEST_CASE(
     r.steady = "yes";
     return r;
   };
-  const std::vector<provenance::CampaignRow> rows = {row(0.3, false, -40.0, -0.2),
-                                                     row(0.3, true, 0.25, 0.24),
-                                                     row(0.5, true, 0.6, 0.58)};
+  const std::vector<provenance::CampaignRow> rows = {
+      row(0.3, false, -40.0, -0.2), row(0.3, true, 0.25, 0.24), row(0.5, true, 0.6, 0.58)};
   REQUIRE(rows[0].judged_index_final() == -0.2);
   REQUIRE(rows[0].judged_index_window_mean() == -0.2);
   REQUIRE(rows[1].judged_index_window_mean() == 0.25);
@@ -212,17 +257,20 @@ TEST_CASE("campaign: a bad file is refused naming the file and the key", "[campa
   refused(good + "[manifest.geometry.tilt]\n", "(point a2-fc0.3)");
   refused("name = \"t\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [0.5]\n[manifest]\n",
           "results: expected a folder");
-  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = []\ncoarse_mass_fraction = [0.5]\n"
-          "[manifest]\n",
-          "grid.alpha: expected a non-empty array");
+  refused(
+      "name = \"t\"\nresults = \"r\"\n[grid]\nalpha = []\ncoarse_mass_fraction = [0.5]\n"
+      "[manifest]\n",
+      "grid.alpha: expected a non-empty array");
   refused(good + "[per_alpha.\"5\".run]\nduration = 1.0\n", "per_alpha.5: alpha not in grid");
-  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [1.5]\n"
-          "[manifest]\npreset = \"tiny\"\n",
-          "particles.coarse_mass_fraction");
+  refused(
+      "name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [2.0]\ncoarse_mass_fraction = [1.5]\n"
+      "[manifest]\npreset = \"tiny\"\n",
+      "particles.coarse_mass_fraction");
   // A box smaller than alpha 3 allows (minimum 2 (2 r_max + 0.5) = 7.6).
-  refused("name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [3.0]\ncoarse_mass_fraction = [0.5]\n"
-          "[manifest]\npreset = \"tiny\"\n[manifest.geometry]\nwidth = 6.0\n",
-          "geometry");
+  refused(
+      "name = \"t\"\nresults = \"r\"\n[grid]\nalpha = [3.0]\ncoarse_mass_fraction = [0.5]\n"
+      "[manifest]\npreset = \"tiny\"\n[manifest.geometry]\nwidth = 6.0\n",
+      "geometry");
   REQUIRE_THROWS_WITH(provenance::find_campaign("no-such-campaign"),
                       Contains("experiments/campaigns/no-such-campaign.toml"));
 }
@@ -287,13 +335,22 @@ TEST_CASE(
   const auto c = provenance::load_campaign(file);
   std::size_t carried = 0;
   for (const auto& p : c.points) carried += fs::exists(provenance::carry_bundle(c, p));
+  // Bound to their stopped runs, the points know how far they got (execution_order's key).
+  auto bound = c;
+  provenance::bind_recorded_runs(storage::RunStore(first), bound);
+  for (const auto& p : bound.points) {
+    const storage::RunStore runs(first);
+    INFO(p.label);
+    REQUIRE(p.steps_done ==
+            (runs.has_run(p.point.run_id) ? runs.status(p.point.run_id).last_step : 0));
+  }
   // Settling has no checkpoint, so a point stopped while settling carries nothing yet.
   INFO(stopped.err);
 
   // "A fresh machine": a new store; only the results folder travels.
   const fs::path second = dir.path() / "second";
-  const auto resumed = chute_ok(
-      {"campaign", "run", file.string(), "--store", second.string(), "--jobs", "2", "--threads", "1"});
+  const auto resumed = chute_ok({"campaign", "run", file.string(), "--store", second.string(),
+                                 "--jobs", "2", "--threads", "1"});
   REQUIRE_THAT(resumed.out, Contains("campaign t finished"));
   if (carried > 0) REQUIRE_THAT(resumed.err, Contains("imported the carried checkpoint"));
   for (const auto& p : c.points) REQUIRE_FALSE(fs::exists(provenance::carry_bundle(c, p)));
@@ -333,8 +390,8 @@ TEST_CASE("campaign: stopped by SIGTERM, it still carries every stopped point an
   const fs::path file = write_file(dir.path() / "c.toml", tiny_campaign(200.0));
   const fs::path store = dir.path() / "store";
   const auto c = provenance::load_campaign(file);
-  test::Background campaign({"campaign", "run", file.string(), "--store", store.string(),
-                             "--jobs", "2", "--threads", "1"});
+  test::Background campaign({"campaign", "run", file.string(), "--store", store.string(), "--jobs",
+                             "2", "--threads", "1"});
   // Stopped once two points have flowing checkpoints (a checkpoint every 0.15 of 200).
   auto flowing_checkpoints = [&] {
     std::size_t n = 0;

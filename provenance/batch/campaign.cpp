@@ -288,7 +288,7 @@ std::vector<SweepPoint> execution_order(const Campaign& c) {
   for (const auto& p : c.points)
     if (!published_status(c, p)) order.push_back(&p);
   std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) {
-    return a->particle_steps() < b->particle_steps();
+    return a->particle_steps_left() < b->particle_steps_left();
   });
   std::vector<SweepPoint> points;
   for (const auto* p : order) points.push_back(p->point);
@@ -315,6 +315,7 @@ void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
   for (auto& p : c.points) {
     if (const auto published = published_status(c, p)) {
       p.point.run_id = published->run_id;
+      p.steps_done = published->last_step;
       continue;
     }
     // A finished run first, else the one that got furthest.
@@ -325,7 +326,10 @@ void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
           (s.finished == best->finished && s.last_step > best->last_step))
         best = &s;
     }
-    if (best) p.point.run_id = best->run_id;
+    if (best) {
+      p.point.run_id = best->run_id;
+      p.steps_done = best->last_step;
+    }
   }
 }
 

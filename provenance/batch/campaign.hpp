@@ -41,8 +41,14 @@ struct CampaignPoint {
   std::uint64_t mobile_particles = 0;
   std::uint64_t coarse_particles = 0;  // of the mobile ones
   std::uint64_t steps = 0;
+  // The steps its recorded run has reached (bind_recorded_runs); 0 before it has one.
+  std::uint64_t steps_done = 0;
   double particle_steps() const {
     return static_cast<double>(mobile_particles) * static_cast<double>(steps);
+  }
+  double particle_steps_left() const {
+    return static_cast<double>(mobile_particles) *
+           static_cast<double>(steps > steps_done ? steps - steps_done : 0);
   }
 };
 
@@ -61,9 +67,11 @@ std::filesystem::path find_campaign(const std::string& name);
 // Reads and plans the campaign; every point validated. ManifestError on a problem.
 Campaign load_campaign(const std::filesystem::path& file);
 
-// The points to run, cheapest first so an interrupted campaign has finished as many as its
-// time allowed; a point whose finished run is published (on another machine, say) is left
-// out: its record is its result.
+// The points to run, least work left first (particle_steps_left, after bind_recorded_runs) so
+// an interrupted campaign has finished as many as its time allowed, and a started point goes
+// on before a new one of the same cost starts (a variant added to a running campaign waits
+// for a free job instead of pausing a started point); a point whose finished run is
+// published (on another machine, say) is left out: its record is its result.
 std::vector<SweepPoint> execution_order(const Campaign& c);
 
 std::filesystem::path carry_bundle(const Campaign& c, const CampaignPoint& p);
