@@ -187,12 +187,11 @@ TEST_CASE(
   };
   REQUIRE(point("mixed").particle_steps() == point("inverted").particle_steps());
   REQUIRE(order() == std::vector<std::string>{id_of("inverted"), id_of("mixed"), id_of("stacked")});
-  point("stacked").steps_done = 10;
-  point("mixed").steps_done = 20;
+  point("stacked").steps_left = point("stacked").steps - 10;
+  point("mixed").steps_left = point("mixed").steps - 20;
   REQUIRE(point("mixed").particle_steps_left() < point("stacked").particle_steps_left());
   REQUIRE(order() == std::vector<std::string>{id_of("mixed"), id_of("stacked"), id_of("inverted")});
-  // A run past its planned steps (settling ended late, say) has nothing left, not a negative.
-  point("inverted").steps_done = point("inverted").steps + 5;
+  point("inverted").steps_left = 0;  // its run finished, not yet published
   REQUIRE(point("inverted").particle_steps_left() == 0.0);
   REQUIRE(order().front() == id_of("inverted"));
 }
@@ -335,14 +334,22 @@ TEST_CASE(
   const auto c = provenance::load_campaign(file);
   std::size_t carried = 0;
   for (const auto& p : c.points) carried += fs::exists(provenance::carry_bundle(c, p));
-  // Bound to their stopped runs, the points know how far they got (execution_order's key).
+  // Bound to their stopped runs, the points know what is left (execution_order's key): to
+  // the flow's end once it has started, else to the planned total.
   auto bound = c;
-  provenance::bind_recorded_runs(storage::RunStore(first), bound);
+  const storage::RunStore runs(first);
+  provenance::bind_recorded_runs(runs, bound);
   for (const auto& p : bound.points) {
-    const storage::RunStore runs(first);
     INFO(p.label);
-    REQUIRE(p.steps_done ==
-            (runs.has_run(p.point.run_id) ? runs.status(p.point.run_id).last_step : 0));
+    if (!runs.has_run(p.point.run_id)) {
+      REQUIRE_FALSE(p.steps_left);
+      continue;
+    }
+    const auto s = runs.status(p.point.run_id);
+    const auto& run = p.point.manifest.run;
+    const std::uint64_t end =
+        s.flow_start_step ? *s.flow_start_step + std::llround(run.duration / run.dt) : p.steps;
+    REQUIRE(p.steps_left == end - s.last_step);
   }
   // Settling has no checkpoint, so a point stopped while settling carries nothing yet.
   INFO(stopped.err);

@@ -303,6 +303,20 @@ fs::path published_folder(const Campaign& c, const CampaignPoint& p) {
   return c.results / "points" / p.label;
 }
 
+namespace {
+
+std::uint64_t steps_left(const storage::RunStatus& s, const CampaignPoint& p) {
+  if (s.finished) return 0;
+  const auto& run = p.point.manifest.run;
+  const std::uint64_t end =
+      s.flow_start_step
+          ? *s.flow_start_step + static_cast<std::uint64_t>(std::llround(run.duration / run.dt))
+          : p.steps;
+  return end > s.last_step ? end - s.last_step : 0;
+}
+
+}  // namespace
+
 void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
   std::vector<std::pair<std::string, storage::RunStatus>> runs;
   for (const auto& id : store.list_runs()) {
@@ -315,7 +329,7 @@ void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
   for (auto& p : c.points) {
     if (const auto published = published_status(c, p)) {
       p.point.run_id = published->run_id;
-      p.steps_done = published->last_step;
+      p.steps_left = 0;
       continue;
     }
     // A finished run first, else the one that got furthest.
@@ -328,7 +342,7 @@ void bind_recorded_runs(const storage::RunStore& store, Campaign& c) {
     }
     if (best) {
       p.point.run_id = best->run_id;
-      p.steps_done = best->last_step;
+      p.steps_left = steps_left(*best, p);
     }
   }
 }

@@ -41,14 +41,15 @@ struct CampaignPoint {
   std::uint64_t mobile_particles = 0;
   std::uint64_t coarse_particles = 0;  // of the mobile ones
   std::uint64_t steps = 0;
-  // The steps its recorded run has reached (bind_recorded_runs); 0 before it has one.
-  std::uint64_t steps_done = 0;
+  // The steps its recorded run has yet to take, set by bind_recorded_runs: to the end of its
+  // flow once the flow has started (settling may have ended before its most), else to the
+  // planned total. Unset without a recorded run: all of `steps` are left.
+  std::optional<std::uint64_t> steps_left;
   double particle_steps() const {
     return static_cast<double>(mobile_particles) * static_cast<double>(steps);
   }
   double particle_steps_left() const {
-    return static_cast<double>(mobile_particles) *
-           static_cast<double>(steps > steps_done ? steps - steps_done : 0);
+    return static_cast<double>(mobile_particles) * static_cast<double>(steps_left.value_or(steps));
   }
 };
 
