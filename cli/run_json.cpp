@@ -71,6 +71,8 @@ std::string campaign_row_json(const provenance::CampaignRow& r) {
       .number("index_window_error", r.index_window_error)
       .number("index_window_error_raw", r.index_window_error_raw)
       .raw("index_normalizable", r.normalizable ? "true" : "false")
+      .number("steps_per_second", r.steps_per_second)
+      .number("hours_left", r.hours_left)
       .number("flow_height_d", r.flow_height)
       .raw("steady", r.steady == "yes"  ? "true"
                      : r.steady == "no" ? "false"

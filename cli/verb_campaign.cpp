@@ -9,6 +9,7 @@
 //   status  one line per point: state, flow time reached, segregation index so far (--json:
 //           one JSON array of the points; with --budget an object of the points' costs).
 //   report  summary.csv and the figures in the results folder, from the store.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,21 +53,29 @@ std::string num(double v, const char* format = "%.3g") {
 }
 
 void print_rows(const std::vector<provenance::CampaignRow>& rows) {
-  std::printf("%-18s %-12s %-11s %16s %9s %18s %7s %6s %6s\n", "point", "run", "state",
-              "flow time / end", "S (last)", "S (mean +- se)", "H", "steady", "bursts");
+  std::printf("%-18s %-12s %-11s %16s %9s %18s %7s %6s %6s %8s %7s\n", "point", "run", "state",
+              "flow time / end", "S (last)", "S (mean +- se)", "H", "steady", "bursts", "steps/s",
+              "left");
   bool raw = false;
   for (const auto& r : rows) {
     const std::string flow = num(r.flow_time, "%.4g") + " / " + num(r.duration, "%.4g");
     const std::string mark = r.normalizable ? "" : "*";
+    const std::string left = std::isfinite(r.hours_left) ? num(r.hours_left, "%.1f") + " h" : "-";
     raw = raw || !r.normalizable;
     std::printf(
-        "%-18s %-12s %-11s %16s %9s %18s %7s %6s %6zu\n", r.label.c_str(),
+        "%-18s %-12s %-11s %16s %9s %18s %7s %6s %6zu %8s %7s\n", r.label.c_str(),
         r.run_id.substr(0, 12).c_str(), r.state.c_str(), flow.c_str(),
         (num(r.judged_index_final()) + mark).c_str(),
         (mean_with_error(r.judged_index_window_mean(), r.judged_index_window_error()) + mark)
             .c_str(),
-        num(r.flow_height).c_str(), r.steady.c_str(), r.bursts);
+        num(r.flow_height).c_str(), r.steady.c_str(), r.bursts,
+        num(r.steps_per_second, "%.0f").c_str(), left.c_str());
   }
+  if (std::any_of(rows.begin(), rows.end(),
+                  [](const auto& r) { return std::isfinite(r.hours_left); }))
+    std::printf(
+        "steps/s: the median pace of a running point's last 5 logged segments; left: its steps "
+        "left at that pace\n");
   if (raw)
     std::printf(
         "* the raw index 2 (COM_c - COM_f) / H: a start other than the stacked one has "

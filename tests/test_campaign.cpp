@@ -16,10 +16,12 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include "provenance/batch/campaign.hpp"
 #include "provenance/manifest/canonical.hpp"
+#include "storage/events.hpp"
 #include "storage/run_store.hpp"
 #include "support/background_process.hpp"
 #include "support/cli_runner.hpp"
@@ -351,6 +353,17 @@ TEST_CASE(
         s.flow_start_step ? *s.flow_start_step + std::llround(run.duration / run.dt) : p.steps;
     REQUIRE(p.steps_left == end - s.last_step);
   }
+  // status gives each stopped run's pace and time left from its log (run_pace.hpp).
+  const auto status = chute_ok({"campaign", "status", file.string(), "--store", first.string()});
+  REQUIRE_THAT(status.out, Contains("steps/s") && Contains("left"));
+  const auto json =
+      chute_ok({"campaign", "status", file.string(), "--store", first.string(), "--json"});
+  REQUIRE_THAT(json.out, Contains("\"steps_per_second\":") && Contains("\"hours_left\":"));
+  for (const auto& p : bound.points)
+    if (runs.has_run(p.point.run_id) && p.steps_left && *p.steps_left > 0)
+      for (const auto& e : runs.read_events(p.point.run_id).events)
+        if (std::holds_alternative<storage::Advanced>(e.body))
+          REQUIRE_THAT(status.out, Contains(" h\n"));  // a stopped run with a segment: its hours
   // Settling has no checkpoint, so a point stopped while settling carries nothing yet.
   INFO(stopped.err);
 

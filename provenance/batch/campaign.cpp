@@ -17,6 +17,7 @@
 #include "provenance/manifest/manifest_adapters.hpp"
 #include "provenance/run/bundle.hpp"
 #include "provenance/run/run_driver.hpp"
+#include "provenance/run/run_pace.hpp"
 #include "provenance/run/run_summary.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
@@ -437,6 +438,11 @@ std::vector<CampaignRow> campaign_rows(const storage::RunStore& store, const Cam
     if (store.has_run(row.run_id)) {
       status = store.status(row.run_id);
       profiles = store.profiles_path(row.run_id);
+      if (!status->finished) {
+        row.steps_per_second = recent_steps_per_second(store.read_events(row.run_id).events);
+        const double left = static_cast<double>(p.steps_left.value_or(p.steps));
+        if (row.steps_per_second > 0.0) row.hours_left = left / row.steps_per_second / 3600.0;
+      }
     } else if ((status = published_status(c, p))) {
       profiles = published_folder(c, p) / "profiles.h5";
     } else {

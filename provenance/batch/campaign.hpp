@@ -125,6 +125,10 @@ struct CampaignRow {
     return normalizable ? index_window_error : index_window_error_raw;
   }
   std::string steady;  // yes, no, - (not finished)
+  // An unfinished run in the store: its recent pace (provenance/run/run_pace.hpp) and the
+  // hours its steps left take at that pace. NaN otherwise.
+  double steps_per_second = experiments::kNaN;
+  double hours_left = experiments::kNaN;
   std::size_t bursts = 0;
   double flow_height = experiments::kNaN;  // H of the window average
   std::filesystem::path profiles;          // the file the row was read from, if any
