@@ -355,12 +355,15 @@ ImportResult import_bundle(storage::RunStore& store, const fs::path& bundle) {
   const fs::path run_dir = store.root() / "runs" / status.run_id;
   if (store.has_run(status.run_id)) {
     result.already_present = true;
-  } else {
-    std::error_code ec;
-    if (fs::exists(run_dir, ec))
+  } else if (fs::exists(run_dir, ec)) {
+    // Another import of the same run may have published it between the two checks (its
+    // folder appears whole, by a rename): then it is here. Otherwise the folder is not one.
+    if (!store.has_run(status.run_id))
       throw storage::StorageError("run directory " + run_dir.string() +
                                   " exists without an event log (a run being created, or "
                                   "left by a crash); remove it to import this bundle");
+    result.already_present = true;
+  } else {
     write_file(stage.path() / "run" / "events.log", *staged.events);
     storage::make_directories_durably(run_dir.parent_path());
     if (::rename((stage.path() / "run").c_str(), run_dir.c_str()) != 0) {
