@@ -18,6 +18,7 @@
 #include "provenance/run/bundle.hpp"
 #include "provenance/run/run_driver.hpp"
 #include "provenance/run/run_pace.hpp"
+#include "provenance/run/run_schedule.hpp"
 #include "provenance/run/run_summary.hpp"
 #include "storage/atomic_file.hpp"
 #include "storage/event_log.hpp"
@@ -308,11 +309,8 @@ namespace {
 
 std::uint64_t steps_left(const storage::RunStatus& s, const CampaignPoint& p) {
   if (s.finished) return 0;
-  const auto& run = p.point.manifest.run;
   const std::uint64_t end =
-      s.flow_start_step
-          ? *s.flow_start_step + static_cast<std::uint64_t>(std::llround(run.duration / run.dt))
-          : p.steps;
+      s.flow_start_step ? RunSchedule(p.point.manifest, *s.flow_start_step).end_step : p.steps;
   return end > s.last_step ? end - s.last_step : 0;
 }
 
