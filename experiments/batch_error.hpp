@@ -1,14 +1,13 @@
 // The standard error of a time series' mean over a window, by batch means.
 //
-// Consecutive profile samples (2.5-10 tau apart) are correlated over 10 tau and more (the
-// alpha = 6 burst run's index: an integrated autocorrelation time of about 10 tau), so the
-// samples' own scatter over sqrt(n) understates the error of their mean by about the root of
-// the correlation length in samples. The window's samples are cut into consecutive batches
-// instead (equal numbers of samples: equal spans of time, as profiles come at a fixed
-// interval); the batches' means are nearly independent once a batch is much longer than that
-// correlation, and their scatter over sqrt(batches) is the error. With 5 batches the
-// estimate has 4 degrees of freedom, so it is itself uncertain by about a third: an error
-// bar, not a precise number.
+// Consecutive profile samples (2.5-10 tau apart) are correlated over many samples (the
+// index and the layers change over tens to hundreds of tau), so the samples' own scatter over
+// sqrt(n) understates the error of their mean by about the root of the correlation length in
+// samples. The window's samples are cut into consecutive batches instead (equal numbers of samples:
+// equal spans of time, as profiles come at a fixed interval); the batches' means are nearly
+// independent once a batch is much longer than that correlation, and their scatter over
+// sqrt(batches) is the error. With 5 batches the estimate has 4 degrees of freedom, so it is itself
+// uncertain by about a third: an error bar, not a precise number.
 #pragma once
 
 #include <cstddef>
